@@ -1,0 +1,163 @@
+"""Declarative validation of TOML input tables.
+
+A schema is a mapping from key to :class:`Field` or :class:`Table`. Validation
+rejects unknown keys (a typo must not pass silently), missing required keys,
+non-numbers, booleans where numbers belong, non-positive physical quantities
+and values outside their allowed range, each with an :class:`InputError` that
+names the file, the dotted key, the value and what is allowed.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping
+
+from .errors import InputError
+
+
+@dataclass(frozen=True)
+class Field:
+    """One scalar input.
+
+    kind : "float" | "int" | "str" | "bool" | "float_pair"
+    unit : shown in the documentation and error messages
+    positive : must be > 0 (lengths, masses, moduli, stiffnesses)
+    minimum, maximum : inclusive bounds; ``exclusive_maximum`` makes the upper strict
+    choices : allowed strings
+    """
+
+    kind: str = "float"
+    unit: str = ""
+    description: str = ""
+    required: bool = True
+    default: Any = None
+    positive: bool = False
+    nonnegative: bool = False
+    minimum: float | None = None
+    maximum: float | None = None
+    exclusive_maximum: bool = False
+    choices: tuple = ()
+
+    def allowed(self) -> str:
+        if self.kind == "str" and self.choices:
+            return "one of " + ", ".join(f'"{c}"' for c in self.choices)
+        if self.kind == "bool":
+            return "true or false"
+        if self.kind == "str":
+            return "a string"
+        what = {"float": "a number", "int": "a whole number",
+                "float_pair": "a list of two numbers [low, high], low < high"}[self.kind]
+        parts = []
+        if self.positive:
+            parts.append("> 0")
+        if self.nonnegative:
+            parts.append(">= 0")
+        if self.minimum is not None:
+            parts.append(f">= {self.minimum:g}")
+        if self.maximum is not None:
+            parts.append(f"{'<' if self.exclusive_maximum else '<='} {self.maximum:g}")
+        if parts:
+            what += " " + " and ".join(parts)
+        if self.unit:
+            what += f" [{self.unit}]"
+        return what
+
+
+@dataclass(frozen=True)
+class Table:
+    """A nested TOML table; ``open_keys`` accepts any key with the ``value`` schema."""
+
+    fields: Mapping[str, Any] = field(default_factory=dict)
+    required: bool = True
+    description: str = ""
+    value: Any = None
+
+
+def load_toml(path) -> dict:
+    """Read a TOML file or raise InputError naming the file (and the line for bad syntax)."""
+    path = Path(path)
+    if path.is_dir():
+        raise InputError(path, allowed="is a directory; expected a TOML file")
+    try:
+        text = path.read_bytes()
+    except FileNotFoundError:
+        raise InputError(path, allowed="no such file") from None
+    except OSError as exc:
+        raise InputError(path, allowed=f"cannot be read ({exc.strerror})") from None
+    try:
+        return tomllib.loads(text.decode("utf-8"))
+    except UnicodeDecodeError:
+        raise InputError(path, allowed="is not UTF-8 text; expected a TOML file") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(path, allowed=f"not valid TOML: {exc}") from None
+
+
+def _is_number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def check_value(source, key, value, spec: Field):
+    """Validate and normalise one value (ints become floats for ``float`` fields)."""
+    bad = InputError(source, key, value, spec.allowed())
+    if spec.kind == "bool":
+        if not isinstance(value, bool):
+            raise bad
+        return value
+    if spec.kind == "str":
+        if not isinstance(value, str) or (spec.choices and value not in spec.choices):
+            raise bad
+        return value
+    if spec.kind == "float_pair":
+        if (not isinstance(value, list) or len(value) != 2 or not all(_is_number(v) for v in value)
+                or not all(math.isfinite(v) for v in value) or not value[0] < value[1]):
+            raise bad
+        if (spec.positive and value[0] <= 0) or (spec.nonnegative and value[0] < 0):
+            raise bad
+        return [float(v) for v in value]
+    if not _is_number(value) or not math.isfinite(value):
+        raise bad
+    if spec.kind == "int" and not (isinstance(value, int) or float(value).is_integer()):
+        raise bad
+    if spec.positive and not value > 0:
+        raise bad
+    if spec.nonnegative and not value >= 0:
+        raise bad
+    if spec.minimum is not None and value < spec.minimum:
+        raise bad
+    if spec.maximum is not None and (value >= spec.maximum if spec.exclusive_maximum else value > spec.maximum):
+        raise bad
+    return int(value) if spec.kind == "int" else float(value)
+
+
+def validate(source, data: Mapping, schema: Mapping, prefix: str = "") -> dict:
+    """Validate ``data`` against ``schema``; return a plain dict with defaults filled in."""
+    out = {}
+    for key in data:
+        if key not in schema:
+            dotted = f"{prefix}{key}"
+            allowed = ", ".join(schema) if schema else "no keys"
+            raise InputError(source, dotted, allowed=f"unknown key; allowed here: {allowed}",
+                             has_value=False)
+    for key, spec in schema.items():
+        dotted = f"{prefix}{key}"
+        if key not in data:
+            if spec.required:
+                what = spec.allowed() if isinstance(spec, Field) else "a table"
+                raise InputError(source, dotted, allowed=f"missing; required: {what}", has_value=False)
+            if isinstance(spec, Field) and spec.default is not None:
+                out[key] = spec.default
+            continue
+        value = data[key]
+        if isinstance(spec, Table):
+            if not isinstance(value, dict):
+                raise InputError(source, dotted, value, "a table")
+            if spec.value is not None:
+                out[key] = {k: check_value(source, f"{dotted}.{k}", v, spec.value) for k, v in value.items()}
+            else:
+                out[key] = validate(source, value, spec.fields, prefix=f"{dotted}.")
+        else:
+            out[key] = check_value(source, dotted, value, spec)
+    return out
