@@ -58,6 +58,54 @@ def _cmd_analyze(args) -> int:
     return EXIT_OK
 
 
+def _overrides(pairs, source="--set") -> dict:
+    from .constraints import parse_override
+
+    out = {}
+    for text in pairs or ():
+        key, value = parse_override(source, text)
+        out[key] = value
+    return out
+
+
+def _split_overrides(pairs):
+    """--set keys by their first part: constraint-file keys vs layout keys."""
+    from .architecture import _top_schema
+    from .constraints import SCHEMA
+
+    cons, arch = {}, {}
+    layout_roots = set(_top_schema("direct"))
+    for key, value in _overrides(pairs).items():
+        root = key.split(".")[0]
+        if root in SCHEMA:
+            cons[key] = value
+        elif root in layout_roots:
+            arch[key] = value
+        else:
+            raise InputError("--set", key, value, "a constraint-file key (" + ", ".join(SCHEMA) +
+                             ") or a layout key (" + ", ".join(sorted(layout_roots)) + ")")
+    return cons, arch
+
+
+def _cmd_size(args) -> int:
+    from .architecture import load_architecture
+    from .constraints import load_constraints
+    from .reports.text import sizing_report
+    from .sizing import size
+
+    if args.starts < 1:
+        raise InputError("--starts", "starts", args.starts, "a whole number >= 1")
+    cons_over, arch_over = _split_overrides(args.set)
+    arch = load_architecture(args.architecture, arch_over)
+    cons = load_constraints(args.constraints, cons_over)
+    result = size(arch, cons, starts=args.starts)
+    if args.json:
+        print_json(result.to_dict())
+    else:
+        print(sizing_report(result))
+    return {"optimal": EXIT_OK, "infeasible": EXIT_INFEASIBLE}.get(result.status, EXIT_SOLVER_FAILED)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="sizer", description="Fan blade-off sizing of turbofan LP-rotor architectures.")
     from . import __version__
@@ -72,6 +120,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="one JSON object on stdout (SI, signed)")
     p.add_argument("--plots", metavar="DIR", help="write the Campbell and unbalance-response PNGs here")
     p.set_defaults(func=_cmd_analyze)
+
+    p = sub.add_parser("size", help="size shaft radii, bearing stiffnesses and span with IPOPT",
+                       description="Exit codes: 0 optimal, 1 solver failure, 2 bad input, 3 infeasible.")
+    p.add_argument("architecture", help="layout file (architectures/*.toml); its design is the start")
+    p.add_argument("-c", "--constraints", required=True, help="constraint file (constraints/*.toml)")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE",
+                   help="override a constraint-file (or layout) key by its dotted path, e.g. "
+                        "limits.mount_front_N=250e3; repeatable")
+    p.add_argument("--starts", type=int, default=1, metavar="N",
+                   help="multistart: the layout design plus N-1 space-filling points (default 1)")
+    p.add_argument("--json", action="store_true", help="one JSON object on stdout (SI, signed)")
+    p.set_defaults(func=_cmd_size)
     return parser
 
 

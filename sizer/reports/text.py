@@ -64,3 +64,121 @@ def analysis_report(result) -> str:
         title = f"{label} [{unit}]"
         lines.append(f"  {title:<44} {s * f:>{sign}14,.1f} {d * f:>{sign}12,.1f}")
     return "\n".join(lines)
+
+
+def _shown(value, unit):
+    from ..units import display
+
+    if value is None:
+        return "-", ""
+    v, u = display(value, unit)
+    return v, u
+
+
+def _fmt(value, unit, signed=False):
+    v, u = _shown(value, unit)
+    if v == "-":
+        return "-"
+    mag = abs(v) if v else 0.0
+    if mag != 0 and (mag >= 1e5 or mag < 1e-2):
+        s = f"{v:+.4g}" if signed else f"{v:.4g}"
+    else:
+        s = f"{v:+,.3f}" if signed else f"{v:,.3f}"
+    return s
+
+
+def _multiplier_display(mult, objective_unit, limit_unit):
+    from ..units import DISPLAY
+
+    obj_u, obj_f = DISPLAY.get(objective_unit, (objective_unit, 1.0))
+    lim_u, lim_f = DISPLAY.get(limit_unit, (limit_unit, 1.0))
+    return mult * obj_f / lim_f, f"{obj_u}/{lim_u}"
+
+
+def _design_value(name, value):
+    if value is None:
+        return "-"
+    if "stiffness" in name:
+        return f"{value / 1e6:,.2f}"
+    return f"{value * 1e3:,.2f}"
+
+
+def sizing_report(result) -> str:
+    """The ``sizer size`` table: status, objective, design variables, constraints."""
+    from ..constraints import DESIGN_VARIABLES, OBJECTIVES
+
+    r = result
+    s = r.solver
+    lines = [f"{r.architecture} sized against '{r.constraint_set}'  ({r.architecture_source}, {r.constraint_source})"]
+    converged = f"{s['converged_starts']} of {s['starts']} start(s) converged"
+    lines.append(f"Status: {r.status.upper()}  (IPOPT {s['return_status']}, {s['iterations']} iterations, "
+                 f"{1e3 * s['solve_wall_time_s']:.1f} ms for the chosen solve, {1e3 * s['wall_time_s']:.0f} ms "
+                 f"in all; {converged})")
+    if s.get("objective_spread") is not None and s["starts"] > 1:
+        lines.append(f"Multistart: objective spread over converged starts {s['objective_spread']:.3g} "
+                     f"{r.objective_unit} ({100 * (s['objective_spread_relative'] or 0):.2g} %)")
+    if r.branches:
+        for b in r.branches:
+            val = "-" if b["objective_value"] is None else _fmt(b["objective_value"], r.objective_unit)
+            lines.append(f"  windmill branch '{b['windmill_side']}': {b['status']}, objective {val}"
+                         f"{'  <- kept' if b['chosen'] else ''}")
+    unit_shown = _shown(1.0, r.objective_unit)[1]
+    before = _fmt(r.baseline_objective, r.objective_unit)
+    desc = OBJECTIVES[r.objective_name][2]
+    if r.optimal:
+        change = 100.0 * (r.objective_value - r.baseline_objective) / r.baseline_objective
+        lines.append(f"Objective: minimise {r.objective_name} ({desc})")
+        lines.append(f"  layout design {before} {unit_shown}  ->  optimum {_fmt(r.objective_value, r.objective_unit)} "
+                     f"{unit_shown}  ({change:+.1f} %)")
+    else:
+        lines.append(f"Objective: minimise {r.objective_name}; layout design {before} {unit_shown}; "
+                     f"no optimum reported (status {r.status})")
+    lines.append(f"Layout design {'meets' if r.baseline_feasible else 'does NOT meet'} this constraint set.")
+    lines.append("")
+    lines.append(f"  {'design variable':<34} {'unit':>6} {'layout':>10} {'optimum':>10} {'lower':>10} {'upper':>10}")
+    names = list(DESIGN_VARIABLES) + ["shaft_a_inner_radius_m", "shaft_b_inner_radius_m"]
+    for name in names:
+        unit = "MN/m" if "stiffness" in name else "mm"
+        b = r.bounds.get(name)
+        opt = r.design[name] if r.design else None
+        lo = _design_value(name, b.lower) if b else ""
+        hi = _design_value(name, b.upper) if b else ""
+        tag = " frozen" if b and b.frozen else ""
+        if b and not b.frozen and opt is not None:
+            if abs(opt - b.lower) <= 1e-6 * abs(b.lower):
+                tag = " at lower"
+            elif abs(opt - b.upper) <= 1e-6 * abs(b.upper):
+                tag = " at upper"
+        lines.append(f"  {name:<34} {unit:>6} {_design_value(name, r.baseline_design[name]):>10} "
+                     f"{_design_value(name, opt):>10} {lo:>10} {hi:>10}{tag}")
+    lines.append("")
+    header = "at the optimum" if r.optimal else ("at the least-violation design" if r.diagnosis else "at the layout design")
+    lines.append(f"  {'constraint (' + header + ')':<40} {'value':>12} {'limit':>12} {'unit':>6} {'margin':>9} "
+                 f"{'active':>6}  d objective / d limit")
+    for c in r.constraints:
+        val = _fmt(c.value, c.unit, signed=c.kind == "abs_upper")
+        lim = ("+-" if c.kind == "abs_upper" else ("<= " if c.kind in ("upper", "squared_upper") else ">= ")) + \
+            _fmt(c.limit, c.unit)
+        shown_unit = _shown(1.0, c.unit)[1]
+        margin = f"{c.margin_percent:+.2f}%".replace("-0.00%", "+0.00%")
+        if c.active and r.optimal:
+            m, mu = _multiplier_display(c.multiplier, r.objective_unit, c.unit)
+            mult = f"{m:+.4g} {mu}"
+        else:
+            mult = "-"
+        flag = "yes" if c.active else ("VIOL" if c.violated else "")
+        lines.append(f"  {c.name:<40} {val:>12} {lim:>12} {shown_unit:>6} {margin:>9} {flag:>6}  {mult}")
+    if r.diagnosis:
+        lines.append("")
+        d = r.diagnosis
+        lines.append(f"Infeasible: no design within the bounds meets every limit. The least total violation "
+                     f"({100 * d['total_relative_violation']:.2f} % summed over limits) needs these limits moved:")
+        for mv in d["limits_to_move"]:
+            unit = mv["unit"]
+            cur, req = _fmt(mv["limit"], unit), _fmt(mv["required_limit"], unit)
+            pct = "" if mv["change_percent"] is None else f" ({mv['change_percent']:+.2f} %)"
+            lines.append(f"  {mv['limit_key']:<40} {cur} -> {req} {_shown(1.0, unit)[1]}{pct}   [{mv['constraint']}]")
+        if d.get("binding_at_closest_design"):
+            lines.append("  in conflict with the limits binding at that design: "
+                         + ", ".join(d["binding_at_closest_design"]))
+    return "\n".join(lines)

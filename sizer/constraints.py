@@ -1,0 +1,213 @@
+"""Constraint-set files (``constraints/*.toml``): objective, limits, margins, bounds.
+
+Schema (every key optional unless marked; see README "Constraint files"):
+
+    name, description                       strings
+    [objective]      minimize (required)    "peak_mount_load" | "peak_bearing_load" | "shaft_mass"
+    [load_cases]     bearings, mounts, bearing_deflection, shaft_strength
+                                            "static" | "dynamic" | "both"
+    [limits]         upper limits, SI, > 0; a missing key means no limit
+    [critical_speed] max_fraction_of_redline, windmill_band_rad_s = [lo, hi],
+                     windmill_separation, windmill_side = "below" | "above" | "either"
+    [strength]       shaft_a_allowable_stress_Pa, shaft_b_allowable_stress_Pa
+    [design.<variable>]  lower, upper, frozen
+"""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Mapping
+
+from ._schema import Field, Table, load_toml, validate
+from .architecture import apply_overrides
+from .errors import InputError
+
+#: objective -> (unit, which structure loads it is the peak of, description)
+OBJECTIVES = {
+    "peak_mount_load": ("N", "mounts", "largest |front or rear engine-mount load| (eqs. 134-135)"),
+    "peak_bearing_load": ("N", "bearings", "largest |front or rear bearing load| (eqs. 128-129)"),
+    "shaft_mass": ("kg", None, "mass of LP-shaft parts A and B"),
+}
+LOAD_CASE_CHOICES = ("static", "dynamic", "both")
+
+#: [load_cases] defaults as the thesis argues (section 6): the static force is the
+#: transient overshoot the bearings absorb, the dynamic force the steady load the
+#: mounts carry. Deflection and strength use the sustained (dynamic) load.
+LOAD_CASE_DEFAULTS = {"bearings": "static", "mounts": "dynamic", "bearing_deflection": "dynamic",
+                      "shaft_strength": "dynamic"}
+
+#: [limits] key -> (unit, meaning)
+LIMITS = {
+    "mount_front_N": ("N", "|front engine-mount load|, eq. 134"),
+    "mount_rear_N": ("N", "|rear engine-mount load|, eq. 135"),
+    "bearing_front_N": ("N", "|front bearing load|, eq. 128"),
+    "bearing_rear_N": ("N", "|rear bearing load|, eq. 129"),
+    "bearing_front_deflection_m": ("m", "|front bearing load| / k_FB: radial room at the front bearing"),
+    "bearing_rear_deflection_m": ("m", "|rear bearing load| / k_RB: radial room at the rear bearing"),
+    "shaft_mass_kg": ("kg", "LP-shaft mass"),
+    "fan_orbit_m": ("m", "|r0| at the FBO speed, eq. 119: rub allowance at the fan"),
+    "fan_tilt_rad": ("rad", "|phi0| at the FBO speed, eq. 120: blade-tip rub from tilt"),
+}
+
+STRENGTH = {
+    "shaft_a_allowable_stress_Pa": ("Pa", "allowable von Mises stress of part A at the front bearing"),
+    "shaft_b_allowable_stress_Pa": ("Pa", "allowable von Mises stress of part B at the front bearing"),
+}
+
+DESIGN_VARIABLES = ("shaft_a_outer_radius_m", "shaft_a_wall_m", "shaft_b_outer_radius_m", "shaft_b_wall_m",
+                    "bearing_rear_stiffness_N_per_m", "bearing_front_stiffness_N_per_m", "bearing_span_m")
+
+_DESIGN_ENTRY = {
+    "lower": Field(positive=True, required=False, description="lower bound, SI"),
+    "upper": Field(positive=True, required=False, description="upper bound, SI"),
+    "frozen": Field(kind="bool", required=False, description="keep the layout file's value"),
+}
+
+SCHEMA = {
+    "name": Field(kind="str", required=False, description="constraint-set name (default: file name)"),
+    "description": Field(kind="str", required=False),
+    "objective": Table({"minimize": Field(kind="str", choices=tuple(OBJECTIVES))}),
+    "load_cases": Table({k: Field(kind="str", choices=LOAD_CASE_CHOICES, required=False, default=v)
+                         for k, v in LOAD_CASE_DEFAULTS.items()}, required=False),
+    "limits": Table({k: Field(unit=u, description=d, positive=True, required=False)
+                     for k, (u, d) in LIMITS.items()}, required=False),
+    "critical_speed": Table({
+        "max_fraction_of_redline": Field(unit="-", positive=True, required=False,
+                                         description="forward critical speed / FBO speed, upper limit"),
+        "windmill_band_rad_s": Field(kind="float_pair", unit="rad/s", positive=True, required=False,
+                                     description="windmilling speed band [lo, hi]"),
+        "windmill_separation": Field(unit="-", nonnegative=True, maximum=1.0, exclusive_maximum=True,
+                                     required=False, description="separation from the band edge, fraction"),
+        "windmill_side": Field(kind="str", choices=("below", "above", "either"), required=False,
+                               description="which side of the band the critical speed must lie"),
+    }, required=False),
+    "strength": Table({k: Field(unit=u, description=d, positive=True, required=False)
+                       for k, (u, d) in STRENGTH.items()}, required=False),
+    "design": Table({k: Table(_DESIGN_ENTRY, required=False) for k in DESIGN_VARIABLES}, required=False),
+}
+
+
+@dataclass(frozen=True)
+class ConstraintSet:
+    """A validated constraint set.
+
+    Attributes
+    ----------
+    name : set name (the file stem unless ``name`` is given)
+    source : file path; sha256 : of its bytes
+    data : the validated tree, with overrides applied and defaults filled in
+    """
+
+    name: str
+    source: str
+    sha256: str
+    data: Mapping[str, Any]
+
+    @property
+    def objective(self) -> str:
+        return self.data["objective"]["minimize"]
+
+    @property
+    def objective_unit(self) -> str:
+        return OBJECTIVES[self.objective][0]
+
+    @property
+    def load_cases(self) -> dict:
+        return {**LOAD_CASE_DEFAULTS, **self.data.get("load_cases", {})}
+
+    @property
+    def limits(self) -> dict:
+        return dict(self.data.get("limits", {}))
+
+    @property
+    def critical_speed(self) -> dict:
+        return dict(self.data.get("critical_speed", {}))
+
+    @property
+    def strength(self) -> dict:
+        return dict(self.data.get("strength", {}))
+
+    @property
+    def design(self) -> dict:
+        return {k: dict(v) for k, v in self.data.get("design", {}).items()}
+
+    def windmill_sides(self) -> tuple:
+        """The branch(es) to solve: () without a band, ("below",), ("above",) or both."""
+        side = self.critical_speed.get("windmill_side")
+        if side is None:
+            return ()
+        return ("below", "above") if side == "either" else (side,)
+
+    def flat(self) -> list[tuple[str, Any]]:
+        """Every key of the set as (dotted key, value) for reports."""
+        rows = []
+
+        def walk(node, prefix):
+            for key, value in node.items():
+                if isinstance(value, dict):
+                    walk(value, f"{prefix}{key}.")
+                else:
+                    rows.append((f"{prefix}{key}", value))
+
+        walk({k: v for k, v in self.data.items() if k not in ("name", "description")}, "")
+        return rows
+
+
+def constraints_from_dict(data: Mapping, source: str = "<dict>", sha256: str = "",
+                          default_name: str = "constraints") -> ConstraintSet:
+    """Validate a constraint tree (as parsed from TOML)."""
+    tree = validate(source, data, SCHEMA)
+    crit = tree.get("critical_speed", {})
+    if "windmill_band_rad_s" in crit and "windmill_side" not in crit:
+        raise InputError(source, "critical_speed.windmill_side", allowed='missing; required with '
+                         'windmill_band_rad_s: one of "below", "above", "either"', has_value=False)
+    for key in ("windmill_side", "windmill_separation"):
+        if key in crit and "windmill_band_rad_s" not in crit:
+            raise InputError(source, "critical_speed.windmill_band_rad_s", allowed=f"missing; required with "
+                             f"critical_speed.{key}: a list of two numbers [low, high] [rad/s]", has_value=False)
+    if "windmill_band_rad_s" in crit:
+        crit.setdefault("windmill_separation", 0.0)
+    for var, entry in tree.get("design", {}).items():
+        if entry.get("frozen") and ("lower" in entry or "upper" in entry):
+            raise InputError(source, f"design.{var}.frozen", True,
+                             "a frozen variable keeps the layout value; remove lower/upper or set frozen = false")
+        if "lower" in entry and "upper" in entry and not entry["lower"] < entry["upper"]:
+            raise InputError(source, f"design.{var}.lower", entry["lower"],
+                             f"must be less than design.{var}.upper = {entry['upper']:g}")
+    return ConstraintSet(name=tree.get("name", default_name), source=str(source), sha256=sha256, data=tree)
+
+
+def parse_override(source: str, text: str) -> tuple[str, Any]:
+    """``KEY=VALUE`` from ``--set``/``--vary``: VALUE is read as a TOML value, else as a bare string."""
+    import tomllib
+
+    if "=" not in text:
+        raise InputError(source, text, allowed="expected KEY=VALUE, e.g. limits.mount_front_N=250e3",
+                         has_value=False)
+    key, raw = (part.strip() for part in text.split("=", 1))
+    if not key:
+        raise InputError(source, text, allowed="expected KEY=VALUE with a dotted key", has_value=False)
+    try:
+        value = tomllib.loads(f"v = {raw}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = raw
+    return key, value
+
+
+def load_constraints(path, overrides: Mapping[str, Any] | None = None) -> ConstraintSet:
+    """Load and validate a constraint file; ``overrides`` maps dotted keys to values (``--set``).
+
+    Raises
+    ------
+    InputError : names the file (or ``--set``), the key, the value and what is allowed
+    """
+    path = Path(path)
+    data = load_toml(path)
+    sha = hashlib.sha256(path.read_bytes()).hexdigest()
+    source = str(path)
+    if overrides:
+        data = apply_overrides(data, overrides, f"{source} (--set)")
+        source = f"{source} (with --set {', '.join(f'{k}={v}' for k, v in overrides.items())})"
+    return constraints_from_dict(data, source=source, sha256=sha, default_name=path.stem)

@@ -1,0 +1,130 @@
+"""Results of ``sizer size``: typed objects, the JSON contract and a pandas view."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+from ..constraints import DESIGN_VARIABLES
+
+
+@dataclass(frozen=True)
+class ConstraintResult:
+    """One constraint at a design.
+
+    multiplier : d objective / d limit [objective unit per limit unit]; zero for an
+        inactive constraint (complementarity; IPOPT's barrier residue is dropped)
+    margin_percent : (limit - value)/|limit| x 100 for upper limits, (value - limit)/|limit|
+        x 100 for lower ones (|value| against U for |v| <= U); > 0 satisfied
+    """
+
+    name: str
+    value: float
+    lower: float | None
+    upper: float | None
+    unit: str
+    active: bool
+    multiplier: float
+    multiplier_unit: str
+    margin_percent: float
+    limit: float
+    limit_key: str
+    load_case: str | None
+    kind: str
+    description: str
+    physical: bool
+
+    @property
+    def violated(self) -> bool:
+        return self.margin_percent < -1e-4
+
+
+DESIGN_UNITS = {v: ("N/m" if "stiffness" in v else "m") for v in DESIGN_VARIABLES}
+DESIGN_UNITS.update({"shaft_a_inner_radius_m": "m", "shaft_b_inner_radius_m": "m"})
+
+
+@dataclass
+class SizingResult:
+    """Outcome of one sizing (one layout x one constraint set)."""
+
+    architecture: str
+    architecture_source: str
+    constraint_set: str
+    constraint_source: str
+    status: str                      # "optimal" | "infeasible" | "failed"
+    objective_name: str
+    objective_unit: str
+    objective_value: float | None
+    baseline_objective: float
+    baseline_feasible: bool
+    design: dict | None
+    baseline_design: dict
+    bounds: dict
+    constraints: list
+    baseline_constraints: list
+    metrics: Any                     # AnalysisResult at the optimum, or None
+    baseline_metrics: Any
+    solver: dict
+    windmill_side: str | None = None
+    branches: list | None = None
+    diagnosis: dict | None = None
+    raw: Any = field(default=None, repr=False)      # RawSolution, for warm starts
+    nlp: Any = field(default=None, repr=False)
+
+    @property
+    def optimal(self) -> bool:
+        return self.status == "optimal"
+
+    @property
+    def active_constraints(self) -> list:
+        return [c for c in self.constraints if c.active]
+
+    def to_dict(self) -> dict:
+        """The ``sizer size --json`` object (SI, signed)."""
+        out = {
+            "architecture": self.architecture,
+            "constraint_set": self.constraint_set,
+            "status": self.status,
+            "objective": {"name": self.objective_name, "value": self.objective_value, "unit": self.objective_unit,
+                          "baseline_value": self.baseline_objective},
+            "baseline_feasible": self.baseline_feasible,
+            "design": self.design,
+            "baseline_design": self.baseline_design,
+            "bounds": {k: {"lower": b.lower, "upper": b.upper, "frozen": b.frozen, "source": b.source}
+                       for k, b in self.bounds.items()},
+            "constraints": [_constraint_dict(c) for c in self.constraints],
+            "baseline_constraints": [_constraint_dict(c) for c in self.baseline_constraints],
+            "metrics": self.metrics.to_dict() if self.metrics is not None else None,
+            "solver": self.solver,
+            "windmill_side": self.windmill_side,
+            "sources": {"architecture": self.architecture_source, "constraint_set": self.constraint_source},
+        }
+        if self.branches is not None:
+            out["branches"] = self.branches
+        if self.diagnosis is not None:
+            out["diagnosis"] = self.diagnosis
+        return out
+
+    def constraints_frame(self):
+        """pandas DataFrame of the constraints at the optimum (SI)."""
+        import pandas as pd
+
+        return pd.DataFrame([_constraint_dict(c) for c in self.constraints])
+
+    def design_frame(self):
+        """pandas DataFrame: design variable, unit, bounds, baseline, optimum."""
+        import pandas as pd
+
+        rows = []
+        for name in list(DESIGN_VARIABLES) + ["shaft_a_inner_radius_m", "shaft_b_inner_radius_m"]:
+            b = self.bounds.get(name)
+            rows.append({"variable": name, "unit": DESIGN_UNITS[name],
+                         "lower": b.lower if b else None, "upper": b.upper if b else None,
+                         "frozen": b.frozen if b else None, "baseline": self.baseline_design[name],
+                         "optimum": self.design[name] if self.design else None})
+        return pd.DataFrame(rows)
+
+
+def _constraint_dict(c: ConstraintResult) -> dict:
+    d = asdict(c)
+    return d

@@ -1,0 +1,312 @@
+"""``size()``: solve the sizing NLP for one layout and constraint set, honestly.
+
+Only an IPOPT ``Solve_Succeeded`` whose design, re-evaluated with the numpy
+model, meets every constraint is reported as ``optimal``. When no start
+converges, an elastic problem (minimum total violation, relative to each limit)
+decides between ``infeasible`` (and says which limits must move, and how far)
+and ``failed``.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..analysis import analyze_parameters, with_design
+from ..architecture import Architecture
+from ..constraints import DESIGN_VARIABLES, ConstraintSet
+from ..errors import InputError
+from ..model import evaluate
+from .problem import IPOPT_OPTIONS, SizingNLP, extra_values, structure_key
+from .result import ConstraintResult, SizingResult
+from .rows import bounds_of, limit_of, margin_fraction, objective_value, reported_value
+
+#: relative distance to a limit under which a constraint counts as active
+ACTIVE_TOLERANCE = 1e-6
+#: relative violation a verified optimum may have (IPOPT's tolerances are far tighter)
+FEASIBILITY_TOLERANCE = 1e-6
+
+
+class ProblemCache:
+    """NLPs by structure, so sweeps and repeated solves build each NLP once."""
+
+    def __init__(self):
+        self._nlps: dict = {}
+
+    def get(self, constraints: ConstraintSet, side, reference: Architecture) -> SizingNLP:
+        key = structure_key(constraints, side)
+        if key not in self._nlps:
+            self._nlps[key] = SizingNLP(constraints, side, reference)
+        return self._nlps[key]
+
+
+def check_sizable(architecture: Architecture) -> None:
+    """The NLP's critical-speed form needs a disk-like fan (Jp >= Jt), as every turbofan fan is."""
+    p = architecture.parameters
+    if p.fan_polar_inertia_kg_m2 < p.fan_transverse_inertia_kg_m2:
+        raise InputError(architecture.source, "fan.polar_inertia_kg_m2", p.fan_polar_inertia_kg_m2,
+                         f"sizer size needs a disk-like fan, Jp >= Jt = {p.fan_transverse_inertia_kg_m2:g} "
+                         "(sizer analyze handles slender rotors)")
+
+
+def evaluate_constraints(nlp: SizingNLP, architecture, constraints, design, lam_g=None) -> list:
+    """Every row at ``design`` with the numpy model; multipliers from ``lam_g`` if given."""
+    params = with_design(architecture.parameters, design)
+    out = evaluate(params)
+    extra = extra_values(architecture, constraints)
+    results = []
+    obj_unit = constraints.objective_unit
+    for i, row in enumerate(nlp.rows):
+        limit = limit_of(row, constraints)
+        value = reported_value(row, out, design, extra)
+        margin = margin_fraction(row, value, limit)
+        active = abs(margin) <= ACTIVE_TOLERANCE
+        mult = nlp.multiplier(i, lam_g[i], limit) if (lam_g is not None and active) else 0.0
+        lower, upper = bounds_of(row, limit)
+        results.append(ConstraintResult(
+            name=row.name, value=value, lower=lower, upper=upper, unit=row.unit, active=active,
+            multiplier=float(mult), multiplier_unit=f"{obj_unit}/{row.unit}", margin_percent=100.0 * margin,
+            limit=limit, limit_key=row.limit_key, load_case=row.load_case, kind=row.kind,
+            description=row.description, physical=row.physical))
+    return results
+
+
+def _halton(n: int, dim: int) -> np.ndarray:
+    """The first n points of the Halton sequence in [0, 1)^dim (space-filling starts)."""
+    primes = [2, 3, 5, 7, 11, 13, 17, 19, 23, 29][:dim]
+    out = np.empty((n, dim))
+    for j, base in enumerate(primes):
+        for i in range(n):
+            f, r, k = 1.0, 0.0, i + 1
+            while k > 0:
+                f /= base
+                r += f * (k % base)
+                k //= base
+            out[i, j] = r
+    return out
+
+
+def start_designs(baseline: dict, bounds: dict, starts: int) -> list[dict]:
+    """The layout design plus ``starts - 1`` Halton points within the bounds (log-spaced stiffness)."""
+    designs = [dict(baseline)]
+    if starts <= 1:
+        return designs
+    free = [v for v in DESIGN_VARIABLES if not bounds[v].frozen]
+    points = _halton(starts - 1, len(free))
+    for row in points:
+        d = dict(baseline)
+        for u, v in zip(row, free):
+            lo, hi = bounds[v].lower, bounds[v].upper
+            d[v] = float(np.exp(np.log(lo) + u * (np.log(hi) - np.log(lo)))) if "stiffness" in v else lo + u * (hi - lo)
+        # keep a bore: a wall drawn thicker than its radius is clipped to 90 % of it
+        for part in ("a", "b"):
+            d[f"shaft_{part}_wall_m"] = min(d[f"shaft_{part}_wall_m"], 0.9 * d[f"shaft_{part}_outer_radius_m"])
+        designs.append(d)
+    return designs
+
+
+def _verified(nlp, architecture, constraints, raw, lbx, ubx) -> tuple[bool, list, dict]:
+    # IPOPT relaxes bounds by 1e-8 (bound_relax_factor); report the design on its bounds
+    design = nlp.design_of(np.clip(raw.x, lbx, ubx))
+    rows = evaluate_constraints(nlp, architecture, constraints, design, raw.lam_g)
+    ok = all(c.margin_percent / 100.0 >= -FEASIBILITY_TOLERANCE for c in rows)
+    return ok, rows, design
+
+
+def _solve_branch(nlp: SizingNLP, architecture, constraints, starts, warm_start=None):
+    """Solve one windmill branch from every start; returns a dict summarising it."""
+    lbx, ubx, lbg, ubg, p, bounds = nlp.numeric_bounds(architecture, constraints)
+    baseline = architecture.design()
+    attempts = []
+    t0 = time.perf_counter()
+    if warm_start is not None and warm_start.nlp is nlp and warm_start.raw is not None:
+        raw = warm_start.raw
+        attempts.append(("warm", nlp.solve(raw.x, lbx, ubx, lbg, ubg, p, raw.lam_x, raw.lam_g)))
+    else:
+        for d in start_designs(baseline, bounds, starts):
+            attempts.append(("cold", nlp.solve(nlp.start_point(d, architecture, constraints),
+                                               lbx, ubx, lbg, ubg, p)))
+    verified = []
+    for kind, raw in attempts:
+        if raw.success:
+            ok, rows, design = _verified(nlp, architecture, constraints, raw, lbx, ubx)
+            if ok:
+                verified.append((raw, rows, design))
+    if not verified and attempts and attempts[0][0] == "warm":
+        # a warm start that fails falls back to a cold start from the layout design
+        raw = nlp.solve(nlp.start_point(baseline, architecture, constraints), lbx, ubx, lbg, ubg, p)
+        attempts.append(("cold", raw))
+        if raw.success:
+            ok, rows, design = _verified(nlp, architecture, constraints, raw, lbx, ubx)
+            if ok:
+                verified.append((raw, rows, design))
+    diagnosis = None
+    if not verified:
+        diagnosis, elastic_design = _diagnose(nlp, architecture, constraints, lbx, ubx, lbg, ubg, p, baseline)
+        if diagnosis is None and elastic_design is not None:
+            # a feasible point exists: restart the NLP from it
+            raw = nlp.solve(nlp.start_point(elastic_design, architecture, constraints), lbx, ubx, lbg, ubg, p)
+            attempts.append(("elastic start", raw))
+            if raw.success:
+                ok, rows, design = _verified(nlp, architecture, constraints, raw, lbx, ubx)
+                if ok:
+                    verified.append((raw, rows, design))
+    objectives = [r.objective_scaled * nlp.objective_scale for r, _, _ in verified]
+    best = None
+    if verified:
+        best = verified[int(np.argmin(objectives))]
+    status = "optimal" if best else ("infeasible" if diagnosis else "failed")
+    chosen = best[0] if best else attempts[-1][1]
+    return {
+        "status": status, "best": best, "attempts": attempts, "objectives": objectives,
+        "diagnosis": diagnosis, "bounds": bounds, "wall_time_s": time.perf_counter() - t0, "chosen": chosen,
+    }
+
+
+def _diagnose(nlp, architecture, constraints, lbx, ubx, lbg, ubg, p, baseline):
+    """Elastic problem: which limits conflict and by how much. (None, design) if feasible."""
+    solver, phys = nlp.elastic_solver()
+    n = len(phys)
+    nx = len(DESIGN_VARIABLES)
+    weights = []
+    for i in phys:
+        limit = limit_of(nlp.rows[i], constraints)
+        if nlp.rows[i].kind == "squared_upper":
+            # a slack on sigma^2 / U^2 is twice the relative stress violation (to first order)
+            weights.append(0.5 * nlp.row_scale[i] / limit**2)
+        else:
+            weights.append(nlp.row_scale[i] / abs(limit) if limit != 0 else 1.0)
+    x0 = np.concatenate([np.clip(nlp.start_point(baseline, architecture, constraints)[:nx], lbx[:nx], ubx[:nx]),
+                         np.zeros(2 * n)])
+    m = len(nlp.rows)
+    sol = solver(x0=x0, lbx=np.concatenate([lbx[:nx], np.zeros(2 * n)]),
+                 ubx=np.concatenate([ubx[:nx], np.full(2 * n, np.inf)]),
+                 lbg=lbg[:m], ubg=ubg[:m], p=np.concatenate([p, weights]))
+    stats = solver.stats()
+    x = np.array(sol["x"]).ravel()
+    design = nlp.design_of(x[:nx])
+    if not stats.get("success", False):
+        return None, None
+    up, down = x[nx:nx + n], x[nx + n:]
+    total = float(sol["f"])
+    if total <= 1e-7:
+        return None, design
+    moves = []
+    for j, i in enumerate(phys):
+        row = nlp.rows[i]
+        slack = max(up[j], down[j])
+        if slack <= 1e-8:
+            continue
+        limit = limit_of(row, constraints)
+        s = nlp.row_scale[i]
+        if row.kind == "squared_upper":
+            required = float(np.sqrt(limit**2 + up[j] * s))
+        elif row.kind == "lower":
+            required = limit - down[j] * s
+        else:
+            required = limit + slack * s
+        moves.append({"constraint": row.name, "limit_key": row.limit_key, "unit": row.unit,
+                      "limit": limit, "required_limit": required, "change": required - limit,
+                      "change_percent": 100.0 * (required - limit) / abs(limit) if limit else None})
+    rows = evaluate_constraints(nlp, architecture, constraints, design)
+    binding = [c.name for c in rows if c.physical and c.active]
+    return {"total_relative_violation": total, "limits_to_move": moves, "binding_at_closest_design": binding,
+            "closest_design": design, "closest_constraints": [c.__dict__ for c in rows]}, design
+
+
+def size(architecture: Architecture, constraints: ConstraintSet, starts: int = 1,
+         cache: ProblemCache | None = None, warm_start: SizingResult | None = None) -> SizingResult:
+    """Size one layout against one constraint set.
+
+    Parameters
+    ----------
+    architecture : validated layout; its design is the starting point
+    constraints : validated constraint set
+    starts : 1 = the layout design only; N = plus N-1 Halton points within bounds
+    cache : reuse NLPs across calls (sweeps)
+    warm_start : a previous result on the same NLP structure to warm-start from
+
+    Returns
+    -------
+    SizingResult (status "optimal", "infeasible" or "failed")
+    """
+    if starts < 1:
+        raise InputError("--starts", "starts", starts, "a whole number >= 1")
+    check_sizable(architecture)
+    cache = cache or ProblemCache()
+    sides = constraints.windmill_sides() or (None,)
+    baseline = architecture.design()
+    base_params = architecture.parameters
+    base_out = evaluate(base_params)
+    extra = extra_values(architecture, constraints)
+    baseline_objective = objective_value(constraints, base_out, baseline, extra)
+
+    branches = []
+    for side in sides:
+        nlp = cache.get(constraints, side, architecture)
+        ws = warm_start if (warm_start is not None and warm_start.windmill_side == side) else None
+        branch = _solve_branch(nlp, architecture, constraints, starts, ws)
+        branch["side"], branch["nlp"] = side, nlp
+        branch["baseline_rows"] = evaluate_constraints(nlp, architecture, constraints, baseline)
+        branches.append(branch)
+
+    optimal = [b for b in branches if b["status"] == "optimal"]
+    if optimal:
+        chosen = min(optimal, key=lambda b: min(b["objectives"]))
+    else:
+        infeasible = [b for b in branches if b["status"] == "infeasible"]
+        chosen = (min(infeasible, key=lambda b: b["diagnosis"]["total_relative_violation"])
+                  if infeasible and len(infeasible) == len(branches) else
+                  next((b for b in branches if b["status"] == "failed"), branches[0]))
+    nlp = chosen["nlp"]
+    status = chosen["status"]
+    baseline_rows = chosen["baseline_rows"]
+    # feasible under the set if some branch's rows all hold (e.g. either side of the band)
+    baseline_feasible = any(all(c.margin_percent / 100.0 >= -FEASIBILITY_TOLERANCE for c in b["baseline_rows"])
+                            for b in branches)
+    attempts = [a for b in branches for a in b["attempts"]]
+    all_objectives = [o for b in branches for o in b["objectives"]]
+    chosen_objectives = chosen["objectives"]
+    raw = chosen["best"][0] if chosen["best"] else chosen["chosen"]
+    solver = {
+        "name": "ipopt (CasADi nlpsol, exact Hessian)",
+        "return_status": raw.return_status,
+        "iterations": raw.iterations,
+        "wall_time_s": sum(b["wall_time_s"] for b in branches),
+        "solve_wall_time_s": raw.wall_time_s,
+        "starts": sum(1 for a in attempts if a[0] in ("cold", "warm")),
+        "converged_starts": len(chosen_objectives) if len(branches) == 1 else len(all_objectives),
+        "objective_spread": (max(chosen_objectives) - min(chosen_objectives)) if chosen_objectives else None,
+        "objective_spread_relative": ((max(chosen_objectives) - min(chosen_objectives)) / abs(min(chosen_objectives))
+                                      if chosen_objectives and min(chosen_objectives) else None),
+        "total_iterations": sum(a[1].iterations for a in attempts),
+        "warm_started": any(a[0] == "warm" for a in attempts),
+        "options": dict(IPOPT_OPTIONS),
+    }
+    design = rows = metrics = None
+    objective = None
+    if status == "optimal":
+        raw, rows, design = chosen["best"]
+        metrics = analyze_parameters(with_design(base_params, design), architecture.name)
+        objective = objective_value(constraints, evaluate(with_design(base_params, design)), design, extra)
+    else:
+        rows = (evaluate_constraints(nlp, architecture, constraints, chosen["diagnosis"]["closest_design"])
+                if chosen["diagnosis"] else baseline_rows)
+    branch_summary = None
+    if len(branches) > 1:
+        branch_summary = [{"windmill_side": b["side"], "status": b["status"],
+                           "objective_value": min(b["objectives"]) if b["objectives"] else None,
+                           "return_status": (b["best"][0] if b["best"] else b["chosen"]).return_status,
+                           "chosen": b is chosen} for b in branches]
+    return SizingResult(
+        architecture=architecture.name, architecture_source=architecture.source,
+        constraint_set=constraints.name, constraint_source=constraints.source,
+        status=status, objective_name=constraints.objective, objective_unit=constraints.objective_unit,
+        objective_value=objective, baseline_objective=baseline_objective, baseline_feasible=baseline_feasible,
+        design=design, baseline_design=baseline, bounds=chosen["bounds"], constraints=rows,
+        baseline_constraints=baseline_rows, metrics=metrics,
+        baseline_metrics=analyze_parameters(base_params, architecture.name), solver=solver,
+        windmill_side=chosen["side"], branches=branch_summary, diagnosis=chosen["diagnosis"],
+        raw=raw if status == "optimal" else None, nlp=nlp,
+    )
