@@ -143,6 +143,10 @@ def main(argv=None) -> int:
     except InputError as exc:
         sys.stderr.write(f"sizer {args.command}: error: {exc.message}\n")
         return EXIT_INPUT
+    except BrokenPipeError:
+        # the reader (head, less) went away; nothing left to say
+        sys.stderr.close()
+        return EXIT_OK
     except KeyboardInterrupt:
         sys.stderr.write(f"sizer {args.command}: interrupted; no output file was changed\n")
         return 130

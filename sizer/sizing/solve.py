@@ -265,8 +265,7 @@ def size(architecture: Architecture, constraints: ConstraintSet, starts: int = 1
     # feasible under the set if some branch's rows all hold (e.g. either side of the band)
     baseline_feasible = any(all(c.margin_percent / 100.0 >= -FEASIBILITY_TOLERANCE for c in b["baseline_rows"])
                             for b in branches)
-    attempts = [a for b in branches for a in b["attempts"]]
-    all_objectives = [o for b in branches for o in b["objectives"]]
+    attempts = chosen["attempts"]
     chosen_objectives = chosen["objectives"]
     raw = chosen["best"][0] if chosen["best"] else chosen["chosen"]
     solver = {
@@ -276,11 +275,11 @@ def size(architecture: Architecture, constraints: ConstraintSet, starts: int = 1
         "wall_time_s": sum(b["wall_time_s"] for b in branches),
         "solve_wall_time_s": raw.wall_time_s,
         "starts": sum(1 for a in attempts if a[0] in ("cold", "warm")),
-        "converged_starts": len(chosen_objectives) if len(branches) == 1 else len(all_objectives),
+        "converged_starts": len(chosen_objectives),
         "objective_spread": (max(chosen_objectives) - min(chosen_objectives)) if chosen_objectives else None,
         "objective_spread_relative": ((max(chosen_objectives) - min(chosen_objectives)) / abs(min(chosen_objectives))
                                       if chosen_objectives and min(chosen_objectives) else None),
-        "total_iterations": sum(a[1].iterations for a in attempts),
+        "total_iterations": sum(a[1].iterations for b in branches for a in b["attempts"]),
         "warm_started": any(a[0] == "warm" for a in attempts),
         "options": dict(IPOPT_OPTIONS),
     }
@@ -296,6 +295,7 @@ def size(architecture: Architecture, constraints: ConstraintSet, starts: int = 1
     branch_summary = None
     if len(branches) > 1:
         branch_summary = [{"windmill_side": b["side"], "status": b["status"],
+                           "converged_starts": len(b["objectives"]),
                            "objective_value": min(b["objectives"]) if b["objectives"] else None,
                            "return_status": (b["best"][0] if b["best"] else b["chosen"]).return_status,
                            "chosen": b is chosen} for b in branches]
