@@ -1,0 +1,63 @@
+"""Shared fixtures: the repository root, the two NSA layout files and helpers to edit them.
+
+The suite stands alone: every reference number lives in the test files with its
+source; nothing outside this repository is read.
+"""
+
+from __future__ import annotations
+
+import copy
+import tomllib
+from pathlib import Path
+
+import pytest
+
+REPO_ROOT = Path(__file__).resolve().parent.parent
+LAYOUTS = {
+    "NSA-1HPT": REPO_ROOT / "architectures" / "nsa_1hpt.toml",
+    "NSA-2HPT": REPO_ROOT / "architectures" / "nsa_2hpt.toml",
+}
+
+
+@pytest.fixture(scope="session")
+def repo_root() -> Path:
+    return REPO_ROOT
+
+
+@pytest.fixture(scope="session")
+def nsa_1hpt_path() -> Path:
+    return LAYOUTS["NSA-1HPT"]
+
+
+@pytest.fixture(scope="session")
+def nsa_2hpt_path() -> Path:
+    return LAYOUTS["NSA-2HPT"]
+
+
+@pytest.fixture(scope="session")
+def layout_paths() -> dict:
+    """Engine name -> layout file."""
+    return dict(LAYOUTS)
+
+
+@pytest.fixture(scope="session")
+def _layout_trees() -> dict:
+    return {name: tomllib.loads(path.read_text(encoding="utf-8")) for name, path in LAYOUTS.items()}
+
+
+@pytest.fixture
+def layout_dict(_layout_trees):
+    """Function engine name -> a fresh, editable copy of the parsed layout file."""
+
+    def make(name: str = "NSA-1HPT") -> dict:
+        return copy.deepcopy(_layout_trees[name])
+
+    return make
+
+
+@pytest.fixture(scope="session")
+def nsa_architectures() -> dict:
+    """Engine name -> validated Architecture (loaded once per session)."""
+    from sizer import load_architecture
+
+    return {name: load_architecture(path) for name, path in LAYOUTS.items()}
