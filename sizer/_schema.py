@@ -117,7 +117,11 @@ def check_value(source, key, value, spec: Field):
         if (spec.positive and value[0] <= 0) or (spec.nonnegative and value[0] < 0):
             raise bad
         return [float(v) for v in value]
-    if not _is_number(value) or not math.isfinite(value):
+    try:
+        finite = _is_number(value) and math.isfinite(value)
+    except OverflowError:  # an integer too large for a float
+        finite = False
+    if not finite:
         raise bad
     if spec.kind == "int" and not (isinstance(value, int) or float(value).is_integer()):
         raise bad

@@ -176,6 +176,7 @@ class Architecture:
     fan: fan_model.FanMassProperties
     parameters: RotorParameters
     description: str = ""
+    raw: Mapping[str, Any] | None = None   # the parsed file before validation (what-if re-validates it)
 
     @property
     def fan_method(self) -> str:
@@ -221,8 +222,9 @@ def _check(condition, source, key, value, allowed):
 
 def _resolve_fan(source, data):
     fan, rotor, shaft = data["fan"], data["rotor"], data["shaft"]
-    _check(fan["airfoils_lost"] < fan["airfoil_count"], source, "fan.airfoils_lost", fan["airfoils_lost"],
-           f"must be less than fan.airfoil_count = {fan['airfoil_count']}")
+    _check(fan["airfoil_count"] - fan["airfoils_lost"] >= 3, source, "fan.airfoils_lost", fan["airfoils_lost"],
+           f"at least 3 airfoils must remain of fan.airfoil_count = {fan['airfoil_count']} (eqs. 88-94 spread the "
+           "remaining airfoils evenly round the hub)")
     common = dict(airfoil_mass_kg=fan["airfoil_mass_kg"], airfoil_count=fan["airfoil_count"],
                   airfoils_lost=fan["airfoils_lost"], airfoil_length_m=fan["airfoil_length_m"],
                   airfoil_cm_fraction=fan["airfoil_cm_fraction"])
@@ -240,12 +242,14 @@ def _resolve_fan(source, data):
         _check(2 * (hub["D2_m"] + hub["D4_m"]) < hub["D1_m"], source, "fan.hub.D1_m", hub["D1_m"],
                "hub length must exceed the four recesses, 2 (D2 + D4)")
         props = fan_model.geometry_fan(hub=dict(hub), airfoil_width_m=fan["airfoil_width_m"], **common)
-        _check(props.hub_mass_kg > 0 and props.transverse_inertia_kg_m2 > 0, source, "fan.hub", "...",
-               "hub geometry gives a non-positive mass or inertia")
+        if not (props.hub_mass_kg > 0 and props.transverse_inertia_kg_m2 > 0):
+            raise InputError(source, "fan.hub", allowed=f"the recesses remove more than the hub: hub mass "
+                             f"{props.hub_mass_kg:.4g} kg; check R1..R3 and D1..D4", has_value=False)
         return props, None
     ref = fan["reference"]
-    _check(ref["airfoils_lost"] < ref["airfoil_count"], source, "fan.reference.airfoils_lost",
-           ref["airfoils_lost"], f"must be less than fan.reference.airfoil_count = {ref['airfoil_count']}")
+    _check(ref["airfoil_count"] - ref["airfoils_lost"] >= 3, source, "fan.reference.airfoils_lost",
+           ref["airfoils_lost"], f"at least 3 airfoils must remain of fan.reference.airfoil_count = "
+           f"{ref['airfoil_count']}")
     for part in ("a", "b"):
         _check(ref[f"shaft_{part}_inner_radius_m"] < ref[f"shaft_{part}_outer_radius_m"], source,
                f"fan.reference.shaft_{part}_inner_radius_m", ref[f"shaft_{part}_inner_radius_m"],
@@ -317,7 +321,7 @@ def architecture_from_dict(data: Mapping, source: str = "<dict>", sha256: str = 
         mounts=MountGeometry(**mounts),
     )
     return Architecture(name=tree["name"], source=str(source), sha256=sha256, data=tree, fan=fan_props,
-                        parameters=params, description=tree.get("description", ""))
+                        parameters=params, description=tree.get("description", ""), raw=copy.deepcopy(dict(data)))
 
 
 def load_architecture(path, overrides: Mapping[str, Any] | None = None) -> Architecture:

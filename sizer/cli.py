@@ -106,6 +106,109 @@ def _cmd_size(args) -> int:
     return {"optimal": EXIT_OK, "infeasible": EXIT_INFEASIBLE}.get(result.status, EXIT_SOLVER_FAILED)
 
 
+class Progress:
+    """A one-line progress bar on stderr, shown once a job has run for a second.
+
+    Shown on a terminal, or always when SIZER_PROGRESS=1; never on stdout, so
+    ``--json`` output stays clean.
+    """
+
+    def __init__(self, label: str, stream=None):
+        import os
+        import time
+
+        self.stream = stream or sys.stderr
+        self.enabled = os.environ.get("SIZER_PROGRESS") == "1" or (
+            os.environ.get("SIZER_PROGRESS") != "0" and hasattr(self.stream, "isatty") and self.stream.isatty())
+        self.label = label
+        self.start = time.perf_counter()
+        self.shown = False
+        self._time = time.perf_counter
+
+    def __call__(self, done: int, total: int) -> None:
+        if not self.enabled:
+            return
+        elapsed = self._time() - self.start
+        if elapsed < 1.0 and done < total:
+            return
+        if elapsed < 1.0 and not self.shown:
+            return
+        width = 30
+        filled = int(width * done / total)
+        eta = elapsed / done * (total - done) if done else 0.0
+        self.stream.write(f"\r{self.label} [{'#' * filled}{'.' * (width - filled)}] {done}/{total} "
+                          f"{elapsed:5.1f} s, {eta:4.1f} s left ")
+        self.stream.flush()
+        self.shown = True
+        if done >= total:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
+def _check_output(path):
+    from .reports._atomic import check_output_path
+
+    return check_output_path(path, "workbook")
+
+
+def _cmd_trade(args) -> int:
+    from .architecture import load_architecture
+    from .constraints import load_constraints
+    from .studies import default_inputs, trade_study
+
+    out = _check_output(args.output)
+    if args.starts < 1:
+        raise InputError("--starts", "starts", args.starts, "a whole number >= 1")
+    default_layouts, default_sets = (None, None)
+    if not args.architectures or not args.constraints:
+        default_layouts, default_sets = default_inputs()
+    layouts = [load_architecture(p) for p in (args.architectures or default_layouts)]
+    sets = [load_constraints(p) for p in (args.constraints or default_sets)]
+    study = trade_study(layouts, sets, starts=args.starts, progress=Progress("trade study"))
+    from .reports.excel import write_trade_workbook
+
+    write_trade_workbook(study, out, embed_plots=args.embed_plots)
+    if args.json:
+        print_json(study.to_dict())
+    else:
+        from .reports.text import trade_report
+
+        print(trade_report(study, out))
+    statuses = {c.status for c in study.cases}
+    return EXIT_OK if statuses == {"optimal"} else (EXIT_INFEASIBLE if "infeasible" in statuses else
+                                                   EXIT_SOLVER_FAILED)
+
+
+def _cmd_whatif(args) -> int:
+    from .architecture import load_architecture
+    from .constraints import load_constraints
+    from .studies import parse_vary, whatif_study
+
+    out = _check_output(args.output) if args.output else None
+    if not args.vary:
+        raise InputError("--vary", allowed="give at least one --vary KEY=START:STOP:N", has_value=False)
+    if len(args.vary) > 2:
+        raise InputError("--vary", allowed="at most two --vary keys (a grid)", has_value=False)
+    if args.workers < 1:
+        raise InputError("--workers", "workers", args.workers, "a whole number >= 1")
+    cons_over, arch_over = _split_overrides(args.set)
+    arch = load_architecture(args.architecture, arch_over)
+    cons = load_constraints(args.constraints, cons_over)
+    axes = [parse_vary(v, arch) for v in args.vary]
+    study = whatif_study(arch, cons, axes, workers=args.workers, progress=Progress("what-if"))
+    if out is not None:
+        from .reports.excel import write_whatif_workbook
+
+        write_whatif_workbook(study, out)
+    if args.json:
+        print_json(study.to_dict())
+    else:
+        from .reports.text import whatif_report
+
+        print(whatif_report(study, out))
+    return EXIT_OK
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="sizer", description="Fan blade-off sizing of turbofan LP-rotor architectures.")
     from . import __version__
@@ -132,6 +235,31 @@ def build_parser() -> argparse.ArgumentParser:
                    help="multistart: the layout design plus N-1 space-filling points (default 1)")
     p.add_argument("--json", action="store_true", help="one JSON object on stdout (SI, signed)")
     p.set_defaults(func=_cmd_size)
+
+    p = sub.add_parser("trade", help="trade study: every layout under every constraint set, to Excel",
+                       description="With no files: the shipped NSA-1HPT and NSA-2HPT layouts under every "
+                                   "constraint set in ./constraints, written to outputs/trade_study.xlsx.")
+    p.add_argument("architectures", nargs="*", help="layout files (default: architectures/nsa_1hpt.toml and "
+                                                    "nsa_2hpt.toml)")
+    p.add_argument("-c", "--constraints", action="append", metavar="CONS.toml",
+                   help="constraint file; repeatable (default: every constraints/*.toml)")
+    p.add_argument("-o", "--output", default="outputs/trade_study.xlsx", help="workbook path "
+                                                                               "(default outputs/trade_study.xlsx)")
+    p.add_argument("--starts", type=int, default=1, metavar="N", help="multistart per case (default 1)")
+    p.add_argument("--embed-plots", action="store_true", help="add a Plots sheet with the matplotlib figures")
+    p.add_argument("--json", action="store_true", help='print {"cases": [one sizer size --json object per case]}')
+    p.set_defaults(func=_cmd_trade)
+
+    p = sub.add_parser("whatif", help="sweep a constraint or layout key (or a grid of two) with warm starts")
+    p.add_argument("architecture", help="layout file")
+    p.add_argument("-c", "--constraints", required=True, help="constraint file")
+    p.add_argument("--vary", action="append", metavar="KEY=START:STOP:N",
+                   help="key to sweep (a --set path or a layout key), N >= 2 points; give two for a grid")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE", help="fixed override, as for sizer size")
+    p.add_argument("-o", "--output", metavar="PATH.xlsx", help="also write a workbook")
+    p.add_argument("--workers", type=int, default=1, metavar="N", help="processes to run the points in")
+    p.add_argument("--json", action="store_true", help='print {"varied": [...], "points": [...]}')
+    p.set_defaults(func=_cmd_whatif)
     return parser
 
 

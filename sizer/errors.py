@@ -3,6 +3,17 @@
 from __future__ import annotations
 
 
+def _toml_repr(value) -> str:
+    """A value as the user wrote it in TOML (true/false, "text", numbers), shortened if huge."""
+    if isinstance(value, bool):
+        text = "true" if value else "false"
+    elif isinstance(value, str):
+        text = '"' + value.replace('"', '\\"') + '"'
+    else:
+        text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
 class InputError(Exception):
     """A mistake in a user's input file or command line (exit code 2)."""
 
@@ -20,5 +31,5 @@ class InputError(Exception):
         if self.key is not None:
             where += f": {self.key}"
             if self.has_value:
-                where += f" = {self.value!r}"
+                where += f" = {_toml_repr(self.value)}"
         return f"{where}: {self.allowed}" if self.allowed else where

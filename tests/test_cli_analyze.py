@@ -57,7 +57,10 @@ BAD_FILES = [
     ("boolean-for-number", "engine_mass_kg = 3161.0", "engine_mass_kg = true", "mounts.engine_mass_kg",
      ["a number", "> 0"]),
     ("all-airfoils-lost", "airfoils_lost = 2 ", "airfoils_lost = 18 ", "fan.airfoils_lost",
-     ["must be less than fan.airfoil_count"]),
+     ["at least 3 airfoils must remain", "fan.airfoil_count = 18"]),
+    # eqs. 88-94 spread the remaining airfoils evenly: two left is not a round fan
+    ("two-airfoils-left", "airfoils_lost = 2 ", "airfoils_lost = 16 ", "fan.airfoils_lost",
+     ["at least 3 airfoils must remain"]),
 ]
 
 
@@ -82,9 +85,6 @@ def test_bad_layout_file(nsa_1hpt_path, tmp_path, capsys, case_id, old, new, key
     _assert_one_line_error(captured.err, bad, key, phrases)
 
 
-@pytest.mark.xfail(strict=True, raises=OverflowError, reason="package bug: sizer/_schema.py check_value calls math.isfinite on a TOML "
-                   "integer too large for a float and raises OverflowError (traceback, exit 1) instead of "
-                   "InputError (exit 2)")
 def test_huge_integer_is_an_input_error(nsa_1hpt_path, tmp_path, capsys):
     bad = tmp_path / "huge.toml"
     bad.write_text(_edit(nsa_1hpt_path.read_text(encoding="utf-8"), "overhang_m = 0.6506",

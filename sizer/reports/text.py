@@ -182,3 +182,43 @@ def sizing_report(result) -> str:
             lines.append("  in conflict with the limits binding at that design: "
                          + ", ".join(d["binding_at_closest_design"]))
     return "\n".join(lines)
+
+
+def trade_report(study, path) -> str:
+    """Short terminal summary of a trade study: one line per case."""
+    lines = [f"Trade study: {len(study.cases)} cases ({', '.join(a.name for a in study.architectures)} x "
+             f"{', '.join(c.name for c in study.constraint_sets)})", ""]
+    lines.append(f"  {'constraint set':<18} {'layout':<10} {'status':<11} {'objective':<18} {'layout':>12} "
+                 f"{'optimum':>12} {'change':>8}  active constraints")
+    for c in study.cases:
+        unit = _shown(1.0, c.objective_unit)[1]
+        base = _fmt(c.baseline_objective, c.objective_unit)
+        optv = _fmt(c.objective_value, c.objective_unit) if c.optimal else "-"
+        change = f"{100 * (c.objective_value - c.baseline_objective) / c.baseline_objective:+.1f}%" if c.optimal else "-"
+        active = ", ".join(x.name for x in c.active_constraints if x.physical) if c.optimal else c.status
+        lines.append(f"  {c.constraint_set:<18} {c.architecture:<10} {c.status:<11} "
+                     f"{c.objective_name + ' [' + unit + ']':<18} {base:>12} {optv:>12} {change:>8}  {active}")
+    lines.append("")
+    lines.append(f"Workbook: {path}")
+    return "\n".join(lines)
+
+
+def whatif_report(study, path) -> str:
+    """Terminal table of a what-if sweep: varied values, status, objective, active constraints."""
+    first = study.points[0].result
+    unit = _shown(1.0, first.objective_unit)[1]
+    keys = [a.key for a in study.axes]
+    lines = [f"What-if: {study.architecture.name} under '{study.constraints.name}', {len(study.points)} points "
+             f"in {study.wall_time_s:.2f} s ({study.workers} worker{'s' if study.workers > 1 else ''})", ""]
+    lines.append("  " + " ".join(f"{k:>28}" for k in keys) + f" {'status':>11} {first.objective_name + ' [' + unit + ']':>24}"
+                 "  active constraints")
+    for p in study.points:
+        r = p.result
+        vals = " ".join(f"{p.values[k]:>28.6g}" for k in keys)
+        obj = _fmt(r.objective_value, r.objective_unit) if r.optimal else "-"
+        active = ", ".join(x.name for x in r.active_constraints if x.physical) if r.optimal else ""
+        lines.append(f"  {vals} {r.status:>11} {obj:>24}  {active}")
+    if path:
+        lines.append("")
+        lines.append(f"Workbook: {path}")
+    return "\n".join(lines)

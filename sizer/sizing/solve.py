@@ -29,13 +29,17 @@ FEASIBILITY_TOLERANCE = 1e-6
 
 
 class ProblemCache:
-    """NLPs by structure, so sweeps and repeated solves build each NLP once."""
+    """NLPs by layout and constraint structure, so sweeps and repeated solves build each NLP once.
+
+    The layout is part of the key because its design sets the NLP's scaling and
+    therefore IPOPT's path: a case gives the same answer whatever else is cached.
+    """
 
     def __init__(self):
         self._nlps: dict = {}
 
     def get(self, constraints: ConstraintSet, side, reference: Architecture) -> SizingNLP:
-        key = structure_key(constraints, side)
+        key = (reference.name, reference.source, structure_key(constraints, side))
         if key not in self._nlps:
             self._nlps[key] = SizingNLP(constraints, side, reference)
         return self._nlps[key]

@@ -1,0 +1,224 @@
+"""What-if sweeps: one constraint-file or layout key (or a grid of two), warm-started.
+
+Each point re-solves the same NLP (limits and layout parameters are solve-time
+inputs) from its neighbour's solution. With ``workers > 1`` the points are split
+into contiguous blocks, one per process; each block warm-starts within itself
+and its first point starts from the layout design.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .._schema import Field, Table
+from ..architecture import Architecture, _top_schema, apply_overrides, architecture_from_dict
+from ..constraints import SCHEMA as CONSTRAINT_SCHEMA
+from ..constraints import ConstraintSet, constraints_from_dict
+from ..errors import InputError
+from ..sizing import ProblemCache, size
+
+
+@dataclass(frozen=True)
+class SweepAxis:
+    """One varied key: ``values`` from START to STOP in N even steps."""
+
+    key: str
+    target: str            # "constraints" | "layout"
+    values: tuple
+    unit: str
+
+
+def _field_at(schema, dotted: str):
+    node: Any = schema
+    for part in dotted.split("."):
+        if isinstance(node, Table):
+            node = node.fields
+        if not isinstance(node, dict) or part not in node:
+            return None
+        node = node[part]
+    return node
+
+
+def parse_vary(text: str, architecture: Architecture) -> SweepAxis:
+    """``KEY=START:STOP:N`` -> SweepAxis, or InputError (exit 2) naming what is wrong."""
+    src = "--vary"
+    if "=" not in text:
+        raise InputError(src, text, allowed="expected KEY=START:STOP:N, e.g. limits.mount_rear_N=150e3:400e3:11",
+                         has_value=False)
+    key, spec = (s.strip() for s in text.split("=", 1))
+    root = key.split(".")[0]
+    layout_schema = _top_schema(architecture.fan_method)
+    if root in CONSTRAINT_SCHEMA:
+        target, spec_field = "constraints", _field_at(CONSTRAINT_SCHEMA, key)
+    elif root in layout_schema:
+        target, spec_field = "layout", _field_at(layout_schema, key)
+    else:
+        spec_field = None
+        target = ""
+    if not isinstance(spec_field, Field) or spec_field.kind not in ("float", "int"):
+        raise InputError(src, key, allowed="not a numeric key of the constraint file (limits.*, critical_speed.*, "
+                         "strength.*, design.<var>.lower/upper) or of the layout (rotor.*, shaft.*, bearings.*, "
+                         "fan.*, mounts.*)", has_value=False)
+    parts = spec.split(":")
+    if len(parts) != 3:
+        raise InputError(src, key, spec, "expected START:STOP:N")
+    try:
+        start, stop = float(parts[0]), float(parts[1])
+        n = int(parts[2])
+    except ValueError:
+        raise InputError(src, key, spec, "START and STOP must be numbers and N a whole number") from None
+    if not (math.isfinite(start) and math.isfinite(stop)):
+        raise InputError(src, key, spec, "START and STOP must be finite")
+    if n < 2:
+        raise InputError(src, key, spec, "N must be at least 2 points")
+    if start == stop:
+        raise InputError(src, key, spec, "START and STOP must differ for a sweep")
+    values = tuple(float(v) for v in np.linspace(start, stop, n))
+    if spec_field.kind == "int":
+        values = tuple(float(round(v)) for v in values)
+    return SweepAxis(key, target, values, spec_field.unit)
+
+
+@dataclass
+class WhatIfPoint:
+    values: dict
+    result: Any            # SizingResult
+    index: tuple
+
+    def to_dict(self) -> dict:
+        r = self.result
+        return {"values": dict(self.values), "status": r.status,
+                "objective": {"name": r.objective_name, "value": r.objective_value, "unit": r.objective_unit},
+                "design": r.design,
+                "constraints": [{"name": c.name, "value": c.value, "lower": c.lower, "upper": c.upper,
+                                 "unit": c.unit, "active": c.active, "multiplier": c.multiplier,
+                                 "margin_percent": c.margin_percent, "limit": c.limit, "limit_key": c.limit_key}
+                                for c in r.constraints],
+                "solver": {k: r.solver[k] for k in ("return_status", "iterations", "solve_wall_time_s",
+                                                    "warm_started")}}
+
+
+@dataclass
+class WhatIfStudy:
+    architecture: Any
+    constraints: Any
+    axes: list
+    points: list = field(default_factory=list)
+    wall_time_s: float = 0.0
+    workers: int = 1
+    provenance: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        """The ``sizer whatif --json`` object; points in sweep order."""
+        return {"varied": [a.key for a in self.axes], "points": [p.to_dict() for p in self.points]}
+
+
+def _grid(axes) -> list[tuple]:
+    if len(axes) == 1:
+        return [(i,) for i in range(len(axes[0].values))]
+    return [(i, j) for i in range(len(axes[0].values)) for j in range(len(axes[1].values))]
+
+
+def _inputs_at(base_arch_data, base_cons_data, arch, cons, axes, index):
+    arch_over, cons_over = {}, {}
+    for axis, i in zip(axes, index):
+        value = axis.values[i]
+        (arch_over if axis.target == "layout" else cons_over)[axis.key] = value
+    a = arch if not arch_over else architecture_from_dict(
+        apply_overrides(base_arch_data, arch_over, arch.source), arch.source, arch.sha256)
+    c = cons if not cons_over else constraints_from_dict(
+        apply_overrides(base_cons_data, cons_over, cons.source), cons.source, cons.sha256, cons.name)
+    values = {axis.key: axis.values[i] for axis, i in zip(axes, index)}
+    return a, c, values
+
+
+def _neighbour(previous: dict, index: tuple):
+    """The solved grid neighbour to warm-start from: the previous point on the row, else
+    the point below it in the previous row."""
+    if len(index) == 1:
+        return previous.get((index[0] - 1,))
+    i, j = index
+    return previous.get((i, j - 1)) or previous.get((i - 1, j))
+
+
+def _solve_block(arch, cons, axes, indices, progress=None):
+    """Solve a contiguous block of grid points, each warm-started from the previous one."""
+    base_arch = copy.deepcopy(dict(arch.raw))
+    base_cons = copy.deepcopy(dict(cons.data))
+    cache = ProblemCache()
+    out = []
+    previous = {}
+    for k, index in enumerate(indices):
+        a, c, values = _inputs_at(base_arch, base_cons, arch, cons, axes, index)
+        neighbour = _neighbour(previous, index)
+        result = size(a, c, cache=cache, warm_start=neighbour if neighbour and neighbour.optimal else None)
+        previous[index] = result
+        out.append(WhatIfPoint(values, result, index))
+        if progress:
+            progress(k + 1)
+    return out
+
+
+def _worker(payload):
+    arch, cons, axes, indices = payload
+    points = _solve_block(arch, cons, axes, indices)
+    for p in points:           # what crosses the process boundary: no CasADi objects
+        p.result.nlp = None
+        p.result.raw = None
+    return points
+
+
+def whatif_study(architecture: Architecture, constraints: ConstraintSet, axes: list[SweepAxis],
+                 workers: int = 1, progress=None) -> WhatIfStudy:
+    """Sweep one or two keys; every grid point is sized, and none is dropped.
+
+    Parameters
+    ----------
+    axes : one or two SweepAxis (from :func:`parse_vary`); two make a grid
+    workers : processes to run the points in (contiguous blocks)
+    progress : optional callable(done, total), called in the main process
+    """
+    if not 1 <= len(axes) <= 2:
+        raise InputError("--vary", allowed="give one --vary for a sweep or two for a grid")
+    if len(axes) == 2 and axes[0].key == axes[1].key:
+        raise InputError("--vary", axes[1].key, allowed="the two --vary keys must differ", has_value=False)
+    if workers < 1:
+        raise InputError("--workers", "workers", workers, "a whole number >= 1")
+    indices = _grid(axes)
+    # the first point validates the inputs (a bad value gives exit 2 before any solve)
+    for corner in (indices[0], indices[-1]):
+        _inputs_at(copy.deepcopy(dict(architecture.raw)), copy.deepcopy(dict(constraints.data)), architecture,
+                   constraints, axes, corner)
+    t0 = time.perf_counter()
+    study = WhatIfStudy(architecture, constraints, list(axes), workers=workers)
+    total = len(indices)
+    if workers == 1 or total < 2 * workers:
+        study.points = _solve_block(architecture, constraints, axes, indices,
+                                    (lambda k: progress(k, total)) if progress else None)
+        study.workers = 1
+    else:
+        import multiprocessing as mp
+
+        size_ = math.ceil(total / workers)
+        blocks = [indices[i:i + size_] for i in range(0, total, size_)]
+        ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else mp.get_context()
+        with ctx.Pool(len(blocks)) as pool:
+            done = 0
+            for block_points in pool.imap(_worker, [(architecture, constraints, axes, b) for b in blocks]):
+                study.points.extend(block_points)
+                done += len(block_points)
+                if progress:
+                    progress(done, total)
+    study.wall_time_s = time.perf_counter() - t0
+    from .trade import provenance
+
+    study.provenance = provenance([architecture], [constraints],
+                                  {"varied": [f"{a.key} = {a.values[0]:g} .. {a.values[-1]:g} ({len(a.values)} points)"
+                                              for a in axes], "workers": study.workers})
+    return study
