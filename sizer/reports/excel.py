@@ -203,11 +203,7 @@ def _write_summary(wb, study):
     for j in range(len(cases)):
         ws.column_dimensions[get_column_letter(3 + j)].width = 19
     ws.sheet_view.zoomScale = 90
-    ws.page_setup.orientation = "landscape"
-    ws.page_setup.fitToWidth = 1
-    ws.page_setup.fitToHeight = 0
-    ws.sheet_properties.pageSetUpPr.fitToPage = True
-    ws.print_title_rows = f"{header}:{header + 1}"
+    _landscape(ws, f"{header}:{header + 1}")
     return ws
 
 
@@ -248,8 +244,18 @@ def _constraint_table(ws, start_row, cases, label_cols):
     return r
 
 
+def _landscape(ws, title_rows=None):
+    ws.page_setup.orientation = "landscape"
+    ws.page_setup.fitToWidth = 1
+    ws.page_setup.fitToHeight = 0
+    ws.sheet_properties.pageSetUpPr.fitToPage = True
+    if title_rows:
+        ws.print_title_rows = title_rows
+
+
 def _write_constraints(wb, cases, title="Constraints"):
     ws = wb.create_sheet(title)
+    _landscape(ws, "4:4")
     ws["A1"] = "Constraints at the optimum (at the least-violation design for infeasible cases)"
     ws["A1"].font = TITLE
     ws["A2"] = ("Red: violated (margin < 0). Amber: active (at its limit). d objective / d limit: how much the "
@@ -259,12 +265,13 @@ def _write_constraints(wb, cases, title="Constraints"):
                       ["layout", "constraint set", "status"])
     ws.freeze_panes = "D5"
     _fit_columns(ws, {"A": 12, "B": 16, "C": 11, "D": 38, "E": 10, "F": 13, "G": 12, "H": 12, "I": 7,
-                      "J": 10, "K": 8, "L": 16, "M": 12, "N": 38, "O": 60})
+                      "J": 10, "K": 8, "L": 16, "M": 12, "N": 36, "O": 44})
     return ws
 
 
 def _write_design(wb, cases):
     ws = wb.create_sheet("Design")
+    _landscape(ws, "3:3")
     ws["A1"] = "Design variables: bounds, layout (thesis) design and optimum"
     ws["A1"].font = TITLE
     cols = ["layout", "constraint set", "variable", "unit", "lower", "upper", "bound source", "frozen",
@@ -330,7 +337,7 @@ def _line_series(ws, xcol, ycol, r0, r1, title, color=None, dash=None, marker=No
 
 
 #: charts sit in a grid of two per row at the top of a sheet; their data below
-_CHART_ROWS = 21
+_CHART_ROWS = 26
 _CHART_COLS = 8
 
 
@@ -346,10 +353,8 @@ def _chart_print_setup(ws, n_charts: int) -> None:
     """Print (and PDF) the chart grid, one pair of charts per row, landscape; the data stay in the sheet."""
     last_row = 2 + ((n_charts + 1) // 2) * _CHART_ROWS
     ws.print_area = f"A1:{get_column_letter(2 * _CHART_COLS)}{last_row}"
-    ws.page_setup.orientation = "landscape"
-    ws.page_setup.fitToWidth = 1
-    ws.page_setup.fitToHeight = 0
-    ws.sheet_properties.pageSetUpPr.fitToPage = True
+    _landscape(ws)
+    ws.page_setup.fitToHeight = 1   # the whole chart grid on one page: no chart split by a page break
     ws.cell(row=last_row + 2, column=1, value="Chart data (one block per case):").font = BOLD
 
 
@@ -360,7 +365,8 @@ def _case_analysis(case):
 def _write_campbell(wb, cases, points=121):
     ws = wb.create_sheet("Campbell")
     ws["A1"] = ("Campbell diagram per case at the optimum (layout design where there is none): whirl frequency "
-                "|lambda| of the four branches of eq. 115 against spin speed, with the 1x line.")
+                "|lambda| of the four branches of eq. 115 against spin speed, with the 1x line. The upper branches "
+                "(above 1000 rad/s) are off the charts' scale; their values are in the tables below.")
     ws["A1"].font = BOLD
     row0 = _data_start_row(len(cases))
     col = 1
@@ -402,7 +408,7 @@ def _write_campbell(wb, cases, points=121):
         chart = ScatterChart()
         chart.title = f"Campbell: {case.architecture}, {case.constraint_set} ({which})"
         chart.style = 13
-        chart.height, chart.width = 10, 19
+        chart.height, chart.width = 12.5, 19
         _axis_titles(chart, "spin speed [rad/s]", "whirl frequency |lambda| [rad/s]")
         chart.series.append(_line_series(ws, col, col + 2, row0 + 1, r1, "forward whirl (lower)", "E46C0A"))
         chart.series.append(_line_series(ws, col, col + 3, row0 + 1, r1, "backward whirl (lower)", "1F77B4",
@@ -422,7 +428,7 @@ def _write_campbell(wb, cases, points=121):
         chart.x_axis.scaling.max = float(diagram.speeds_rad_s[-1])
         chart.y_axis.scaling.min = 0
         chart.y_axis.scaling.max = float(np.ceil(ymax / 50.0) * 50.0)
-        chart.y_axis.title = "whirl frequency |lambda| [rad/s] (upper branches off scale: see the table)"
+        chart.y_axis.title = "|lambda| [rad/s]"
         ws.add_chart(chart, _chart_anchor(k))
         for j in range(6):
             ws.column_dimensions[get_column_letter(col + j)].width = 14
@@ -460,17 +466,17 @@ def _write_response(wb, cases, points=240):
         hi = float(10 ** np.ceil(np.log10(np.percentile(finite, 99.5))))
         crit = a.critical_speed_rad_s or 0.0
         ws.cell(row=mrow, column=col, value="critical speed line").font = BOLD
-        for k, y in enumerate((lo, hi)):
-            ws.cell(row=mrow + 1 + k, column=col, value=crit)
-            ws.cell(row=mrow + 1 + k, column=col + 1, value=y)
+        for m, y in enumerate((lo, hi)):
+            ws.cell(row=mrow + 1 + m, column=col, value=crit)
+            ws.cell(row=mrow + 1 + m, column=col + 1, value=y)
         ws.cell(row=mrow + 3, column=col, value="operating speed line").font = BOLD
-        for k, y in enumerate((lo, hi)):
-            ws.cell(row=mrow + 4 + k, column=col, value=a.operating_speed_rad_s)
-            ws.cell(row=mrow + 4 + k, column=col + 1, value=y)
+        for m, y in enumerate((lo, hi)):
+            ws.cell(row=mrow + 4 + m, column=col, value=a.operating_speed_rad_s)
+            ws.cell(row=mrow + 4 + m, column=col + 1, value=y)
         chart = ScatterChart()
         chart.title = f"Unbalance response: {case.architecture}, {case.constraint_set} ({which})"
         chart.style = 13
-        chart.height, chart.width = 10, 19
+        chart.height, chart.width = 12.5, 19
         _axis_titles(chart, "spin speed [rad/s]", "amplitude (log)")
         chart.series.append(_line_series(ws, col, col + 1, row0 + 1, r1, "|r0| [mm]", "1F77B4"))
         chart.series.append(_line_series(ws, col, col + 2, row0 + 1, r1, "|phi0| [mrad]", "7030A0"))
@@ -495,6 +501,7 @@ def _write_response(wb, cases, points=240):
 # --------------------------------------------------------------------------- inputs / provenance
 def _write_inputs(wb, architectures, constraint_sets, provenance):
     ws = wb.create_sheet("Inputs")
+    _landscape(ws)
     ws["A1"] = "Inputs and provenance"
     ws["A1"].font = TITLE
     r = 3
