@@ -231,8 +231,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help="override a constraint-file (or layout) key by its dotted path, e.g. "
                         "limits.mount_front_N=250e3; repeatable")
-    p.add_argument("--starts", type=int, default=1, metavar="N",
-                   help="multistart: the layout design plus N-1 space-filling points (default 1)")
+    p.add_argument("--starts", type=int, default=4, metavar="N",
+                   help="multistart: the layout design plus N-1 space-filling points (default 4)")
     p.add_argument("--json", action="store_true", help="one JSON object on stdout (SI, signed)")
     p.set_defaults(func=_cmd_size)
 
@@ -245,7 +245,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="constraint file; repeatable (default: every constraints/*.toml)")
     p.add_argument("-o", "--output", default="outputs/trade_study.xlsx", help="workbook path "
                                                                                "(default outputs/trade_study.xlsx)")
-    p.add_argument("--starts", type=int, default=1, metavar="N", help="multistart per case (default 1)")
+    p.add_argument("--starts", type=int, default=4, metavar="N", help="multistart per case (default 4)")
     p.add_argument("--embed-plots", action="store_true", help="add a Plots sheet with the matplotlib figures")
     p.add_argument("--json", action="store_true", help='print {"cases": [one sizer size --json object per case]}')
     p.set_defaults(func=_cmd_trade)

@@ -148,9 +148,6 @@ def test_infeasible_set_diagnosis(engine, key, value, capsys):
     assert any(c["active"] for c in res2["constraints"] if c["limit_key"] == key)
 
 
-@pytest.mark.xfail(strict=True, reason="BUG: the exact required_limit of the diagnosis gives status 'failed' "
-                   "(exit 1): the feasible set shrinks to the elastic design, which size() knows meets every "
-                   "limit, but the NLP restart from it fails and the design is discarded")
 @pytest.mark.parametrize("engine", ENGINES)
 def test_infeasible_required_value_verbatim_is_feasible(engine, capsys):
     key, value = "limits.fan_orbit_m", 0.02

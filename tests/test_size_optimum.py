@@ -299,7 +299,8 @@ def test_json_contract(sized):
             assert c["multiplier"] == 0.0
     solver = res["solver"]
     assert set(solver) >= {"return_status", "iterations", "wall_time_s", "starts", "converged_starts"}
-    assert solver["starts"] == 1 and solver["converged_starts"] == 1
+    # default multistart: the layout design plus three Halton points (sizer.sizing.solve.DEFAULT_STARTS)
+    assert solver["starts"] == 4 and 1 <= solver["converged_starts"] <= 4
     assert isinstance(solver["iterations"], int) and solver["iterations"] > 0
     assert solver["wall_time_s"] > 0
     # metrics carries the same keys as `sizer analyze --json`
@@ -351,10 +352,6 @@ def test_tightened_rear_mount_set_has_a_feasible_witness(tightened_mass_case, ar
     assert abs(_rear(free)["value"]) > new_limit
 
 
-@pytest.mark.xfail(strict=True, reason="BUG (sizer/sizing/solve.py, size/_diagnose): the single-start NLP fails "
-                   "and the elastic problem, solved only from the layout design, stops at a local minimum of the "
-                   "violation (1.1 %) and reports 'infeasible' (exit 3, 'no design within the bounds meets every "
-                   "limit') although the baseline optimum meets every limit of this set")
 def test_set_tightens_mount_rear_limit_mass_objective(tightened_mass_case):
     tree, witness, free, new_limit = tightened_mass_case
     rc, out, err = run_cli(["size", LAYOUT_FILES["NSA-2HPT"], "-c", SETS["min_shaft_mass"],

@@ -356,6 +356,9 @@ def _chart_print_setup(ws, n_charts: int) -> None:
     _landscape(ws)
     ws.page_setup.fitToHeight = 1   # the whole chart grid on one page: no chart split by a page break
     ws.cell(row=last_row + 2, column=1, value="Chart data (one block per case):").font = BOLD
+    ws.merge_cells(start_row=1, start_column=1, end_row=1, end_column=2 * _CHART_COLS)
+    ws["A1"].alignment = Alignment(wrap_text=True, vertical="top")
+    ws.row_dimensions[1].height = 32
 
 
 def _case_analysis(case):

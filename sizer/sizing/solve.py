@@ -26,6 +26,13 @@ from .rows import bounds_of, limit_of, margin_fraction, objective_value, reporte
 ACTIVE_TOLERANCE = 1e-6
 #: relative violation a verified optimum may have (IPOPT's tolerances are far tighter)
 FEASIBILITY_TOLERANCE = 1e-6
+#: starts per solve unless told otherwise: the layout design plus three Halton points,
+#: because the NLP is nonconvex and a single start can stop at a worse local optimum
+DEFAULT_STARTS = 4
+#: seeds of the elastic (infeasibility) problem, at least
+DIAGNOSIS_STARTS = 4
+#: a diagnosed limit is asked for with this relative margin beyond the exact boundary
+REQUIRED_LIMIT_MARGIN = 1e-5
 
 
 class ProblemCache:
@@ -110,56 +117,56 @@ def start_designs(baseline: dict, bounds: dict, starts: int) -> list[dict]:
     return designs
 
 
-def _verified(nlp, architecture, constraints, raw, lbx, ubx) -> tuple[bool, list, dict]:
+def _verified(nlp, architecture, constraints, raw, lbx, ubx):
+    """(ok, rows, design, objective) of an IPOPT answer, re-evaluated with the numpy model."""
     # IPOPT relaxes bounds by 1e-8 (bound_relax_factor); report the design on its bounds
     design = nlp.design_of(np.clip(raw.x, lbx, ubx))
     rows = evaluate_constraints(nlp, architecture, constraints, design, raw.lam_g)
     ok = all(c.margin_percent / 100.0 >= -FEASIBILITY_TOLERANCE for c in rows)
-    return ok, rows, design
+    out = evaluate(with_design(architecture.parameters, design))
+    objective = objective_value(constraints, out, design, extra_values(architecture, constraints))
+    return ok, rows, design, objective
 
 
 def _solve_branch(nlp: SizingNLP, architecture, constraints, starts, warm_start=None):
-    """Solve one windmill branch from every start; returns a dict summarising it."""
+    """Solve one windmill branch; returns a dict summarising it.
+
+    With a warm start, one warm solve; if it does not give a verified optimum, the
+    cold starts follow. When nothing converges, the elastic problem decides between
+    infeasible and a restart from a feasible point it found.
+    """
     lbx, ubx, lbg, ubg, p, bounds = nlp.numeric_bounds(architecture, constraints)
     baseline = architecture.design()
-    attempts = []
+    attempts, verified = [], []
     t0 = time.perf_counter()
+
+    def attempt(kind, x0, lam=None):
+        raw = nlp.solve(x0, lbx, ubx, lbg, ubg, p, *(lam or (None, None)))
+        attempts.append((kind, raw))
+        if raw.success:
+            ok, rows, design, objective = _verified(nlp, architecture, constraints, raw, lbx, ubx)
+            if ok:
+                verified.append((raw, rows, design, objective))
+
     if warm_start is not None and warm_start.nlp is nlp and warm_start.raw is not None:
         raw = warm_start.raw
-        attempts.append(("warm", nlp.solve(raw.x, lbx, ubx, lbg, ubg, p, raw.lam_x, raw.lam_g)))
-    else:
+        attempt("warm", raw.x, (raw.lam_x, raw.lam_g))
+    if not verified:
         for d in start_designs(baseline, bounds, starts):
-            attempts.append(("cold", nlp.solve(nlp.start_point(d, architecture, constraints),
-                                               lbx, ubx, lbg, ubg, p)))
-    verified = []
-    for kind, raw in attempts:
-        if raw.success:
-            ok, rows, design = _verified(nlp, architecture, constraints, raw, lbx, ubx)
-            if ok:
-                verified.append((raw, rows, design))
-    if not verified and attempts and attempts[0][0] == "warm":
-        # a warm start that fails falls back to a cold start from the layout design
-        raw = nlp.solve(nlp.start_point(baseline, architecture, constraints), lbx, ubx, lbg, ubg, p)
-        attempts.append(("cold", raw))
-        if raw.success:
-            ok, rows, design = _verified(nlp, architecture, constraints, raw, lbx, ubx)
-            if ok:
-                verified.append((raw, rows, design))
+            attempt("cold", nlp.start_point(d, architecture, constraints))
     diagnosis = None
     if not verified:
-        diagnosis, elastic_design = _diagnose(nlp, architecture, constraints, lbx, ubx, lbg, ubg, p, baseline)
-        if diagnosis is None and elastic_design is not None:
-            # a feasible point exists: restart the NLP from it
-            raw = nlp.solve(nlp.start_point(elastic_design, architecture, constraints), lbx, ubx, lbg, ubg, p)
-            attempts.append(("elastic start", raw))
-            if raw.success:
-                ok, rows, design = _verified(nlp, architecture, constraints, raw, lbx, ubx)
-                if ok:
-                    verified.append((raw, rows, design))
-    objectives = [r.objective_scaled * nlp.objective_scale for r, _, _ in verified]
-    best = None
-    if verified:
-        best = verified[int(np.argmin(objectives))]
+        # start the elastic problem from every start and from where IPOPT stopped
+        seeds = start_designs(baseline, bounds, max(starts, DIAGNOSIS_STARTS))
+        seeds += [nlp.design_of(np.clip(r.x, lbx, ubx)) for _, r in attempts]
+        diagnosis, feasible = _diagnose(nlp, architecture, constraints, lbx, ubx, lbg, ubg, p, seeds)
+        for design in feasible[:3]:
+            # a feasible point exists after all: restart the NLP from it
+            attempt("elastic start", nlp.start_point(design, architecture, constraints))
+            if verified:
+                break
+    objectives = [v[3] for v in verified]
+    best = verified[int(np.argmin(objectives))] if verified else None
     status = "optimal" if best else ("infeasible" if diagnosis else "failed")
     chosen = best[0] if best else attempts[-1][1]
     return {
@@ -168,8 +175,13 @@ def _solve_branch(nlp: SizingNLP, architecture, constraints, starts, warm_start=
     }
 
 
-def _diagnose(nlp, architecture, constraints, lbx, ubx, lbg, ubg, p, baseline):
-    """Elastic problem: which limits conflict and by how much. (None, design) if feasible."""
+def _diagnose(nlp, architecture, constraints, lbx, ubx, lbg, ubg, p, seeds):
+    """Elastic problem from several seeds: which limits conflict and by how much.
+
+    Returns (diagnosis or None, feasible designs). The diagnosis comes from the seed
+    with the least total relative violation; it is None when some seed reached a
+    design that meets every limit (those designs are returned, best first).
+    """
     solver, phys = nlp.elastic_solver()
     n = len(phys)
     nx = len(DESIGN_VARIABLES)
@@ -181,21 +193,26 @@ def _diagnose(nlp, architecture, constraints, lbx, ubx, lbg, ubg, p, baseline):
             weights.append(0.5 * nlp.row_scale[i] / limit**2)
         else:
             weights.append(nlp.row_scale[i] / abs(limit) if limit != 0 else 1.0)
-    x0 = np.concatenate([np.clip(nlp.start_point(baseline, architecture, constraints)[:nx], lbx[:nx], ubx[:nx]),
-                         np.zeros(2 * n)])
     m = len(nlp.rows)
-    sol = solver(x0=x0, lbx=np.concatenate([lbx[:nx], np.zeros(2 * n)]),
-                 ubx=np.concatenate([ubx[:nx], np.full(2 * n, np.inf)]),
-                 lbg=lbg[:m], ubg=ubg[:m], p=np.concatenate([p, weights]))
-    stats = solver.stats()
-    x = np.array(sol["x"]).ravel()
-    design = nlp.design_of(x[:nx])
-    if not stats.get("success", False):
-        return None, None
+    args = dict(lbx=np.concatenate([lbx[:nx], np.zeros(2 * n)]), ubx=np.concatenate([ubx[:nx], np.full(2 * n, np.inf)]),
+                lbg=lbg[:m], ubg=ubg[:m], p=np.concatenate([p, weights]))
+    solutions = []
+    for seed in seeds:
+        x0 = np.concatenate([np.clip(nlp.start_point(seed, architecture, constraints)[:nx], lbx[:nx], ubx[:nx]),
+                             np.zeros(2 * n)])
+        sol = solver(x0=x0, **args)
+        if solver.stats().get("success", False):
+            x = np.array(sol["x"]).ravel()
+            solutions.append((float(sol["f"]), x))
+    if not solutions:
+        return None, []
+    solutions.sort(key=lambda t: t[0])
+    feasible = [nlp.design_of(np.clip(x[:nx], lbx[:nx], ubx[:nx])) for total, x in solutions if total <= 1e-7]
+    if feasible:
+        return None, feasible
+    total, x = solutions[0]
+    design = nlp.design_of(np.clip(x[:nx], lbx[:nx], ubx[:nx]))
     up, down = x[nx:nx + n], x[nx + n:]
-    total = float(sol["f"])
-    if total <= 1e-7:
-        return None, design
     moves = []
     for j, i in enumerate(phys):
         row = nlp.rows[i]
@@ -205,21 +222,26 @@ def _diagnose(nlp, architecture, constraints, lbx, ubx, lbg, ubg, p, baseline):
         limit = limit_of(row, constraints)
         s = nlp.row_scale[i]
         if row.kind == "squared_upper":
-            required = float(np.sqrt(limit**2 + up[j] * s))
+            exact = float(np.sqrt(limit**2 + up[j] * s))
         elif row.kind == "lower":
-            required = limit - down[j] * s
+            exact = limit - down[j] * s
         else:
-            required = limit + slack * s
+            exact = limit + slack * s
+        # the exact value leaves a feasible set with no interior; ask for a hair more
+        margin = REQUIRED_LIMIT_MARGIN * max(abs(limit), abs(exact), 1e-12)
+        required = exact - margin if row.kind == "lower" else exact + margin
         moves.append({"constraint": row.name, "limit_key": row.limit_key, "unit": row.unit,
-                      "limit": limit, "required_limit": required, "change": required - limit,
+                      "limit": limit, "required_limit": required, "required_limit_exact": exact,
+                      "change": required - limit,
                       "change_percent": 100.0 * (required - limit) / abs(limit) if limit else None})
     rows = evaluate_constraints(nlp, architecture, constraints, design)
     binding = [c.name for c in rows if c.physical and c.active]
-    return {"total_relative_violation": total, "limits_to_move": moves, "binding_at_closest_design": binding,
-            "closest_design": design, "closest_constraints": [c.__dict__ for c in rows]}, design
+    return {"total_relative_violation": total, "elastic_starts": len(seeds), "limits_to_move": moves,
+            "binding_at_closest_design": binding, "closest_design": design,
+            "closest_constraints": [c.__dict__ for c in rows]}, []
 
 
-def size(architecture: Architecture, constraints: ConstraintSet, starts: int = 1,
+def size(architecture: Architecture, constraints: ConstraintSet, starts: int = DEFAULT_STARTS,
          cache: ProblemCache | None = None, warm_start: SizingResult | None = None) -> SizingResult:
     """Size one layout against one constraint set.
 
@@ -227,7 +249,7 @@ def size(architecture: Architecture, constraints: ConstraintSet, starts: int = 1
     ----------
     architecture : validated layout; its design is the starting point
     constraints : validated constraint set
-    starts : 1 = the layout design only; N = plus N-1 Halton points within bounds
+    starts : 1 = the layout design only; N = plus N-1 Halton points within bounds (default 4)
     cache : reuse NLPs across calls (sweeps)
     warm_start : a previous result on the same NLP structure to warm-start from
 
@@ -290,9 +312,8 @@ def size(architecture: Architecture, constraints: ConstraintSet, starts: int = 1
     design = rows = metrics = None
     objective = None
     if status == "optimal":
-        raw, rows, design = chosen["best"]
+        raw, rows, design, objective = chosen["best"]
         metrics = analyze_parameters(with_design(base_params, design), architecture.name)
-        objective = objective_value(constraints, evaluate(with_design(base_params, design)), design, extra)
     else:
         rows = (evaluate_constraints(nlp, architecture, constraints, chosen["diagnosis"]["closest_design"])
                 if chosen["diagnosis"] else baseline_rows)
