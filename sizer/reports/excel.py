@@ -11,13 +11,12 @@ from __future__ import annotations
 import numpy as np
 from openpyxl import Workbook
 from openpyxl.chart import Reference, ScatterChart, Series
-from openpyxl.chart.layout import Layout, ManualLayout
 from openpyxl.chart.marker import Marker
 from openpyxl.formatting.rule import ColorScaleRule, FormulaRule
-from openpyxl.styles import Alignment, Border, Font, PatternFill, Side
+from openpyxl.styles import Alignment, Font, PatternFill
 from openpyxl.utils import get_column_letter
 
-from ..constraints import DESIGN_VARIABLES, OBJECTIVES
+from ..constraints import DESIGN_VARIABLES
 from ..units import RAD_S_TO_RPM, display
 from ._atomic import atomic_path
 
@@ -29,7 +28,6 @@ BETTER_FILL = PatternFill("solid", fgColor="C6EFCE")
 RED_FILL = PatternFill("solid", fgColor="FFC7CE")
 AMBER_FILL = PatternFill("solid", fgColor="FFEB9C")
 NOTE_FONT = Font(italic=True, color="404040")
-THIN = Side(style="thin", color="A6A6A6")
 WRAP = Alignment(wrap_text=True, vertical="top")
 
 DESIGN_DISPLAY = {v: ("MN/m", 1e-6) if "stiffness" in v else ("mm", 1e3)
@@ -41,6 +39,17 @@ def _shown(value, unit):
         return None, display(1.0, unit)[1]
     v, u = display(value, unit)
     return float(v), u
+
+
+def _header(ws, row, names, col=1):
+    """A row of bold, shaded column headers starting at ``col``; returns the cells."""
+    cells = []
+    for j, name in enumerate(names):
+        cell = ws.cell(row=row, column=col + j, value=name)
+        cell.font = BOLD
+        cell.fill = HEADER_FILL
+        cells.append(cell)
+    return cells
 
 
 def _fit_columns(ws, widths):
@@ -211,10 +220,7 @@ def _write_summary(wb, study):
 def _constraint_table(ws, start_row, cases, label_cols):
     cols = label_cols + ["constraint", "load case", "value", "lower", "upper", "unit", "margin %", "active",
                          "d objective / d limit", "multiplier unit", "limit key", "meaning"]
-    for j, name in enumerate(cols):
-        cell = ws.cell(row=start_row, column=1 + j, value=name)
-        cell.font = BOLD
-        cell.fill = HEADER_FILL
+    _header(ws, start_row, cols)
     r = start_row + 1
     first = r
     for labels, case in cases:
@@ -276,10 +282,7 @@ def _write_design(wb, cases):
     ws["A1"].font = TITLE
     cols = ["layout", "constraint set", "variable", "unit", "lower", "upper", "bound source", "frozen",
             "layout design", "optimum", "change %", "at bound"]
-    for j, name in enumerate(cols):
-        cell = ws.cell(row=3, column=1 + j, value=name)
-        cell.font = BOLD
-        cell.fill = HEADER_FILL
+    _header(ws, 3, cols)
     r = 4
     for case in cases:
         for v in list(DESIGN_VARIABLES) + ["shaft_a_inner_radius_m", "shaft_b_inner_radius_m"]:
@@ -377,14 +380,11 @@ def _write_campbell(wb, cases, points=121):
         a = _case_analysis(case)
         diagram = a.campbell(points=points)
         which = "optimum" if case.metrics is not None else "layout design"
-        head = [f"{case.architecture} | {case.constraint_set} ({which})", "", "", "", "", ""]
+        head = f"{case.architecture} | {case.constraint_set} ({which})"
         names = ["spin speed [rad/s]", "forward upper [rad/s]", "forward lower [rad/s]", "backward lower [rad/s]",
                  "backward upper [rad/s]", "1x line [rad/s]"]
-        for j, (h, n) in enumerate(zip(head, names)):
-            ws.cell(row=row0 - 1, column=col + j, value=h).font = BOLD
-            cell = ws.cell(row=row0, column=col + j, value=n)
-            cell.font = BOLD
-            cell.fill = HEADER_FILL
+        ws.cell(row=row0 - 1, column=col, value=head).font = BOLD
+        _header(ws, row0, names, col)
         lam = np.abs(diagram.whirl_rad_s)
         for i, w in enumerate(diagram.speeds_rad_s):
             vals = [float(w), float(lam[i, 0]), float(lam[i, 1]), float(lam[i, 2]), float(lam[i, 3]), float(w)]
@@ -453,10 +453,7 @@ def _write_response(wb, cases, points=240):
         which = "optimum" if case.metrics is not None else "layout design"
         names = ["spin speed [rad/s]", "|r0| [mm]", "|phi0| [mrad]", "|F_dyn| [kN]"]
         ws.cell(row=row0 - 1, column=col, value=f"{case.architecture} | {case.constraint_set} ({which})").font = BOLD
-        for j, n in enumerate(names):
-            cell = ws.cell(row=row0, column=col + j, value=n)
-            cell.font = BOLD
-            cell.fill = HEADER_FILL
+        _header(ws, row0, names, col)
         data = np.column_stack([curve.speeds_rad_s, np.abs(curve.displacement_m) * 1e3, np.abs(curve.tilt_rad) * 1e3,
                                 np.abs(curve.dynamic_force_N) / 1e3])
         for i, vals in enumerate(data):
@@ -524,20 +521,14 @@ def _write_inputs(wb, architectures, constraint_sets, provenance):
         ws.cell(row=r, column=2, value=str(v))
         r += 1
     r += 1
-    for j, name in enumerate(("input file", "kind", "name", "SHA-256")):
-        cell = ws.cell(row=r, column=1 + j, value=name)
-        cell.font = BOLD
-        cell.fill = HEADER_FILL
+    _header(ws, r, ("input file", "kind", "name", "SHA-256"))
     r += 1
     for item in provenance.get("inputs", []):
         for j, key in enumerate(("file", "kind", "name", "sha256")):
             ws.cell(row=r, column=1 + j, value=item[key])
         r += 1
     r += 1
-    for j, name in enumerate(("source file", "layout", "key", "value (SI)", "unit")):
-        cell = ws.cell(row=r, column=1 + j, value=name)
-        cell.font = BOLD
-        cell.fill = HEADER_FILL
+    _header(ws, r, ("source file", "layout", "key", "value (SI)", "unit"))
     r += 1
     for arch in architectures:
         for key, value, unit in arch.inputs_table():
@@ -552,10 +543,7 @@ def _write_inputs(wb, architectures, constraint_sets, provenance):
                 ws.cell(row=r, column=1 + j, value=v)
             r += 1
     r += 1
-    for j, name in enumerate(("source file", "constraint set", "key", "value (SI)")):
-        cell = ws.cell(row=r, column=1 + j, value=name)
-        cell.font = BOLD
-        cell.fill = HEADER_FILL
+    _header(ws, r, ("source file", "constraint set", "key", "value (SI)"))
     r += 1
     for cons in constraint_sets:
         for key, value in cons.flat():
@@ -632,10 +620,7 @@ def write_whatif_workbook(study, path) -> str:
         unit = next(c.unit for c in first.constraints if c.name == name)
         cols += [f"{name} [{display(1.0, unit)[1]}]", f"{name}: multiplier [{obj_u}/{display(1.0, unit)[1]}]"]
     hr = 4
-    for j, n in enumerate(cols):
-        cell = ws.cell(row=hr, column=1 + j, value=n)
-        cell.font = BOLD
-        cell.fill = HEADER_FILL
+    for cell in _header(ws, hr, cols):
         cell.alignment = WRAP
     ws.row_dimensions[hr].height = 60
     r = hr + 1
