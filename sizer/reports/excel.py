@@ -74,7 +74,8 @@ def _summary_rows(cases):
 
     first = cases[0]
     obj_unit_shown = display(1.0, first.objective_unit)[1]
-    add("Objective", "objective", "", lambda c: c.objective_name)
+    add("Objective", "objective [unit of the rows below]", "",
+        lambda c: f"{c.objective_name} [{display(1.0, c.objective_unit)[1]}]")
     add("Objective", "objective at the layout (thesis) design", None,
         lambda c: _shown(c.baseline_objective, c.objective_unit)[0], "lower")
     add("Objective", "objective at the optimum", None,
@@ -190,17 +191,21 @@ def _write_summary(wb, study):
                 ws.cell(row=r, column=c).fill = GROUP_FILL
             current = group
             r += 1
-        ws.cell(row=r, column=1, value=label).alignment = Alignment(indent=1)
+        ws.cell(row=r, column=1, value=label).alignment = Alignment(indent=1, vertical="top")
         values = [getter(c) for c in cases]
         row_units = [unit if unit is not None else display(1.0, c.objective_unit)[1] for c in cases]
-        ws.cell(row=r, column=2, value=row_units[0] if len(set(row_units)) == 1 else "see case")
+        ws.cell(row=r, column=2, value=row_units[0] if len(set(row_units)) == 1 else "per column")
         for j, v in enumerate(values):
             cell = ws.cell(row=r, column=3 + j, value=v)
             if isinstance(v, float):
                 cell.number_format = fmt or ("#,##0.000" if abs(v) < 1e3 else "#,##0.0")
             elif isinstance(v, int) and fmt:
                 cell.number_format = fmt
-            cell.alignment = Alignment(horizontal="right") if not isinstance(v, str) else Alignment(wrap_text=True)
+            cell.alignment = (Alignment(horizontal="right") if not isinstance(v, str)
+                              else Alignment(wrap_text=True, vertical="top"))
+        longest = max((len(v) for v in values if isinstance(v, str)), default=0)
+        if longest > 22:  # lists of active constraints: let the row grow to show them whole
+            ws.row_dimensions[r].height = 15 * (1 + longest // 20)
         for cols in groups_by_set.values():
             # compare like with like: same objective unit within a constraint set
             idx = _better([values[j] for j in cols], better)
