@@ -17,7 +17,6 @@ import pytest
 
 from sizer import cli
 
-N_CASES = 6
 
 
 def _soffice():

@@ -94,6 +94,7 @@ def _row(rows, group_prefix, label, unit):
 # --------------------------------------------------------------------------- 1. structure
 def test_default_run_sheets_and_cases(wb, cases, trade_run):
     assert wb.sheetnames == SHEETS
+    assert set(trade_run["json"]) == {"cases"}
     assert len(cases) == N_CASES
     pairs = {(c["architecture"], c["constraint_set"]) for c in cases}
     assert pairs == {(a, s) for a in ("NSA-1HPT", "NSA-2HPT")
