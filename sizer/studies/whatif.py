@@ -81,7 +81,10 @@ def parse_vary(text: str, architecture: Architecture) -> SweepAxis:
         raise InputError(src, key, spec, "START and STOP must differ for a sweep")
     values = tuple(float(v) for v in np.linspace(start, stop, n))
     if spec_field.kind == "int":
-        values = tuple(float(round(v)) for v in values)
+        values = tuple(int(round(v)) for v in values)
+        if len(set(values)) != len(values):
+            raise InputError(src, key, spec, f"a whole-number key takes at most {abs(round(stop) - round(start)) + 1} "
+                             f"distinct points between {start:g} and {stop:g}")
     return SweepAxis(key, target, values, spec_field.unit)
 
 
@@ -98,6 +101,7 @@ class WhatIfPoint:
                 "design": r.design,
                 "constraints": [{"name": c.name, "value": c.value, "lower": c.lower, "upper": c.upper,
                                  "unit": c.unit, "active": c.active, "multiplier": c.multiplier,
+                                 "multiplier_unit": c.multiplier_unit,
                                  "margin_percent": c.margin_percent, "limit": c.limit, "limit_key": c.limit_key}
                                 for c in r.constraints],
                 "solver": {k: r.solver[k] for k in ("return_status", "iterations", "solve_wall_time_s",
