@@ -627,6 +627,7 @@ def write_whatif_workbook(study, path) -> str:
     hr = 4
     for cell in _header(ws, hr, cols):
         cell.alignment = WRAP
+    _landscape(ws, f"{hr}:{hr}")
     ws.row_dimensions[hr].height = 60
     r = hr + 1
     for p in study.points:
@@ -664,7 +665,10 @@ def write_whatif_workbook(study, path) -> str:
         _axis_titles(chart, f"{axes[0].key} [{axes[0].unit}]", f"{first.objective_name} [{obj_u}]")
         chart.series.append(_line_series(ws, 1, obj_col, hr + 1, last, f"{first.objective_name} [{obj_u}]",
                                          "C00000"))
-        ws.add_chart(chart, f"B{last + 3}")
+        charts = wb.create_sheet("Charts")
+        charts["A1"] = f"What-if charts: {arch.name} under '{cons.name}' (data: sheet WhatIf)"
+        charts["A1"].font = TITLE
+        charts.add_chart(chart, "A3")
         # design variables relative to the layout design, on one chart
         rel_col0 = len(cols) + 2
         ws.cell(row=hr, column=rel_col0, value="design / layout design [-]").font = BOLD
@@ -676,14 +680,16 @@ def write_whatif_workbook(study, path) -> str:
                 ws.cell(row=hr + 1 + i, column=rel_col0 + 1 + k,
                         value=(d[v] / base) if d else None).number_format = "0.0000"
         chart2 = ScatterChart()
-        chart2.title = f"Design variables (relative to the layout design) against {axes[0].key}"
+        chart2.title = "Design variables / layout design"
         chart2.style = 13
-        chart2.height, chart2.width = 9, 18
+        chart2.height, chart2.width = 12, 18
         _axis_titles(chart2, f"{axes[0].key} [{axes[0].unit}]", "optimum / layout value [-]")
         palette = ["1F77B4", "FF7F0E", "2CA02C", "D62728", "9467BD", "8C564B", "E377C2"]
         for k, v in enumerate(DESIGN_VARIABLES):
             chart2.series.append(_line_series(ws, 1, rel_col0 + 1 + k, hr + 1, last, v, palette[k]))
-        ws.add_chart(chart2, f"L{last + 3}")
+        charts.add_chart(chart2, "A23")
+        _landscape(charts)
+        charts.page_setup.fitToHeight = 1
     else:
         g = wb.create_sheet("Grid")
         a0, a1 = axes
