@@ -61,3 +61,27 @@ def nsa_architectures() -> dict:
     from sizer import load_architecture
 
     return {name: load_architecture(path) for name, path in LAYOUTS.items()}
+
+
+@pytest.fixture
+def in_repo(repo_root, monkeypatch):
+    """Run from the repository root (the shipped defaults are relative to it), no progress bar."""
+    monkeypatch.chdir(repo_root)
+    monkeypatch.delenv("SIZER_PROGRESS", raising=False)
+    return repo_root
+
+
+@pytest.fixture
+def run_main(capsys):
+    """Call ``sizer.cli.main`` in-process: returns (exit code, stdout, stderr)."""
+    from sizer import cli
+
+    def _run(argv):
+        try:
+            rc = cli.main(argv)
+        except SystemExit as exc:
+            rc = exc.code
+        out, err = capsys.readouterr()
+        return rc, out, err
+
+    return _run

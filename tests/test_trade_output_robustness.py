@@ -14,29 +14,12 @@ import sys
 import openpyxl
 import pytest
 
-from sizer import cli
-
 WHATIF = ["whatif", "architectures/nsa_1hpt.toml", "-c", "constraints/baseline.toml",
           "--vary", "limits.mount_rear_N=70e3:80e3:2"]
 TRADE_ONE = ["trade", "architectures/nsa_1hpt.toml", "-c", "constraints/baseline.toml"]
 TRADE_TWO = ["trade", "architectures/nsa_1hpt.toml", "architectures/nsa_2hpt.toml", "-c",
              "constraints/baseline.toml"]
 
-
-@pytest.fixture
-def in_repo(repo_root, monkeypatch):
-    monkeypatch.chdir(repo_root)
-    monkeypatch.delenv("SIZER_PROGRESS", raising=False)
-    return repo_root
-
-
-def _main(argv, capsys):
-    try:
-        rc = cli.main(argv)
-    except SystemExit as exc:
-        rc = exc.code
-    out, err = capsys.readouterr()
-    return rc, out, err
 
 
 def _bad_paths(tmp_path):
@@ -53,10 +36,10 @@ def _bad_paths(tmp_path):
 
 @pytest.mark.parametrize("command", ["trade", "whatif"])
 @pytest.mark.parametrize("case", ["parent is a file", "parent of parent is a file", "directory in place of the file"])
-def test_unwritable_output_exit_2_one_line(in_repo, tmp_path, capsys, command, case):
+def test_unwritable_output_exit_2_one_line(in_repo, tmp_path, capsys, command, case, run_main):
     path, word = _bad_paths(tmp_path)[case]
     argv = (TRADE_ONE if command == "trade" else WHATIF) + ["-o", str(path)]
-    rc, out, err = _main(argv, capsys)
+    rc, out, err = run_main(argv)
     assert rc == 2
     lines = err.strip().splitlines()
     assert len(lines) == 1, err
@@ -72,13 +55,13 @@ def test_unwritable_output_exit_2_one_line(in_repo, tmp_path, capsys, command, c
 @pytest.mark.skipif(not hasattr(os, "geteuid") or os.geteuid() == 0,
                     reason="root ignores directory permissions, so a read-only folder is writable")
 @pytest.mark.parametrize("command", ["trade", "whatif"])
-def test_read_only_folder_exit_2(in_repo, tmp_path, capsys, command):
+def test_read_only_folder_exit_2(in_repo, tmp_path, capsys, command, run_main):
     folder = tmp_path / "ro"
     folder.mkdir()
     os.chmod(folder, 0o500)
     try:
         argv = (TRADE_ONE if command == "trade" else WHATIF) + ["-o", str(folder / "out.xlsx")]
-        rc, out, err = _main(argv, capsys)
+        rc, out, err = run_main(argv)
         assert rc == 2
         lines = err.strip().splitlines()
         assert len(lines) == 1 and "not writable" in lines[0], err
@@ -87,7 +70,7 @@ def test_read_only_folder_exit_2(in_repo, tmp_path, capsys, command):
         os.chmod(folder, 0o700)
 
 
-def test_folder_without_write_access_exit_2(in_repo, tmp_path, capsys, monkeypatch):
+def test_folder_without_write_access_exit_2(in_repo, tmp_path, capsys, monkeypatch, run_main):
     """The read-only folder case as the OS reports it, runnable as root too: os.access says no."""
     folder = tmp_path / "ro"
     folder.mkdir()
@@ -99,7 +82,7 @@ def test_folder_without_write_access_exit_2(in_repo, tmp_path, capsys, monkeypat
         return real_access(path, mode, *a, **k)
 
     monkeypatch.setattr(os, "access", access)
-    rc, out, err = _main(TRADE_ONE + ["-o", str(folder / "out.xlsx")], capsys)
+    rc, out, err = run_main(TRADE_ONE + ["-o", str(folder / "out.xlsx")])
     assert rc == 2
     lines = err.strip().splitlines()
     assert len(lines) == 1 and "not writable" in lines[0] and str(folder) in lines[0], err
@@ -117,10 +100,10 @@ def test_unwritable_output_real_process(repo_root, tmp_path):
 
 
 @pytest.mark.parametrize("command", ["trade", "whatif"])
-def test_interrupted_save_keeps_old_file_and_no_temp(in_repo, tmp_path, capsys, monkeypatch, command):
+def test_interrupted_save_keeps_old_file_and_no_temp(in_repo, tmp_path, capsys, monkeypatch, command, run_main):
     target = tmp_path / "trade_study.xlsx"
     base = TRADE_ONE if command == "trade" else WHATIF
-    rc, _, err = _main(base + ["-o", str(target)], capsys)
+    rc, _, err = run_main(base + ["-o", str(target)])
     assert rc == 0, err
     old = target.read_bytes()
     openpyxl.load_workbook(target)          # a real workbook to protect
@@ -134,7 +117,7 @@ def test_interrupted_save_keeps_old_file_and_no_temp(in_repo, tmp_path, capsys, 
         raise KeyboardInterrupt
 
     monkeypatch.setattr(openpyxl.Workbook, "save", broken_save)
-    rc, out, err = _main(base + ["-o", str(target)], capsys)
+    rc, out, err = run_main(base + ["-o", str(target)])
     assert rc == 130
     assert "interrupted" in err and "Traceback" not in err
     # the save went to a temporary name beside the target, not to the target itself
@@ -146,14 +129,14 @@ def test_interrupted_save_keeps_old_file_and_no_temp(in_repo, tmp_path, capsys, 
     assert sorted(p.name for p in tmp_path.iterdir()) == ["trade_study.xlsx"]
 
 
-def test_successful_rewrite_replaces_file(in_repo, tmp_path, capsys):
+def test_successful_rewrite_replaces_file(in_repo, tmp_path, capsys, run_main):
     target = tmp_path / "trade_study.xlsx"
-    rc, _, err = _main(TRADE_ONE + ["-o", str(target)], capsys)
+    rc, _, err = run_main(TRADE_ONE + ["-o", str(target)])
     assert rc == 0, err
     old_bytes, old_inode = target.read_bytes(), target.stat().st_ino
     assert openpyxl.load_workbook(target)["Summary"].max_column == 3       # label, unit, one case
 
-    rc, _, err = _main(TRADE_TWO + ["-o", str(target)], capsys)
+    rc, _, err = run_main(TRADE_TWO + ["-o", str(target)])
     assert rc == 0, err
     assert target.read_bytes() != old_bytes
     assert target.stat().st_ino != old_inode            # renamed over, not rewritten in place

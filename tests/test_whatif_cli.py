@@ -19,21 +19,6 @@ from sizer import cli
 ARGS = ["whatif", "architectures/nsa_2hpt.toml", "-c", "constraints/baseline.toml"]
 
 
-@pytest.fixture
-def in_repo(repo_root, monkeypatch):
-    monkeypatch.chdir(repo_root)
-    monkeypatch.delenv("SIZER_PROGRESS", raising=False)
-    return repo_root
-
-
-def _main(argv, capsys):
-    try:
-        rc = cli.main(argv)
-    except SystemExit as exc:
-        rc = exc.code
-    out, err = capsys.readouterr()
-    return rc, out, err
-
 
 BAD = {
     "unknown key": (["--vary", "limits.no_such_limit=1:2:3"], "limits.no_such_limit"),
@@ -56,9 +41,9 @@ BAD = {
 
 
 @pytest.mark.parametrize("case", list(BAD))
-def test_bad_vary_exit_2_one_line(in_repo, capsys, case):
+def test_bad_vary_exit_2_one_line(in_repo, capsys, case, run_main):
     extra, word = BAD[case]
-    rc, out, err = _main(ARGS + extra, capsys)
+    rc, out, err = run_main(ARGS + extra)
     assert rc == 2, err
     lines = err.strip().splitlines()
     assert len(lines) == 1, err
@@ -142,7 +127,7 @@ def test_progress_enabled_by_env_or_terminal(monkeypatch, env, tty, shown):
     assert bool(stream.getvalue()) is shown
 
 
-def test_whatif_json_clean_with_progress_on(in_repo, capsys, monkeypatch):
+def test_whatif_json_clean_with_progress_on(in_repo, capsys, monkeypatch, run_main):
     """SIZER_PROGRESS=1 and a sweep 'taking' 0.4 s per clock reading: bar on stderr, JSON intact."""
     monkeypatch.setenv("SIZER_PROGRESS", "1")
     original = cli.Progress.__init__
@@ -156,7 +141,7 @@ def test_whatif_json_clean_with_progress_on(in_repo, capsys, monkeypatch):
         made.append(self)
 
     monkeypatch.setattr(cli.Progress, "__init__", init)
-    rc, out, err = _main(ARGS + ["--vary", "limits.bearing_rear_deflection_m=2.5e-3:4.5e-3:6", "--json"], capsys)
+    rc, out, err = run_main(ARGS + ["--vary", "limits.bearing_rear_deflection_m=2.5e-3:4.5e-3:6", "--json"])
     assert rc == 0, err
     assert len(made) == 1 and made[0].shown
     data = json.loads(out)                         # stdout is exactly one JSON document
@@ -167,7 +152,7 @@ def test_whatif_json_clean_with_progress_on(in_repo, capsys, monkeypatch):
     assert "#" * 30 in err
 
 
-def test_trade_progress_on_stderr_only(in_repo, capsys, monkeypatch, tmp_path):
+def test_trade_progress_on_stderr_only(in_repo, capsys, monkeypatch, tmp_path, run_main):
     monkeypatch.setenv("SIZER_PROGRESS", "1")
     original = cli.Progress.__init__
 
@@ -178,7 +163,7 @@ def test_trade_progress_on_stderr_only(in_repo, capsys, monkeypatch, tmp_path):
         self._time = lambda: 0.4 * next(ticks)
 
     monkeypatch.setattr(cli.Progress, "__init__", init)
-    rc, out, err = _main(["trade", "-o", str(tmp_path / "t.xlsx"), "--json"], capsys)
+    rc, out, err = run_main(["trade", "-o", str(tmp_path / "t.xlsx"), "--json"])
     assert rc == 0, err
     assert len(json.loads(out)["cases"]) == 6
     assert "\r" not in out and "trade study [" in err and "6/6" in err
