@@ -369,6 +369,20 @@ def _chart_print_setup(ws, n_charts: int) -> None:
     ws.row_dimensions[1].height = 32
 
 
+def _which(case) -> str:
+    return "optimum" if case.metrics is not None else "layout design"
+
+
+def _data_block(ws, row0, col, title, names, data, number_format) -> int:
+    """A titled table of floats (chart data) at (row0, col); returns its last row."""
+    ws.cell(row=row0 - 1, column=col, value=title).font = BOLD
+    _header(ws, row0, names, col)
+    for i, values in enumerate(data):
+        for j, v in enumerate(values):
+            ws.cell(row=row0 + 1 + i, column=col + j, value=float(v)).number_format = number_format
+    return row0 + len(data)
+
+
 def _case_analysis(case):
     return case.metrics if case.metrics is not None else case.baseline_metrics
 
@@ -384,18 +398,13 @@ def _write_campbell(wb, cases, points=121):
     for k, case in enumerate(cases):
         a = _case_analysis(case)
         diagram = a.campbell(points=points)
-        which = "optimum" if case.metrics is not None else "layout design"
-        head = f"{case.architecture} | {case.constraint_set} ({which})"
-        names = ["spin speed [rad/s]", "forward upper [rad/s]", "forward lower [rad/s]", "backward lower [rad/s]",
-                 "backward upper [rad/s]", "1x line [rad/s]"]
-        ws.cell(row=row0 - 1, column=col, value=head).font = BOLD
-        _header(ws, row0, names, col)
+        which = _which(case)
         lam = np.abs(diagram.whirl_rad_s)
-        for i, w in enumerate(diagram.speeds_rad_s):
-            vals = [float(w), float(lam[i, 0]), float(lam[i, 1]), float(lam[i, 2]), float(lam[i, 3]), float(w)]
-            for j, v in enumerate(vals):
-                ws.cell(row=row0 + 1 + i, column=col + j, value=v).number_format = "0.00"
-        r1 = row0 + points
+        w = diagram.speeds_rad_s
+        r1 = _data_block(ws, row0, col, f"{case.architecture} | {case.constraint_set} ({which})",
+                         ["spin speed [rad/s]", "forward upper [rad/s]", "forward lower [rad/s]",
+                          "backward lower [rad/s]", "backward upper [rad/s]", "1x line [rad/s]"],
+                         np.column_stack([w, lam, w]), "0.00")
         # marker rows: operating speed (vertical line) and critical speeds
         mrow = r1 + 2
         ymax = float(np.max(lam[:, 1])) * 1.3
@@ -455,16 +464,11 @@ def _write_response(wb, cases, points=240):
     for k, case in enumerate(cases):
         a = _case_analysis(case)
         curve = a.unbalance_response(points=points)
-        which = "optimum" if case.metrics is not None else "layout design"
-        names = ["spin speed [rad/s]", "|r0| [mm]", "|phi0| [mrad]", "|F_dyn| [kN]"]
-        ws.cell(row=row0 - 1, column=col, value=f"{case.architecture} | {case.constraint_set} ({which})").font = BOLD
-        _header(ws, row0, names, col)
+        which = _which(case)
         data = np.column_stack([curve.speeds_rad_s, np.abs(curve.displacement_m) * 1e3, np.abs(curve.tilt_rad) * 1e3,
                                 np.abs(curve.dynamic_force_N) / 1e3])
-        for i, vals in enumerate(data):
-            for j, v in enumerate(vals):
-                ws.cell(row=row0 + 1 + i, column=col + j, value=float(v)).number_format = "0.000"
-        r1 = row0 + points
+        r1 = _data_block(ws, row0, col, f"{case.architecture} | {case.constraint_set} ({which})",
+                         ["spin speed [rad/s]", "|r0| [mm]", "|phi0| [mrad]", "|F_dyn| [kN]"], data, "0.000")
         mrow = r1 + 2
         finite = data[:, 3][np.isfinite(data[:, 3]) & (data[:, 3] > 0)]
         lo = float(10 ** np.floor(np.log10(max(np.percentile(finite, 2), 1e-6))))
