@@ -28,6 +28,13 @@ DISPLAY = {
 }
 
 
+def display_ratio(value: float, numerator_unit: str, denominator_unit: str) -> tuple[float, str]:
+    """A ratio such as d objective / d limit in display units, e.g. N/m -> kN/mm."""
+    num, num_unit = display(1.0, numerator_unit)
+    den, den_unit = display(1.0, denominator_unit)
+    return value * num / den, f"{num_unit}/{den_unit}"
+
+
 def display(value: float, unit: str) -> tuple[float, str]:
     """Value and unit as a reader wants them (kN, kN m, MPa, mm, mrad, MN/m)."""
     shown, factor = DISPLAY.get(unit, (unit, 1.0))

@@ -17,7 +17,7 @@ from openpyxl.styles import Alignment, Font, PatternFill
 from openpyxl.utils import get_column_letter
 
 from ..constraints import DESIGN_VARIABLES
-from ..units import RAD_S_TO_RPM, display
+from ..units import RAD_S_TO_RPM, display, display_ratio
 from ._atomic import atomic_path
 
 BOLD = Font(bold=True)
@@ -233,11 +233,10 @@ def _constraint_table(ws, start_row, cases, label_cols):
             value, unit = _shown(c.value, c.unit)
             lower = _shown(c.lower, c.unit)[0] if c.lower is not None else None
             upper = _shown(c.upper, c.unit)[0] if c.upper is not None else None
-            obj_f, obj_u = display(1.0, case.objective_unit)
-            lim_f = display(1.0, c.unit)[0]
-            mult = c.multiplier * obj_f / lim_f if case.optimal else None
+            mult, mult_unit = display_ratio(c.multiplier, case.objective_unit, c.unit)
             row = list(labels) + [c.name, c.load_case or "", value, lower, upper, unit, c.margin_percent,
-                                  "yes" if c.active else "no", mult, f"{obj_u}/{unit}", c.limit_key, c.description]
+                                  "yes" if c.active else "no", mult if case.optimal else None, mult_unit,
+                                  c.limit_key, c.description]
             for j, v in enumerate(row):
                 cell = ws.cell(row=r, column=1 + j, value=v)
                 if isinstance(v, float):
@@ -426,7 +425,7 @@ def _write_campbell(wb, cases, points=121):
         chart.title = f"Campbell: {case.architecture}, {case.constraint_set} ({which})"
         chart.style = 13
         chart.height, chart.width = 12.5, 19
-        _axis_titles(chart, "spin speed [rad/s]", "whirl frequency |lambda| [rad/s]")
+        _axis_titles(chart, "spin speed [rad/s]", "|lambda| [rad/s]")
         chart.series.append(_line_series(ws, col, col + 2, row0 + 1, r1, "forward whirl (lower)", "E46C0A"))
         chart.series.append(_line_series(ws, col, col + 3, row0 + 1, r1, "backward whirl (lower)", "1F77B4",
                                          dash="dash"))
@@ -445,7 +444,6 @@ def _write_campbell(wb, cases, points=121):
         chart.x_axis.scaling.max = float(diagram.speeds_rad_s[-1])
         chart.y_axis.scaling.min = 0
         chart.y_axis.scaling.max = float(np.ceil(ymax / 50.0) * 50.0)
-        chart.y_axis.title = "|lambda| [rad/s]"
         ws.add_chart(chart, _chart_anchor(k))
         for j in range(6):
             ws.column_dimensions[get_column_letter(col + j)].width = 14
@@ -645,9 +643,8 @@ def write_whatif_workbook(study, path) -> str:
             if c is None:
                 row += [None, None]
                 continue
-            lim_f = display(1.0, c.unit)[0]
-            row += [c.value * lim_f if res.optimal else None,
-                    c.multiplier * obj_f / lim_f if res.optimal else None]
+            row += [_shown(c.value, c.unit)[0] if res.optimal else None,
+                    display_ratio(c.multiplier, res.objective_unit, c.unit)[0] if res.optimal else None]
         for j, v in enumerate(row):
             cell = ws.cell(row=r, column=1 + j, value=v)
             if isinstance(v, float):

@@ -87,14 +87,6 @@ def _fmt(value, unit, signed=False):
     return s
 
 
-def _multiplier_display(mult, objective_unit, limit_unit):
-    from ..units import DISPLAY
-
-    obj_u, obj_f = DISPLAY.get(objective_unit, (objective_unit, 1.0))
-    lim_u, lim_f = DISPLAY.get(limit_unit, (limit_unit, 1.0))
-    return mult * obj_f / lim_f, f"{obj_u}/{lim_u}"
-
-
 def _design_value(name, value):
     if value is None:
         return "-"
@@ -162,7 +154,9 @@ def sizing_report(result) -> str:
         shown_unit = _shown(1.0, c.unit)[1]
         margin = f"{c.margin_percent:+.2f}%".replace("-0.00%", "+0.00%")
         if c.active and r.optimal:
-            m, mu = _multiplier_display(c.multiplier, r.objective_unit, c.unit)
+            from ..units import display_ratio
+
+            m, mu = display_ratio(c.multiplier, r.objective_unit, c.unit)
             mult = f"{m:+.4g} {mu}"
         else:
             mult = "-"

@@ -119,11 +119,10 @@ class SizingNLP:
             f = t
         else:
             f = out["shaft_mass_kg"] / self.objective_scale
-        self._x, self._p, self._row_g, self._design_sym = x, p, row_g, design
+        self._x, self._p, self._row_g = x, p, row_g
         self.n_epigraph = len(epigraph_g)
         self._nlp = {"x": x, "p": p, "f": f, "g": ca.vertcat(*row_g, *epigraph_g)}
         self._solvers: dict = {}
-        self._objective_terms_fn = None
 
     # ----------------------------------------------------------------- building
     @staticmethod

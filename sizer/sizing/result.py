@@ -92,8 +92,8 @@ class SizingResult:
             "baseline_design": self.baseline_design,
             "bounds": {k: {"lower": b.lower, "upper": b.upper, "frozen": b.frozen, "source": b.source}
                        for k, b in self.bounds.items()},
-            "constraints": [_constraint_dict(c) for c in self.constraints],
-            "baseline_constraints": [_constraint_dict(c) for c in self.baseline_constraints],
+            "constraints": [asdict(c) for c in self.constraints],
+            "baseline_constraints": [asdict(c) for c in self.baseline_constraints],
             "metrics": self.metrics.to_dict() if self.metrics is not None else None,
             "solver": self.solver,
             "windmill_side": self.windmill_side,
@@ -109,7 +109,7 @@ class SizingResult:
         """pandas DataFrame of the constraints at the optimum (SI)."""
         import pandas as pd
 
-        return pd.DataFrame([_constraint_dict(c) for c in self.constraints])
+        return pd.DataFrame([asdict(c) for c in self.constraints])
 
     def design_frame(self):
         """pandas DataFrame: design variable, unit, bounds, baseline, optimum."""
@@ -124,7 +124,3 @@ class SizingResult:
                          "optimum": self.design[name] if self.design else None})
         return pd.DataFrame(rows)
 
-
-def _constraint_dict(c: ConstraintResult) -> dict:
-    d = asdict(c)
-    return d

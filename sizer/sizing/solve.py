@@ -61,10 +61,10 @@ def check_sizable(architecture: Architecture) -> None:
                          "(sizer analyze handles slender rotors)")
 
 
-def evaluate_constraints(nlp: SizingNLP, architecture, constraints, design, lam_g=None) -> list:
-    """Every row at ``design`` with the numpy model; multipliers from ``lam_g`` if given."""
-    params = with_design(architecture.parameters, design)
-    out = evaluate(params)
+def evaluate_constraints(nlp: SizingNLP, architecture, constraints, design, lam_g=None, outputs=None) -> list:
+    """Every row at ``design`` with the numpy model (``outputs``: its evaluation, if already
+    made); multipliers from ``lam_g`` if given."""
+    out = outputs if outputs is not None else evaluate(with_design(architecture.parameters, design))
     extra = extra_values(architecture, constraints)
     results = []
     obj_unit = constraints.objective_unit
@@ -121,9 +121,9 @@ def _verified(nlp, architecture, constraints, raw, lbx, ubx):
     """(ok, rows, design, objective) of an IPOPT answer, re-evaluated with the numpy model."""
     # IPOPT relaxes bounds by 1e-8 (bound_relax_factor); report the design on its bounds
     design = nlp.design_of(np.clip(raw.x, lbx, ubx))
-    rows = evaluate_constraints(nlp, architecture, constraints, design, raw.lam_g)
-    ok = all(c.margin_percent / 100.0 >= -FEASIBILITY_TOLERANCE for c in rows)
     out = evaluate(with_design(architecture.parameters, design))
+    rows = evaluate_constraints(nlp, architecture, constraints, design, raw.lam_g, outputs=out)
+    ok = all(c.margin_percent / 100.0 >= -FEASIBILITY_TOLERANCE for c in rows)
     objective = objective_value(constraints, out, design, extra_values(architecture, constraints))
     return ok, rows, design, objective
 
@@ -274,7 +274,7 @@ def size(architecture: Architecture, constraints: ConstraintSet, starts: int = D
         ws = warm_start if (warm_start is not None and warm_start.windmill_side == side) else None
         branch = _solve_branch(nlp, architecture, constraints, starts, ws)
         branch["side"], branch["nlp"] = side, nlp
-        branch["baseline_rows"] = evaluate_constraints(nlp, architecture, constraints, baseline)
+        branch["baseline_rows"] = evaluate_constraints(nlp, architecture, constraints, baseline, outputs=base_out)
         branches.append(branch)
 
     optimal = [b for b in branches if b["status"] == "optimal"]

@@ -8,7 +8,6 @@ and its first point starts from the layout design.
 
 from __future__ import annotations
 
-import copy
 import math
 import time
 from dataclasses import dataclass, field
@@ -153,8 +152,7 @@ def _neighbour(previous: dict, index: tuple):
 
 def _solve_block(arch, cons, axes, indices, progress=None):
     """Solve a contiguous block of grid points, each warm-started from the previous one."""
-    base_arch = copy.deepcopy(dict(arch.raw))
-    base_cons = copy.deepcopy(dict(cons.data))
+    base_arch, base_cons = arch.raw, cons.data   # apply_overrides copies; these stay untouched
     cache = ProblemCache()
     out = []
     previous = {}
@@ -197,8 +195,7 @@ def whatif_study(architecture: Architecture, constraints: ConstraintSet, axes: l
     indices = _grid(axes)
     # the first point validates the inputs (a bad value gives exit 2 before any solve)
     for corner in (indices[0], indices[-1]):
-        _inputs_at(copy.deepcopy(dict(architecture.raw)), copy.deepcopy(dict(constraints.data)), architecture,
-                   constraints, axes, corner)
+        _inputs_at(architecture.raw, constraints.data, architecture, constraints, axes, corner)
     t0 = time.perf_counter()
     study = WhatIfStudy(architecture, constraints, list(axes), workers=workers)
     total = len(indices)
