@@ -76,6 +76,16 @@ class Table:
     value: Any = None
 
 
+@dataclass(frozen=True)
+class TableList:
+    """An array of tables (``[[rotor.segment]]``), each validated against ``fields``."""
+
+    fields: Mapping[str, Any] = field(default_factory=dict)
+    required: bool = True
+    description: str = ""
+    min_items: int = 1
+
+
 def load_toml(path) -> dict:
     """Read a TOML file or raise InputError naming the file (and the line for bad syntax)."""
     path = Path(path)
@@ -149,13 +159,21 @@ def validate(source, data: Mapping, schema: Mapping, prefix: str = "") -> dict:
         dotted = f"{prefix}{key}"
         if key not in data:
             if spec.required:
-                what = spec.allowed() if isinstance(spec, Field) else "a table"
+                what = spec.allowed() if isinstance(spec, Field) else (
+                    "an array of tables" if isinstance(spec, TableList) else "a table")
                 raise InputError(source, dotted, allowed=f"missing; required: {what}", has_value=False)
             if isinstance(spec, Field) and spec.default is not None:
                 out[key] = spec.default
             continue
         value = data[key]
-        if isinstance(spec, Table):
+        if isinstance(spec, TableList):
+            if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
+                raise InputError(source, dotted, value, f"an array of tables ([[{dotted}]])")
+            if len(value) < spec.min_items:
+                raise InputError(source, dotted, allowed=f"needs at least {spec.min_items} [[{dotted}]] entries",
+                                 has_value=False)
+            out[key] = [validate(source, v, spec.fields, prefix=f"{dotted}[{i}].") for i, v in enumerate(value)]
+        elif isinstance(spec, Table):
             if not isinstance(value, dict):
                 raise InputError(source, dotted, value, "a table")
             if spec.value is not None:

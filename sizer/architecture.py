@@ -10,14 +10,20 @@ from __future__ import annotations
 
 import copy
 import hashlib
-from dataclasses import dataclass
+import math
+import re
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
-from ._schema import Field, Table, load_toml, validate
+from ._schema import Field, Table, TableList, load_toml, validate
 from .errors import InputError
+from .design import derived_geometry, design_of, variables_for
 from .model import MountGeometry, RotorParameters
 from .model import fan as fan_model
+from .model.fe.rotor import Bearing, Disk, MountLayout, Point, RotorModel, Segment
+
+_IDENT = re.compile(r"^[a-z][a-z0-9_]*$")
 
 _POS = dict(positive=True)
 
@@ -32,7 +38,18 @@ ROTOR_SCHEMA = {
     "operating_speed_rad_s": Field(unit="rad/s", description="FBO speed (redline N1), omega", **_POS),
     "lp_shaft_torque_Nm": Field(unit="N m", nonnegative=True,
                                 description="LP-shaft torque at the FBO speed (shaft strength only)"),
+    "idle_speed_rad_s": Field(unit="rad/s", required=False, positive=True,
+                              description="ground-idle N1: the low end of the normal operating range"),
 }
+
+#: Poisson's ratio when a layout gives none: steels and titanium alloys are 0.29-0.33.
+DEFAULT_POISSON_RATIO = 0.3
+#: FE mesh of the two-part form: elements in part A and part B (see docs/fe_model.md for
+#: the convergence that justifies them).
+DEFAULT_ELEMENTS = {"a": 16, "b": 8}
+#: Explicit segments without an element count: one element per this length, at least 2.
+DEFAULT_ELEMENT_LENGTH_M = 0.1
+ELEMENT_THEORIES = ("timoshenko", "rayleigh", "euler-bernoulli")
 
 
 def _shaft_part_schema(radii_required=True):
@@ -42,15 +59,94 @@ def _shaft_part_schema(radii_required=True):
         "outer_radius_m": Field(unit="m", required=radii_required, description="outer radius", **_POS),
         "youngs_modulus_Pa": Field(unit="Pa", description="Young's modulus E", **_POS),
         "density_kg_per_m3": Field(unit="kg/m^3", description="density rho", **_POS),
+        "poisson_ratio": Field(unit="-", required=False, default=DEFAULT_POISSON_RATIO, minimum=0.0, maximum=0.5,
+                               exclusive_maximum=True, description="Poisson's ratio nu (FE shear stiffness)"),
     }
 
 
 def _bearings_schema(required=True):
+    damping = dict(unit="N s/m", required=False, default=0.0, nonnegative=True)
     return {
         "rear_stiffness_N_per_m": Field(unit="N/m", required=required, description="k_RB", **_POS),
         "front_stiffness_N_per_m": Field(unit="N/m", required=required,
                                          description="k_FB, post-fuse", **_POS),
+        "rear_damping_Ns_per_m": Field(description="rear squeeze-film damper c (FE model)", **damping),
+        "front_damping_Ns_per_m": Field(description="front squeeze-film damper c (FE model)", **damping),
+        "front_intact_stiffness_N_per_m": Field(unit="N/m", required=False, positive=True,
+                                                description="front support stiffness before the fuse breaks"),
+        "front_fuse_load_N": Field(unit="N", required=False, positive=True,
+                                   description="front-bearing load at which the fuse breaks"),
     }
+
+
+MESH_SCHEMA = {
+    "element": Field(kind="str", required=False, default="timoshenko", choices=ELEMENT_THEORIES,
+                     description="beam theory of the shaft elements"),
+    "shaft_a_elements": Field(kind="int", required=False, default=DEFAULT_ELEMENTS["a"], minimum=1, maximum=400,
+                              description="FE elements in part A"),
+    "shaft_b_elements": Field(kind="int", required=False, default=DEFAULT_ELEMENTS["b"], minimum=1, maximum=400,
+                              description="FE elements in part B"),
+}
+
+_NAME = dict(kind="str")
+SEGMENT_SCHEMA = {
+    "name": Field(description="segment name (variables are named after it: <name>_outer_radius_m)", **_NAME),
+    "length_m": _length("segment length"),
+    "inner_radius_m": Field(unit="m", nonnegative=True, description="bore radius; 0 for a solid shaft"),
+    "outer_radius_m": Field(unit="m", description="outer radius", **_POS),
+    "youngs_modulus_Pa": Field(unit="Pa", description="Young's modulus E", **_POS),
+    "density_kg_per_m3": Field(unit="kg/m^3", description="density rho", **_POS),
+    "poisson_ratio": Field(unit="-", required=False, default=DEFAULT_POISSON_RATIO, minimum=0.0, maximum=0.5,
+                           exclusive_maximum=True, description="Poisson's ratio nu"),
+    "elements": Field(kind="int", required=False, minimum=1, maximum=400,
+                      description="FE elements (default: one per 0.1 m, at least 2)"),
+    "length_variable": Field(kind="str", required=False,
+                             description="name of the design variable for this segment's length (ends in _m)"),
+    "carries_torque": Field(kind="bool", required=False, default=True,
+                            description="the LP-shaft torque passes through this segment"),
+}
+DISK_SCHEMA = {
+    "name": Field(description="disk name", **_NAME),
+    "at": Field(kind="str", description='station: "<segment>.start" or "<segment>.end"'),
+    "mass_kg": Field(unit="kg", description="disk mass", **_POS),
+    "polar_inertia_kg_m2": Field(unit="kg m^2", description="Jp", **_POS),
+    "transverse_inertia_kg_m2": Field(unit="kg m^2", description="Jt", **_POS),
+}
+BEARING_SCHEMA = {
+    "name": Field(description="bearing name (variables: bearing_<name>_stiffness_N_per_m)", **_NAME),
+    "at": Field(kind="str", description='station: "<segment>.start" or "<segment>.end"'),
+    "stiffness_N_per_m": Field(unit="N/m", description="support stiffness (post-fuse for a fused bearing)", **_POS),
+    "damping_Ns_per_m": Field(unit="N s/m", required=False, default=0.0, nonnegative=True,
+                              description="squeeze-film damper c"),
+    "intact_stiffness_N_per_m": Field(unit="N/m", required=False, positive=True,
+                                      description="support stiffness before the fuse breaks"),
+    "fuse_load_N": Field(unit="N", required=False, positive=True, description="load at which the fuse breaks"),
+}
+EXPLICIT_ROTOR_SCHEMA = {
+    "operating_speed_rad_s": ROTOR_SCHEMA["operating_speed_rad_s"],
+    "lp_shaft_torque_Nm": ROTOR_SCHEMA["lp_shaft_torque_Nm"],
+    "idle_speed_rad_s": ROTOR_SCHEMA["idle_speed_rad_s"],
+    "fan_at": Field(kind="str", description='station of the fan disk: "<segment>.start" or "<segment>.end"'),
+    "element": MESH_SCHEMA["element"],
+    "segment": TableList(SEGMENT_SCHEMA, description="shaft segments, aft to fore", min_items=1),
+    "disk": TableList(DISK_SCHEMA, required=False, min_items=0, description="rigid disks besides the fan"),
+    "bearing": TableList(BEARING_SCHEMA, description="bearing supports", min_items=2),
+}
+_POINT_SCHEMA = {
+    "at": Field(kind="str", description='station: "<segment>.start" or "<segment>.end"'),
+    "offset_m": Field(unit="m", required=False, default=0.0, description="axial offset from the station, + forward"),
+}
+EXPLICIT_MOUNTS_SCHEMA = {
+    "front": Table(_POINT_SCHEMA, description="front engine mount"),
+    "rear": Table(_POINT_SCHEMA, description="rear engine mount"),
+    "centre_of_gravity": Table(_POINT_SCHEMA, description="engine centre of gravity"),
+    "thrust_point": Table(_POINT_SCHEMA, description="thrust-link attachment (point T of fig. 25)"),
+    "thrust_offset_m": Field(unit="m", description="thrust-line offset from the thrust point (L7)"),
+    "thrust_angle_rad": Field(unit="rad", minimum=-1.5, maximum=1.5, description="thrust-link angle theta"),
+    "net_thrust_N": Field(unit="N", nonnegative=True, description="net thrust F_N"),
+    "engine_mass_kg": Field(unit="kg", description="engine mass", **_POS),
+    "gravity_m_per_s2": Field(unit="m/s^2", description="g", **_POS),
+}
 
 
 _FAN_COMMON = {
@@ -129,30 +225,31 @@ MOUNTS_SCHEMA = {
 }
 
 
-def _top_schema(method: str) -> dict:
-    scaled = method == "scaled"
-    return {
+def _top_schema(method: str, form: str = "two-part") -> dict:
+    """Schema of a layout file: the two-part NSA form or the explicit segment form."""
+    common = {
         "name": Field(kind="str", description="layout name used in reports"),
         "description": Field(kind="str", required=False, description="free text"),
+        "fan": Table(FAN_SCHEMAS[method]),
+    }
+    if form == "explicit":
+        return {**common, "rotor": Table(EXPLICIT_ROTOR_SCHEMA), "mounts": Table(EXPLICIT_MOUNTS_SCHEMA)}
+    scaled = method == "scaled"
+    return {
+        **common,
         "rotor": Table(ROTOR_SCHEMA),
         "shaft": Table({"a": Table(_shaft_part_schema()),
                         "b": Table(_shaft_part_schema(radii_required=not scaled))}),
         "bearings": Table(_bearings_schema(required=not scaled), required=not scaled),
-        "fan": Table(FAN_SCHEMAS[method]),
         "mounts": Table(MOUNTS_SCHEMA),
+        "mesh": Table(MESH_SCHEMA, required=False, description="FE mesh of the two-part shaft"),
     }
 
 
-#: The seven design variables of ``sizer size`` and where the layout file holds them.
-DESIGN_KEYS = {
-    "shaft_a_outer_radius_m": "shaft.a.outer_radius_m",
-    "shaft_a_wall_m": None,
-    "shaft_b_outer_radius_m": "shaft.b.outer_radius_m",
-    "shaft_b_wall_m": None,
-    "bearing_rear_stiffness_N_per_m": "bearings.rear_stiffness_N_per_m",
-    "bearing_front_stiffness_N_per_m": "bearings.front_stiffness_N_per_m",
-    "bearing_span_m": "rotor.bearing_span_m",
-}
+def layout_form(data: Mapping) -> str:
+    """"explicit" when the rotor is given as [[rotor.segment]] tables, else "two-part"."""
+    rotor = data.get("rotor") if isinstance(data, Mapping) else None
+    return "explicit" if isinstance(rotor, Mapping) and "segment" in rotor else "two-part"
 
 
 @dataclass(frozen=True)
@@ -166,7 +263,11 @@ class Architecture:
     sha256 : of the file's bytes ("" when built in memory)
     data : the validated input tree (defaults filled in)
     fan : resolved fan mass properties
-    parameters : the flat SI parameter set of the model
+    rotor : the rotor as the FE model sees it (segments, disks, bearings, mounts)
+    parameters : the flat SI parameter set of the reduced (thesis) model, or None when the
+        layout is not the two-part overhung rotor the closed form describes
+    form : "two-part" (the thesis's NSA form) or "explicit" ([[rotor.segment]] tables)
+    overrides : (dotted key, value) pairs applied on top of the file (``--set``)
     """
 
     name: str
@@ -174,39 +275,53 @@ class Architecture:
     sha256: str
     data: Mapping[str, Any]
     fan: fan_model.FanMassProperties
-    parameters: RotorParameters
+    parameters: RotorParameters | None
+    rotor: RotorModel = None
     description: str = ""
     raw: Mapping[str, Any] | None = None   # the parsed file before validation (what-if re-validates it)
+    form: str = "two-part"
+    length_variables: Mapping[str, str] = field(default_factory=dict)
+    overrides: tuple = ()
 
     @property
     def fan_method(self) -> str:
         return self.data["fan"]["method"]
 
-    def design(self) -> dict:
-        """The layout's values of the seven design variables (plus inner radii) [SI]."""
-        p = self.parameters
-        return {
-            "shaft_a_outer_radius_m": p.shaft_a_outer_radius_m,
-            "shaft_a_wall_m": p.shaft_a_outer_radius_m - p.shaft_a_inner_radius_m,
-            "shaft_b_outer_radius_m": p.shaft_b_outer_radius_m,
-            "shaft_b_wall_m": p.shaft_b_outer_radius_m - p.shaft_b_inner_radius_m,
-            "bearing_rear_stiffness_N_per_m": p.bearing_rear_stiffness_N_per_m,
-            "bearing_front_stiffness_N_per_m": p.bearing_front_stiffness_N_per_m,
-            "bearing_span_m": p.span_m,
-            "shaft_a_inner_radius_m": p.shaft_a_inner_radius_m,
-            "shaft_b_inner_radius_m": p.shaft_b_inner_radius_m,
-        }
+    @property
+    def has_reduced_model(self) -> bool:
+        return self.parameters is not None
+
+    @property
+    def idle_speed_rad_s(self) -> float | None:
+        return self.data["rotor"].get("idle_speed_rad_s")
+
+    def variables(self, model: str = "fe") -> tuple:
+        """The design variables of this layout (``reduced``: the seven of the thesis model)."""
+        allv = variables_for(self.rotor, dict(self.length_variables))
+        if model == "reduced":
+            return tuple(v for v in allv if v.kind != "damping")
+        return allv
+
+    def design(self, model: str = "reduced") -> dict:
+        """The layout's values of the design variables plus every inner radius [SI]."""
+        values = {k: float(v) for k, v in design_of(self.rotor, self.variables(model)).items()}
+        values.update({k: float(v) for k, v in derived_geometry(self.rotor).items()})
+        return values
 
     def inputs_table(self) -> list[tuple[str, Any, str]]:
         """Every input as (dotted key, value, unit) for reports."""
         rows: list[tuple[str, Any, str]] = []
-        schema = _top_schema(self.fan_method)
+        schema = _top_schema(self.fan_method, self.form)
 
         def walk(node, spec, prefix):
             for key, value in node.items():
                 sub = spec.get(key) if isinstance(spec, Mapping) else None
                 if isinstance(value, dict):
                     walk(value, sub.fields if isinstance(sub, Table) else {}, f"{prefix}{key}.")
+                elif isinstance(value, list) and value and all(isinstance(v, dict) for v in value):
+                    fields_ = sub.fields if isinstance(sub, TableList) else {}
+                    for i, item in enumerate(value):
+                        walk(item, fields_, f"{prefix}{key}[{i}].")
                 else:
                     unit = sub.unit if isinstance(sub, Field) else ""
                     rows.append((f"{prefix}{key}", value, unit))
@@ -261,8 +376,111 @@ def _resolve_fan(source, data):
     return scaled.fan, scaled
 
 
-def architecture_from_dict(data: Mapping, source: str = "<dict>", sha256: str = "") -> Architecture:
-    """Validate a layout tree (as parsed from TOML) and resolve the fan and parameters."""
+def _nsa_rotor(tree: Mapping, fan_props, params: RotorParameters) -> RotorModel:
+    """The two-part overhung rotor as an FE rotor: rear bearing, part A, front bearing, part B, fan.
+
+    The mounts of fig. 25 are tied to the bearings: the thrust point T, the front mount
+    and the centre of gravity keep their distances to the front bearing (L2, L2 - L3,
+    L2 + L4), the rear mount its distance to the rear bearing (L6 - L5). A longer span
+    therefore moves the rear mount aft with the rear bearing.
+    """
+    shaft, bearings, mesh = tree["shaft"], tree["bearings"], tree.get("mesh", {})
+    elements = {"a": mesh.get("shaft_a_elements", DEFAULT_ELEMENTS["a"]),
+                "b": mesh.get("shaft_b_elements", DEFAULT_ELEMENTS["b"])}
+    segments = tuple(
+        Segment(f"shaft_{part}", length, shaft[part]["inner_radius_m"], shaft[part]["outer_radius_m"],
+                shaft[part]["youngs_modulus_Pa"], shaft[part].get("poisson_ratio", DEFAULT_POISSON_RATIO),
+                shaft[part]["density_kg_per_m3"], elements[part])
+        for part, length in (("a", params.span_m), ("b", params.overhang_m)))
+    rear = Bearing("rear", 0, bearings["rear_stiffness_N_per_m"], bearings.get("rear_damping_Ns_per_m", 0.0))
+    front = Bearing("front", 1, bearings["front_stiffness_N_per_m"], bearings.get("front_damping_Ns_per_m", 0.0),
+                    bearings.get("front_intact_stiffness_N_per_m"), bearings.get("front_fuse_load_N"))
+    m = params.mounts
+    mounts = MountLayout(front=Point(1, -(m.L2_m - m.L3_m)), rear=Point(0, -(m.L6_m - m.L5_m)),
+                         centre_of_gravity=Point(1, -(m.L2_m + m.L4_m)), thrust_point=Point(1, -m.L2_m),
+                         thrust_offset_m=m.L7_m, thrust_angle_rad=m.thrust_angle_rad, net_thrust_N=m.net_thrust_N,
+                         engine_mass_kg=m.engine_mass_kg, gravity_m_per_s2=m.gravity_m_per_s2)
+    fan = Disk("fan", 2, fan_props.mass_kg, fan_props.polar_inertia_kg_m2, fan_props.transverse_inertia_kg_m2)
+    return RotorModel(segments=segments, disks=(fan,), bearings=(rear, front), mounts=mounts,
+                      station_names=("rear bearing", "front bearing", "fan"),
+                      eccentricity_m=fan_props.eccentricity_m, operating_speed_rad_s=params.operating_speed_rad_s,
+                      lp_shaft_torque_Nm=params.lp_shaft_torque_Nm, theory=mesh.get("element", "timoshenko"))
+
+
+def _explicit_rotor(source, tree: Mapping, fan_props) -> tuple[RotorModel, dict]:
+    """An explicit [[rotor.segment]] layout as an FE rotor, and its length variables."""
+    rotor = tree["rotor"]
+    segs = rotor["segment"]
+    names = [s["name"] for s in segs]
+    stations = {}
+    for i, name in enumerate(names):
+        _check(_IDENT.match(name), source, f"rotor.segment[{i}].name", name,
+               "a lower-case identifier (letters, digits, _), starting with a letter")
+        _check(names.count(name) == 1, source, f"rotor.segment[{i}].name", name, "each segment needs its own name")
+        stations[f"{name}.start"] = i
+        stations[f"{name}.end"] = i + 1
+    allowed = ", ".join(f'"{k}"' for k in stations)
+
+    def station(key, ref):
+        _check(ref in stations, source, key, ref, f"a station: one of {allowed}")
+        return stations[ref]
+
+    segments = []
+    length_variables = {}
+    for i, s in enumerate(segs):
+        _check(s["inner_radius_m"] < s["outer_radius_m"], source, f"rotor.segment[{i}].inner_radius_m",
+               s["inner_radius_m"], f"must be less than rotor.segment[{i}].outer_radius_m = {s['outer_radius_m']}")
+        n = s.get("elements") or max(2, math.ceil(s["length_m"] / DEFAULT_ELEMENT_LENGTH_M - 1e-9))
+        segments.append(Segment(s["name"], s["length_m"], s["inner_radius_m"], s["outer_radius_m"],
+                                s["youngs_modulus_Pa"], s.get("poisson_ratio", DEFAULT_POISSON_RATIO),
+                                s["density_kg_per_m3"], int(n), s.get("carries_torque", True)))
+        if "length_variable" in s:
+            var = s["length_variable"]
+            _check(_IDENT.match(var) and var.endswith("_m"), source, f"rotor.segment[{i}].length_variable", var,
+                   "an identifier ending in _m, e.g. bearing_span_m")
+            _check(var not in length_variables.values(), source, f"rotor.segment[{i}].length_variable", var,
+                   "each length variable names one segment")
+            length_variables[s["name"]] = var
+    disks = [Disk("fan", station("rotor.fan_at", rotor["fan_at"]), fan_props.mass_kg,
+                  fan_props.polar_inertia_kg_m2, fan_props.transverse_inertia_kg_m2)]
+    for i, d in enumerate(rotor.get("disk", [])):
+        key = f"rotor.disk[{i}]"
+        _check(_IDENT.match(d["name"]) and d["name"] != "fan", source, f"{key}.name", d["name"],
+               'a lower-case identifier other than "fan" (the fan is [fan] at rotor.fan_at)')
+        _check(all(x.name != d["name"] for x in disks), source, f"{key}.name", d["name"], "each disk needs its own name")
+        disks.append(Disk(d["name"], station(f"{key}.at", d["at"]), d["mass_kg"], d["polar_inertia_kg_m2"],
+                          d["transverse_inertia_kg_m2"]))
+    bearings = []
+    for i, b in enumerate(rotor["bearing"]):
+        key = f"rotor.bearing[{i}]"
+        _check(_IDENT.match(b["name"]), source, f"{key}.name", b["name"], "a lower-case identifier")
+        _check(all(x.name != b["name"] for x in bearings), source, f"{key}.name", b["name"],
+               "each bearing needs its own name")
+        st = station(f"{key}.at", b["at"])
+        _check(all(x.station != st for x in bearings), source, f"{key}.at", b["at"],
+               "another bearing sits at this station already")
+        bearings.append(Bearing(b["name"], st, b["stiffness_N_per_m"], b.get("damping_Ns_per_m", 0.0),
+                                b.get("intact_stiffness_N_per_m"), b.get("fuse_load_N")))
+    mo = tree["mounts"]
+    points = {k: Point(station(f"mounts.{k}.at", mo[k]["at"]), mo[k].get("offset_m", 0.0))
+              for k in ("front", "rear", "centre_of_gravity", "thrust_point")}
+    mounts = MountLayout(front=points["front"], rear=points["rear"], centre_of_gravity=points["centre_of_gravity"],
+                         thrust_point=points["thrust_point"], thrust_offset_m=mo["thrust_offset_m"],
+                         thrust_angle_rad=mo["thrust_angle_rad"], net_thrust_N=mo["net_thrust_N"],
+                         engine_mass_kg=mo["engine_mass_kg"], gravity_m_per_s2=mo["gravity_m_per_s2"])
+    station_names = tuple([f"{names[0]}.start"] + [f"{n}.end" for n in names])
+    model = RotorModel(segments=tuple(segments), disks=tuple(disks), bearings=tuple(bearings), mounts=mounts,
+                       station_names=station_names, eccentricity_m=fan_props.eccentricity_m,
+                       operating_speed_rad_s=rotor["operating_speed_rad_s"],
+                       lp_shaft_torque_Nm=rotor["lp_shaft_torque_Nm"], theory=rotor.get("element", "timoshenko"))
+    z_front, z_rear = model.point_z(mounts.front), model.point_z(mounts.rear)
+    _check(z_front > z_rear, source, "mounts.front", mo["front"], "the front mount must lie forward of the rear mount")
+    return model, length_variables
+
+
+def architecture_from_dict(data: Mapping, source: str = "<dict>", sha256: str = "", overrides=()) -> Architecture:
+    """Validate a layout tree (as parsed from TOML) and resolve the fan, the FE rotor and,
+    for the two-part form, the parameters of the reduced (thesis) model."""
     if not isinstance(data, Mapping):
         raise InputError(source, allowed="expected a TOML table at the top level")
     fan_raw = data.get("fan")
@@ -274,9 +492,19 @@ def architecture_from_dict(data: Mapping, source: str = "<dict>", sha256: str = 
             raise InputError(source, "fan.method", allowed='missing; required: one of "direct", "geometry", '
                              '"scaled"', has_value=False)
         raise InputError(source, "fan.method", method, 'one of "direct", "geometry", "scaled"')
-    tree = validate(source, data, _top_schema(method))
+    form = layout_form(data)
+    if form == "explicit" and method == "scaled":
+        raise InputError(source, "fan.method", method, 'the "scaled" method scales part B from part A (eq. 108) '
+                         'and needs the two-part [shaft.a]/[shaft.b] form; use "direct" or "geometry"')
+    tree = validate(source, data, _top_schema(method, form))
+    if form == "explicit":
+        fan_props, _ = _resolve_fan(source, tree)
+        rotor_model, length_variables = _explicit_rotor(source, tree, fan_props)
+        return Architecture(name=tree["name"], source=str(source), sha256=sha256, data=tree, fan=fan_props,
+                            parameters=None, rotor=rotor_model, description=tree.get("description", ""),
+                            raw=copy.deepcopy(dict(data)), form=form, length_variables=length_variables,
+                            overrides=tuple(overrides))
     fan_props, scaled = _resolve_fan(source, tree)
-
     shaft_b = dict(tree["shaft"]["b"])
     bearings = dict(tree.get("bearings", {}))
     if scaled is not None:
@@ -286,7 +514,7 @@ def architecture_from_dict(data: Mapping, source: str = "<dict>", sha256: str = 
                              has_value=False)
         shaft_b.setdefault("inner_radius_m", scaled.shaft_b_inner_radius_m)
         shaft_b.setdefault("outer_radius_m", scaled.shaft_b_outer_radius_m)
-        if len(bearings) == 1:
+        if ("rear_stiffness_N_per_m" in bearings) != ("front_stiffness_N_per_m" in bearings):
             raise InputError(source, "bearings", allowed="give both stiffnesses or neither (neither: scaled, "
                              "eq. 110)", has_value=False)
         bearings.setdefault("rear_stiffness_N_per_m", scaled.bearing_stiffness_N_per_m)
@@ -320,8 +548,11 @@ def architecture_from_dict(data: Mapping, source: str = "<dict>", sha256: str = 
         lp_shaft_torque_Nm=rotor["lp_shaft_torque_Nm"],
         mounts=MountGeometry(**mounts),
     )
+    rotor_model = _nsa_rotor(tree, fan_props, params)
     return Architecture(name=tree["name"], source=str(source), sha256=sha256, data=tree, fan=fan_props,
-                        parameters=params, description=tree.get("description", ""), raw=copy.deepcopy(dict(data)))
+                        parameters=params, rotor=rotor_model, description=tree.get("description", ""),
+                        raw=copy.deepcopy(dict(data)), form=form, length_variables={"shaft_a": "bearing_span_m"},
+                        overrides=tuple(overrides))
 
 
 def load_architecture(path, overrides: Mapping[str, Any] | None = None) -> Architecture:
@@ -335,8 +566,9 @@ def load_architecture(path, overrides: Mapping[str, Any] | None = None) -> Archi
     data = load_toml(path)
     sha = hashlib.sha256(path.read_bytes()).hexdigest()
     if overrides:
-        data = apply_overrides(data, overrides, str(path))
-    return architecture_from_dict(data, source=str(path), sha256=sha)
+        data = apply_overrides(data, overrides, f"{path} (--set)")
+    return architecture_from_dict(data, source=str(path), sha256=sha,
+                                  overrides=tuple((overrides or {}).items()))
 
 
 def apply_overrides(data: Mapping, overrides: Mapping[str, Any], source: str) -> dict:

@@ -1,0 +1,136 @@
+"""Eigen-analyses of the FE rotor (numpy): synchronous critical speeds, Campbell diagram.
+
+Synchronous critical speeds solve the symmetric pencils of :mod:`.elements`:
+forward K phi = omega^2 (M - P) phi, backward K phi = omega^2 (M + P) phi. K is
+positive definite (at least two bearings), so with K = L L^T both become standard
+symmetric problems in mu = 1/omega^2: L^-1 (M -+ P) L^-T v = mu v. Positive mu give
+critical speeds; M - P is indefinite for a disk-like fan (Jp > Jt), and its negative
+mu belong to no speed.
+
+The Campbell diagram and the damped modes solve the quadratic eigenproblem
+(s^2 M + s (C - i Omega P) + K) phi = 0 at each spin speed Omega through its
+first-order (state-space) form. In complex coordinates q ~ e^{st}, a whirl frequency
+Im(s) > 0 is forward whirl and < 0 backward; the damping ratio is -Re(s)/|s| and
+the log decrement 2 pi zeta / sqrt(1 - zeta^2).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+WHIRLS = ("forward", "backward")
+
+
+@dataclass(frozen=True)
+class CriticalSpeed:
+    """A synchronous critical speed with its whirl direction and mode shape.
+
+    mode : complex-coordinate DOF vector (r, phi per node), scaled to a unit
+        largest translation, sign such that the fan translation is >= 0
+    """
+
+    speed_rad_s: float
+    whirl: str
+    mode: np.ndarray
+    index: int          # 1 = lowest of its whirl direction
+
+
+def _cholesky_inverse(K):
+    L = np.linalg.cholesky(K)
+    return np.linalg.inv(L)
+
+
+def synchronous_eigenpairs(K, M, P, whirl="forward"):
+    """All positive eigenvalues omega^2 of K phi = omega^2 (M -+ P) phi, ascending, with modes.
+
+    Returns
+    -------
+    (omega_sq [rad^2/s^2] array, modes (n, k) array)
+    """
+    if whirl not in WHIRLS:
+        raise ValueError(f"whirl must be one of {WHIRLS}")
+    B = M - P if whirl == "forward" else M + P
+    Linv = _cholesky_inverse(np.asarray(K, dtype=float))
+    A = Linv @ np.asarray(B, dtype=float) @ Linv.T
+    A = 0.5 * (A + A.T)
+    mu, v = np.linalg.eigh(A)
+    keep = mu > 1e-300
+    mu, v = mu[keep], v[:, keep]
+    order = np.argsort(-mu)          # largest mu = lowest speed
+    mu, v = mu[order], v[:, order]
+    return 1.0 / mu, Linv.T @ v
+
+
+def normalise_mode(mode, fan_dof):
+    """Unit largest translation; sign such that the fan translation is >= 0."""
+    trans = mode[0::2]
+    scale = trans[np.argmax(np.abs(trans))]
+    if scale == 0:
+        scale = mode[np.argmax(np.abs(mode))]
+    mode = mode / abs(scale)
+    if mode[fan_dof] < 0:
+        mode = -mode
+    return mode
+
+
+def critical_speeds(K, M, P, fan_dof, ceiling_rad_s, whirls=WHIRLS) -> list[CriticalSpeed]:
+    """Synchronous critical speeds up to ``ceiling_rad_s``, forward and backward, ascending."""
+    out = []
+    for whirl in whirls:
+        omega_sq, modes = synchronous_eigenpairs(K, M, P, whirl)
+        for i, (w2, mode) in enumerate(zip(omega_sq, modes.T)):
+            w = float(np.sqrt(w2))
+            if w > ceiling_rad_s:
+                break
+            out.append(CriticalSpeed(w, whirl, normalise_mode(mode, fan_dof), i + 1))
+    return sorted(out, key=lambda c: c.speed_rad_s)
+
+
+def mac(a, b) -> float:
+    """Modal assurance criterion of two real mode vectors (1 = same shape)."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    return float(np.dot(a, b) ** 2 / (np.dot(a, a) * np.dot(b, b)))
+
+
+@dataclass(frozen=True)
+class ModeSet:
+    """Eigenvalues of the quadratic problem at one spin speed.
+
+    frequency_rad_s : signed whirl frequencies Im(s) (> 0 forward), ascending |.| per sign
+    damping_ratio : zeta = -Re(s)/|s| per mode
+    """
+
+    spin_rad_s: float
+    frequency_rad_s: np.ndarray
+    damping_ratio: np.ndarray
+
+    @property
+    def log_decrement(self) -> np.ndarray:
+        z = np.clip(self.damping_ratio, -0.999999, 0.999999)
+        return 2.0 * np.pi * z / np.sqrt(1.0 - z * z)
+
+
+def whirl_modes(K, M, P, C, spin_rad_s, max_frequency_rad_s=None) -> ModeSet:
+    """Damped whirl modes at one spin speed from the state-space form (numpy).
+
+    Modes whose |frequency| exceeds ``max_frequency_rad_s`` are dropped, as are
+    non-oscillating (overdamped) roots.
+    """
+    K, M, P, C = (np.asarray(a, dtype=float) for a in (K, M, P, C))
+    n = K.shape[0]
+    Minv = np.linalg.inv(M)
+    A = np.zeros((2 * n, 2 * n), dtype=complex)
+    A[:n, n:] = np.eye(n)
+    A[n:, :n] = -Minv @ K
+    A[n:, n:] = -Minv @ (C - 1j * spin_rad_s * P)
+    s = np.linalg.eigvals(A)
+    freq = s.imag
+    zeta = -s.real / np.abs(s)
+    keep = np.abs(freq) > 1e-9 * max(1.0, np.max(np.abs(freq)))
+    if max_frequency_rad_s is not None:
+        keep &= np.abs(freq) <= max_frequency_rad_s
+    freq, zeta = freq[keep], zeta[keep]
+    order = np.lexsort((np.abs(freq), freq < 0))
+    return ModeSet(float(spin_rad_s), freq[order], zeta[order])

@@ -1,0 +1,162 @@
+"""Synchronous unbalance response of the FE rotor and the loads it puts on the structure.
+
+At spin speed Omega the unbalance force m_fan * eps * Omega^2 e^{i Omega t} acts at
+the fan node; the forward synchronous response q = (q_re + i q_im) e^{i Omega t} solves
+
+    D(Omega) q = F,   D = K - Omega^2 (M - P) + i Omega C.
+
+:func:`dynamic_stiffness_parts` gives D as real and imaginary parts so that the NLP
+(CasADi has no complex numbers) writes the same equations as real ones. Every output
+function below takes (q_re, q_im) and runs on numpy arrays and on CasADi symbols; the
+sizing rows and the analysis use them alike.
+
+Signs: real parts are the instant the unbalance points along +x (t = 0); positive in
+the direction of the unbalance. A bearing's force on the casing is (k + i Omega c) x
+at its station (the spring pulls the casing towards the journal).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._math import sqrt
+from .elements import section_properties
+from .rotor import Matrices, RotorModel
+
+
+def unbalance_force_N(model: RotorModel, omega_rad_s):
+    """m_fan eps Omega^2 [N] (eq. 109 of the thesis: the rotating unbalance force)."""
+    return model.fan.mass_kg * model.eccentricity_m * omega_rad_s**2
+
+
+def dynamic_stiffness_parts(mats: Matrices, omega_rad_s):
+    """(Re D, Im D) of D = K - Omega^2 (M - P) + i Omega C."""
+    return mats.K - omega_rad_s**2 * (mats.M - mats.P), omega_rad_s * mats.C
+
+
+def solve_response(model: RotorModel, mats: Matrices, omega_rad_s) -> np.ndarray:
+    """Complex response q [m, rad] at one speed (numpy)."""
+    re, im = dynamic_stiffness_parts(mats, omega_rad_s)
+    rhs = np.zeros(model.dof_count, dtype=complex)
+    rhs[mats.fan_dof] = unbalance_force_N(model, omega_rad_s)
+    return np.linalg.solve(np.asarray(re, float) + 1j * np.asarray(im, float), rhs)
+
+
+def response_residual(model: RotorModel, mats: Matrices, omega_rad_s, q_re, q_im):
+    """D q - F split in real and imaginary parts (the NLP's equality rows)."""
+    re, im = dynamic_stiffness_parts(mats, omega_rad_s)
+    f = unbalance_force_N(model, omega_rad_s)
+    r_re = re @ q_re - im @ q_im
+    r_im = re @ q_im + im @ q_re
+    r_re[mats.fan_dof] -= f
+    return r_re, r_im
+
+
+def bearing_outputs(model: RotorModel, mats: Matrices, omega_rad_s, q_re, q_im, stiffness=None) -> dict:
+    """Per bearing: deflection and force (real part, squared amplitude) [m, N].
+
+    force = (k + i Omega c) x; its amplitude is |k + i Omega c| |x|.
+    """
+    out = {}
+    for b in model.bearings:
+        i = mats.bearing_dofs[b.name]
+        k = (stiffness or {}).get(b.name, b.stiffness_N_per_m)
+        c = b.damping_Ns_per_m
+        x_re, x_im = q_re[i], q_im[i]
+        f_re = k * x_re - omega_rad_s * c * x_im
+        f_im = k * x_im + omega_rad_s * c * x_re
+        out[b.name] = {
+            "deflection_re": x_re, "deflection_im": x_im, "deflection_sq": x_re**2 + x_im**2,
+            "force_re": f_re, "force_im": f_im, "force_sq": f_re**2 + f_im**2,
+            "spring_force_re": k * x_re,
+        }
+    return out
+
+
+def mount_outputs(model: RotorModel, bearings: dict) -> dict:
+    """Engine-mount loads from the casing's free body (thesis eqs. 130-135 generalised).
+
+    The rotating part: the bearing forces f_b at z_b, balanced about the rear and the
+    front mount. The static part: weight at the centre of gravity and the thrust link
+    at the thrust point (eqs. 134-135 without the rotor terms). Returns per mount the
+    rotating real and imaginary parts, its squared amplitude and the static load [N].
+    """
+    g = model.mounts
+    z_f, z_r = model.point_z(g.front), model.point_z(g.rear)
+    z_cg, z_t = model.point_z(g.centre_of_gravity), model.point_z(g.thrust_point)
+    base = z_f - z_r
+    z = model.station_z()
+    sum_front_re = sum_front_im = sum_rear_re = sum_rear_im = 0.0
+    for b in model.bearings:
+        zb = z[b.station]
+        f = bearings[b.name]
+        sum_front_re = sum_front_re + f["force_re"] * (zb - z_r)
+        sum_front_im = sum_front_im + f["force_im"] * (zb - z_r)
+        sum_rear_re = sum_rear_re + f["force_re"] * (zb - z_f)
+        sum_rear_im = sum_rear_im + f["force_im"] * (zb - z_f)
+    weight = g.engine_mass_kg * g.gravity_m_per_s2
+    from .._math import tan
+
+    tan_theta = tan(g.thrust_angle_rad)
+    static_front = (weight * (z_cg - z_r) - g.net_thrust_N * ((z_t - z_r) * tan_theta + g.thrust_offset_m)) / base
+    static_rear = (weight * (z_f - z_cg) + g.net_thrust_N * (g.thrust_offset_m - (z_f - z_t) * tan_theta)) / base
+    front_re, front_im = -sum_front_re / base, -sum_front_im / base
+    rear_re, rear_im = sum_rear_re / base, sum_rear_im / base
+    return {
+        "front": {"rotating_re": front_re, "rotating_im": front_im, "rotating_sq": front_re**2 + front_im**2,
+                  "static": static_front},
+        "rear": {"rotating_re": rear_re, "rotating_im": rear_im, "rotating_sq": rear_re**2 + rear_im**2,
+                 "static": static_rear},
+    }
+
+
+def element_end_forces(model: RotorModel, mats: Matrices, omega_rad_s, q_re, q_im):
+    """Shear and bending moment at both ends of every element (real, imaginary parts).
+
+    f_e = (K_e - Omega^2 (M_e - P_e)) q_e are the nodal forces that hold element e in
+    its whirling shape (its own inertia included), so the internal shear and moment
+    at its ends are f_e[0], f_e[1] (left) and f_e[2], f_e[3] (right), up to sign.
+
+    Returns
+    -------
+    list per element of (shear_re, shear_im, moment_re, moment_im) pairs at the
+    (left, right) ends: ``[((V_re, V_im, M_re, M_im), (V_re, V_im, M_re, M_im)), ...]``
+    """
+    out = []
+    for e, (ke, me, pe) in enumerate(mats.element_blocks):
+        de = ke - omega_rad_s**2 * (me - pe)
+        sl = slice(2 * e, 2 * e + 4)
+        f_re = de @ q_re[sl]
+        f_im = de @ q_im[sl]
+        out.append(((f_re[0], f_im[0], f_re[1], f_im[1]), (f_re[2], f_im[2], f_re[3], f_im[3])))
+    return out
+
+
+def von_mises_squared(moment_sq, torque_Nm, inner_radius_m, outer_radius_m):
+    """sigma_vM^2 = (M R_o / I)^2 + 3 (T R_o / J)^2 at the outer fibre, J = 2 I [Pa^2].
+
+    Under synchronous whirl the bending moment is steady in the rotating shaft, so the
+    outer fibre sees the amplitude |M| as a steady stress together with the torque.
+    """
+    _, inertia = section_properties(inner_radius_m, outer_radius_m)
+    c = outer_radius_m / inertia
+    return moment_sq * c**2 + 3.0 * (torque_Nm * c / 2.0) ** 2
+
+
+def stress_outputs(model: RotorModel, mats: Matrices, omega_rad_s, q_re, q_im) -> list:
+    """Per element end: (segment index, element index, end, moment_sq, shear_sq, von_mises_sq)."""
+    seg_of = model.element_segments()
+    rows = []
+    for e, ends in enumerate(element_end_forces(model, mats, omega_rad_s, q_re, q_im)):
+        s = model.segments[seg_of[e]]
+        torque = model.lp_shaft_torque_Nm if s.carries_torque else 0.0
+        for end, (v_re, v_im, m_re, m_im) in enumerate(ends):
+            m_sq = m_re**2 + m_im**2
+            rows.append((seg_of[e], e, end, m_sq, v_re**2 + v_im**2,
+                         von_mises_squared(m_sq, torque, s.inner_radius_m, s.outer_radius_m)))
+    return rows
+
+
+def amplitude(sq):
+    """sqrt of a squared amplitude (for reports; the NLP compares squares)."""
+    return sqrt(sq)

@@ -1,0 +1,281 @@
+"""The rotor as the finite-element model sees it: named shaft segments, disks and bearings.
+
+A rotor is a chain of stations along its axis, z = 0 at the aft end of the first
+segment and increasing towards the fan. Segment i runs from station i to station i+1
+and is meshed into ``elements`` equal beam elements; disks and bearings sit at
+stations. The casing's free body (two engine mounts, weight, thrust) is tied to
+stations too, so that a longer segment moves every mount or bearing beyond it.
+
+Every numeric field may be a float or a CasADi symbol: the sizing NLP replaces the
+design variables with symbols (:func:`dataclasses.replace`) and assembles the same
+matrices. Only the topology (segments, element counts, which station holds what) must
+be plain Python.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from .._math import is_symbolic
+from .elements import THEORIES, disk_element, section_properties, shaft_element
+
+
+@dataclass(frozen=True)
+class Segment:
+    """A uniform hollow shaft segment [SI]; ``elements`` beam elements of equal length."""
+
+    name: str
+    length_m: Any
+    inner_radius_m: Any
+    outer_radius_m: Any
+    youngs_modulus_Pa: Any
+    poisson_ratio: Any
+    density_kg_per_m3: Any
+    elements: int
+    carries_torque: bool = True
+
+
+@dataclass(frozen=True)
+class Disk:
+    """A rigid disk at a station: mass [kg], polar and transverse inertia [kg m^2]."""
+
+    name: str
+    station: int
+    mass_kg: Any
+    polar_inertia_kg_m2: Any
+    transverse_inertia_kg_m2: Any
+
+
+@dataclass(frozen=True)
+class Bearing:
+    """A linear isotropic bearing support at a station.
+
+    stiffness_N_per_m : k [N/m] in the analysed (for the front bearing: post-fuse) state
+    damping_Ns_per_m : viscous c [N s/m] (a squeeze-film damper; 0 = undamped)
+    intact_stiffness_N_per_m : k before the fuse breaks [N/m], or None (no fuse)
+    fuse_load_N : the load at which the fuse breaks [N], or None
+    """
+
+    name: str
+    station: int
+    stiffness_N_per_m: Any
+    damping_Ns_per_m: Any = 0.0
+    intact_stiffness_N_per_m: Any = None
+    fuse_load_N: Any = None
+
+
+@dataclass(frozen=True)
+class Point:
+    """An axial position tied to a station: z = z(station) + offset_m."""
+
+    station: int
+    offset_m: Any = 0.0
+
+
+@dataclass(frozen=True)
+class MountLayout:
+    """The casing free body (thesis fig. 25, generalised to station-tied positions).
+
+    Two engine mounts (front and rear) carry the bearing forces, the weight at the
+    engine centre of gravity and the thrust-link load, which acts at ``thrust_point``
+    at ``thrust_angle_rad`` with the thrust line ``thrust_offset_m`` (L7) from it.
+    """
+
+    front: Point
+    rear: Point
+    centre_of_gravity: Point
+    thrust_point: Point
+    thrust_offset_m: Any
+    thrust_angle_rad: Any
+    net_thrust_N: Any
+    engine_mass_kg: Any
+    gravity_m_per_s2: Any
+
+
+@dataclass(frozen=True)
+class RotorModel:
+    """Everything the FE analyses need [SI].
+
+    The unbalance m_fan * eccentricity acts at the disk named ``fan_disk``.
+    ``theory`` is the element formulation (see :mod:`sizer.model.fe.elements`).
+    """
+
+    segments: tuple
+    disks: tuple
+    bearings: tuple
+    mounts: MountLayout
+    station_names: tuple
+    eccentricity_m: Any
+    operating_speed_rad_s: Any
+    lp_shaft_torque_Nm: Any
+    fan_disk: str = "fan"
+    theory: str = "timoshenko"
+
+    def __post_init__(self):
+        if self.theory not in THEORIES:
+            raise ValueError(f"theory must be one of {THEORIES}")
+        if len(self.station_names) != len(self.segments) + 1:
+            raise ValueError("one station name per segment end is needed")
+
+    # ----------------------------------------------------------------- lookup
+    def disk(self, name: str) -> Disk:
+        return next(d for d in self.disks if d.name == name)
+
+    def bearing(self, name: str) -> Bearing:
+        return next(b for b in self.bearings if b.name == name)
+
+    def segment(self, name: str) -> Segment:
+        return next(s for s in self.segments if s.name == name)
+
+    @property
+    def fan(self) -> Disk:
+        return self.disk(self.fan_disk)
+
+    @property
+    def bearing_names(self) -> tuple:
+        return tuple(b.name for b in self.bearings)
+
+    @property
+    def segment_names(self) -> tuple:
+        return tuple(s.name for s in self.segments)
+
+    # ----------------------------------------------------------------- geometry
+    def station_z(self) -> list:
+        """z of every station [m] (floats or symbols)."""
+        z = [0.0]
+        for s in self.segments:
+            z.append(z[-1] + s.length_m)
+        return z
+
+    def point_z(self, point: Point):
+        return self.station_z()[point.station] + point.offset_m
+
+    def station_nodes(self) -> list[int]:
+        """Mesh node index of every station."""
+        nodes = [0]
+        for s in self.segments:
+            nodes.append(nodes[-1] + s.elements)
+        return nodes
+
+    @property
+    def node_count(self) -> int:
+        return self.station_nodes()[-1] + 1
+
+    @property
+    def dof_count(self) -> int:
+        return 2 * self.node_count
+
+    def node_z(self) -> np.ndarray:
+        """z of every mesh node [m] (floats only)."""
+        z = [0.0]
+        for s in self.segments:
+            step = float(s.length_m) / s.elements
+            z.extend(z[-1] + step * (k + 1) for k in range(s.elements))
+        return np.array(z)
+
+    def element_segments(self) -> list[int]:
+        """Segment index of every element, in mesh order."""
+        return [i for i, s in enumerate(self.segments) for _ in range(s.elements)]
+
+    def refined(self, factor: int = 2) -> "RotorModel":
+        """The same rotor on a mesh ``factor`` times finer."""
+        return replace(self, segments=tuple(replace(s, elements=s.elements * factor) for s in self.segments))
+
+    def with_mesh(self, elements: dict) -> "RotorModel":
+        """The same rotor with ``elements`` per segment (name -> count)."""
+        return replace(self, segments=tuple(replace(s, elements=int(elements.get(s.name, s.elements)))
+                                            for s in self.segments))
+
+    def with_density_scale(self, factor: float) -> "RotorModel":
+        """Shaft densities times ``factor`` (a massless shaft at factor -> 0)."""
+        return replace(self, segments=tuple(replace(s, density_kg_per_m3=s.density_kg_per_m3 * factor)
+                                            for s in self.segments))
+
+    def shaft_mass_kg(self):
+        """Mass of every segment, rho A L summed [kg]."""
+        total = 0.0
+        for s in self.segments:
+            area, _ = section_properties(s.inner_radius_m, s.outer_radius_m)
+            total = total + s.density_kg_per_m3 * area * s.length_m
+        return total
+
+    def segment_mass_kg(self, segment: Segment):
+        area, _ = section_properties(segment.inner_radius_m, segment.outer_radius_m)
+        return segment.density_kg_per_m3 * area * segment.length_m
+
+    def is_symbolic(self) -> bool:
+        values = [self.eccentricity_m, self.operating_speed_rad_s]
+        for s in self.segments:
+            values += [s.length_m, s.inner_radius_m, s.outer_radius_m, s.youngs_modulus_Pa, s.density_kg_per_m3]
+        for b in self.bearings:
+            values += [b.stiffness_N_per_m, b.damping_Ns_per_m]
+        for d in self.disks:
+            values += [d.mass_kg, d.polar_inertia_kg_m2, d.transverse_inertia_kg_m2]
+        return is_symbolic(*values)
+
+
+@dataclass(frozen=True)
+class Matrices:
+    """Assembled rotor matrices in complex coordinates (see :mod:`.elements`).
+
+    K includes the bearing springs in the analysed state; C the bearing dampers.
+    ``element_blocks`` keeps each element's (K_e, M_e, P_e) for force recovery.
+    """
+
+    K: Any
+    M: Any
+    P: Any
+    C: Any
+    fan_dof: int
+    bearing_dofs: dict
+    element_blocks: list = field(repr=False, default_factory=list)
+
+
+def _zeros(n, symbolic):
+    return ca.SX(n, n) if symbolic else np.zeros((n, n))
+
+
+def assemble(model: RotorModel, bearing_stiffness: dict | None = None) -> Matrices:
+    """Global K, M, P, C of the rotor [SI].
+
+    Parameters
+    ----------
+    model : the rotor (floats or CasADi symbols)
+    bearing_stiffness : optional name -> stiffness [N/m] replacing a bearing's (e.g. the
+        intact front-bearing stiffness)
+    """
+    symbolic = model.is_symbolic()
+    n = model.dof_count
+    K, M, P, C = (_zeros(n, symbolic) for _ in range(4))
+    nodes = model.station_nodes()
+    blocks = []
+    node = 0
+    for s in model.segments:
+        le = s.length_m / s.elements
+        ke, me, pe = shaft_element(le, s.inner_radius_m, s.outer_radius_m, s.youngs_modulus_Pa, s.poisson_ratio,
+                                   s.density_kg_per_m3, model.theory)
+        for _ in range(s.elements):
+            sl = slice(2 * node, 2 * node + 4)
+            K[sl, sl] += ke
+            M[sl, sl] += me
+            P[sl, sl] += pe
+            blocks.append((ke, me, pe))
+            node += 1
+    for d in model.disks:
+        md, pd = disk_element(d.mass_kg, d.polar_inertia_kg_m2, d.transverse_inertia_kg_m2)
+        i = 2 * nodes[d.station]
+        M[i:i + 2, i:i + 2] += md
+        P[i:i + 2, i:i + 2] += pd
+    bearing_dofs = {}
+    for b in model.bearings:
+        i = 2 * nodes[b.station]
+        k = (bearing_stiffness or {}).get(b.name, b.stiffness_N_per_m)
+        K[i, i] += k
+        C[i, i] += b.damping_Ns_per_m
+        bearing_dofs[b.name] = i
+    fan_dof = 2 * nodes[model.fan.station]
+    return Matrices(K, M, P, C, fan_dof, bearing_dofs, blocks)
