@@ -336,7 +336,7 @@ def _check(condition, source, key, value, allowed):
 
 
 def _resolve_fan(source, data):
-    fan, rotor, shaft = data["fan"], data["rotor"], data["shaft"]
+    fan, rotor, shaft = data["fan"], data["rotor"], data.get("shaft")
     _check(fan["airfoil_count"] - fan["airfoils_lost"] >= 3, source, "fan.airfoils_lost", fan["airfoils_lost"],
            f"at least 3 airfoils must remain of fan.airfoil_count = {fan['airfoil_count']} (eqs. 88-94 spread the "
            "remaining airfoils evenly round the hub)")

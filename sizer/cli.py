@@ -31,13 +31,35 @@ def print_json(obj) -> None:
     sys.stdout.write(json.dumps(obj, indent=2, default=_json_default, allow_nan=False) + "\n")
 
 
+def _model_choice(args) -> str:
+    """--model, with --convention alone selecting the reduced model (the thesis's)."""
+    model = getattr(args, "model", None)
+    convention = getattr(args, "convention", None)
+    if model is None:
+        return "reduced" if convention is not None else "fe"
+    if model == "fe" and convention is not None:
+        raise InputError("--convention", "convention", convention,
+                         "a convention belongs to the reduced model; use it with --model reduced (or alone)")
+    return model
+
+
 def _cmd_analyze(args) -> int:
     from .analysis import analyze
     from .architecture import load_architecture
-    from .reports.text import analysis_report
+    from .reports.text import analysis_report, fe_analysis_report
 
+    model = _model_choice(args)
     arch = load_architecture(args.architecture)
-    result = analyze(arch, args.convention)
+    if model == "reduced":
+        _require_reduced(arch)
+        result = analyze(arch, args.convention or "corrected", model="reduced")
+    else:
+        ceiling = None
+        if args.ceiling is not None:
+            if not args.ceiling > 0:
+                raise InputError("--ceiling", "ceiling", args.ceiling, "a multiple of the FBO speed > 0")
+            ceiling = args.ceiling * float(arch.rotor.operating_speed_rad_s)
+        result = analyze(arch, model="fe", ceiling_rad_s=ceiling)
     if args.plots:
         from .reports._atomic import check_output_path
 
@@ -45,17 +67,27 @@ def _cmd_analyze(args) -> int:
         if folder.exists() and not folder.is_dir():
             raise InputError(folder, allowed="--plots needs a folder, and this is a file")
         stem = Path(args.architecture).stem
-        campbell_png = check_output_path(folder / f"{stem}_campbell.png", "plot")
-        response_png = check_output_path(folder / f"{stem}_response.png", "plot")
-        result.campbell().plot(campbell_png)
-        result.unbalance_response().plot(response_png)
+        kinds = ("campbell", "response") + (("modes", "bending_moment") if model == "fe" else ())
+        paths = {k: check_output_path(folder / f"{stem}_{k}.png", "plot") for k in kinds}
+        result.campbell().plot(paths["campbell"])
+        result.unbalance_response().plot(paths["response"])
+        if model == "fe":
+            result.mode_shapes_plot(paths["modes"])
+            result.bending_moment_plot(paths["bending_moment"])
         if not args.json:
-            print(f"plots: {campbell_png}, {response_png}", file=sys.stderr)
+            print("plots: " + ", ".join(str(p) for p in paths.values()), file=sys.stderr)
     if args.json:
         print_json(result.to_dict())
     else:
-        print(analysis_report(result))
+        print(analysis_report(result) if model == "reduced" else fe_analysis_report(result))
     return EXIT_OK
+
+
+def _require_reduced(arch):
+    if not arch.has_reduced_model:
+        raise InputError(arch.source, "rotor", allowed="the reduced (thesis) model describes the two-part overhung "
+                         "rotor only ([shaft.a], [shaft.b], two bearings); this layout is FE only: use --model fe",
+                         has_value=False)
 
 
 def _overrides(pairs, source="--set") -> dict:
@@ -218,10 +250,16 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("analyze", help="analyse one engine layout at its FBO speed")
     p.add_argument("architecture", help="layout file (architectures/*.toml)")
-    p.add_argument("--convention", choices=("corrected", "thesis"), default="corrected",
-                   help="corrected: MODEL_NOTES.md physics (default); thesis: the listings' choices")
+    p.add_argument("--model", choices=("fe", "reduced"), default=None,
+                   help="fe: the finite-element rotor (default); reduced: the thesis's 4-DoF model")
+    p.add_argument("--convention", choices=("corrected", "thesis"), default=None,
+                   help="reduced model only (and selects it): corrected = the physics of section 2 (default), "
+                        "thesis = the choices of the MATLAB listings that reproduce Tables 3-12")
+    p.add_argument("--ceiling", type=float, default=None, metavar="X",
+                   help="FE: search critical speeds up to X times the FBO speed (default 2)")
     p.add_argument("--json", action="store_true", help="one JSON object on stdout (SI, signed)")
-    p.add_argument("--plots", metavar="DIR", help="write the Campbell and unbalance-response PNGs here")
+    p.add_argument("--plots", metavar="DIR", help="write the Campbell and unbalance-response PNGs here (FE: also "
+                                                   "the mode shapes and the bending moment along the shaft)")
     p.set_defaults(func=_cmd_analyze)
 
     p = sub.add_parser("size", help="size shaft radii, bearing stiffnesses and span with IPOPT",

@@ -101,7 +101,7 @@ def test_slender_layout_lists_both_forward_critical_speeds(layout_dict):
     tree["fan"]["polar_inertia_kg_m2"] = 10.0       # made up, Jp < Jt
     tree["fan"]["transverse_inertia_kg_m2"] = 30.0
     arch = architecture_from_dict(tree)
-    out = analyze(arch).to_dict()
+    out = analyze(arch, "corrected").to_dict()
     roots = out["critical_speeds_rad_s"]
     assert len(roots) == 2
     assert roots[0] < roots[1]
@@ -355,7 +355,7 @@ def test_shaft_mass_and_stress_outputs(nsa_architectures, engine):
             + 4430.0 * math.pi * (0.1917**2 - 0.1713**2) * p.overhang_m)
     out = evaluate(p)
     assert out["shaft_mass_kg"] == pytest.approx(mass, rel=1e-12)
-    result = analyze(nsa_architectures[engine])
+    result = analyze(nsa_architectures[engine], "corrected")
     for case in ("static", "dynamic"):
         force = result.loads[case].unbalance_force_N
         moment = force * p.overhang_m - result.gyroscopic_moment_Nm   # first two terms of eq. 127

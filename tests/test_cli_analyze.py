@@ -139,13 +139,17 @@ def test_bad_input_subprocess(nsa_1hpt_path, tmp_path, case):
 # ---------------------------------------------------------------------------------------------
 # plots and imports
 
-def test_plots_written(nsa_1hpt_path, tmp_path, capsys):
+@pytest.mark.parametrize("model, names", [
+    ("reduced", ["nsa_1hpt_campbell.png", "nsa_1hpt_response.png"]),
+    ("fe", ["nsa_1hpt_bending_moment.png", "nsa_1hpt_campbell.png", "nsa_1hpt_modes.png", "nsa_1hpt_response.png"]),
+])
+def test_plots_written(nsa_1hpt_path, tmp_path, capsys, model, names):
     folder = tmp_path / "plots"  # does not exist yet: created
-    assert main(["analyze", str(nsa_1hpt_path), "--plots", str(folder), "--json"]) == 0
+    assert main(["analyze", str(nsa_1hpt_path), "--model", model, "--plots", str(folder), "--json"]) == 0
     captured = capsys.readouterr()
     json.loads(captured.out)  # stdout stays one JSON object
     pngs = sorted(folder.iterdir())
-    assert [p.name for p in pngs] == ["nsa_1hpt_campbell.png", "nsa_1hpt_response.png"]
+    assert [p.name for p in pngs] == names
     for png in pngs:
         data = png.read_bytes()
         assert data.startswith(PNG_SIGNATURE), png

@@ -196,7 +196,7 @@ def test_metrics_reproduce_numpy_model_and_analyze(engine, cset, sized, archs):
     design = res["design"]
     metrics = res["metrics"]
     # sizer analyze on the layout file carrying the optimum design
-    reanalysed = analyze(load_architecture(LAYOUT_FILES[engine], _layout_overrides(design))).to_dict()
+    reanalysed = analyze(load_architecture(LAYOUT_FILES[engine], _layout_overrides(design)), "corrected").to_dict()
     _assert_close_tree(metrics, reanalysed)
 
     params = with_design(arch.parameters, design)
@@ -304,7 +304,7 @@ def test_json_contract(sized):
     assert isinstance(solver["iterations"], int) and solver["iterations"] > 0
     assert solver["wall_time_s"] > 0
     # metrics carries the same keys as `sizer analyze --json`
-    rc2, out, _ = run_cli(["analyze", LAYOUT_FILES["NSA-2HPT"], "--json"])
+    rc2, out, _ = run_cli(["analyze", LAYOUT_FILES["NSA-2HPT"], "--model", "reduced", "--json"])
     assert rc2 == 0
 
     def keys(node, prefix=""):

@@ -108,3 +108,149 @@ def plot_response(curve, path=None):
     axes[0].set_title(f"Unbalance response, {curve.architecture} ({curve.convention} convention)")
     _rpm_axis(axes[0])
     return _save(fig, path)
+
+
+# ------------------------------------------------------------------------------ FE rotor figures
+def _mark_band(ax, band, vertical=True):
+    if band is None:
+        return
+    lo, hi = band
+    (ax.axvspan if vertical else ax.axhspan)(lo, hi, color="tab:olive", alpha=0.15,
+                                             label=f"windmill band {lo:.0f}-{hi:.0f} rad/s")
+
+
+def _off_plot_note(ax, speeds, top, what="critical speed"):
+    off = [s for s in speeds if s > top]
+    if off:
+        ax.text(0.99, 0.01, f"{what}s above the plot: " + ", ".join(f"{s:.0f}" for s in off) + " rad/s",
+                transform=ax.transAxes, ha="right", va="bottom", fontsize=8, color="0.3")
+
+
+def _fe_campbell_axes(ax, diagram, top, annotate):
+    w = diagram.speeds_rad_s
+    for j in range(diagram.forward.shape[1]):
+        ax.plot(w, diagram.forward[:, j], color="tab:red", lw=1.8, label="forward whirl" if j == 0 else None)
+    for j in range(diagram.backward.shape[1]):
+        ax.plot(w, diagram.backward[:, j], color="tab:blue", lw=1.8, ls="--",
+                label="backward whirl" if j == 0 else None)
+    ax.plot(w, w, color="k", lw=1, ls=":", label="1x (synchronous) line")
+    fwd = [c for c in diagram.critical_speeds if c.whirl == "forward"]
+    bwd = [c for c in diagram.critical_speeds if c.whirl == "backward"]
+    for i, c in enumerate(x for x in fwd if x.speed_rad_s <= top):
+        ax.plot([c.speed_rad_s], [c.speed_rad_s], "o", ms=9, mfc="none", mec="tab:red", mew=2,
+                label="forward critical speed" if i == 0 else None)
+        if annotate:
+            ax.annotate(f"F{c.index} {c.speed_rad_s:.1f} rad/s\n({rpm(c.speed_rad_s):.0f} rpm)",
+                        (c.speed_rad_s, c.speed_rad_s), textcoords="offset points", xytext=(8, -28), color="tab:red")
+    for i, c in enumerate(x for x in bwd if x.speed_rad_s <= top):
+        ax.plot([c.speed_rad_s], [c.speed_rad_s], "s", ms=8, mfc="none", mec="tab:blue", mew=2,
+                label="backward critical speed" if i == 0 else None)
+        if annotate:
+            ax.annotate(f"B{c.index} {c.speed_rad_s:.1f} rad/s\n({rpm(c.speed_rad_s):.0f} rpm)",
+                        (c.speed_rad_s, c.speed_rad_s), textcoords="offset points", xytext=(-95, 8),
+                        color="tab:blue")
+    if diagram.operating_speed_rad_s <= top:
+        ax.axvline(diagram.operating_speed_rad_s, color="tab:green", lw=1.5,
+                   label=f"FBO speed {diagram.operating_speed_rad_s:.1f} rad/s")
+    _mark_band(ax, diagram.windmill_band_rad_s)
+    _off_plot_note(ax, [c.speed_rad_s for c in diagram.critical_speeds], top)
+    ax.set_xlim(0, top)
+    ax.set_ylim(0, top)
+    ax.set_xlabel("spin speed $\\Omega$ [rad/s]")
+    ax.set_ylabel("whirl frequency [rad/s]")
+    ax.grid(True, alpha=0.3)
+    _rpm_axis(ax)
+
+
+def rpm(w):
+    return w * RAD_S_TO_RPM
+
+
+def plot_fe_campbell(diagram, path=None):
+    """FE Campbell diagram: every damped whirl mode below the ceiling (forward solid, backward
+    dashed) with the 1x line, the synchronous critical speeds, the FBO speed and, if given,
+    the windmill band. Left: up to the ceiling; right: zoomed on 0 .. 1.2 x the FBO speed."""
+    fig, (full, zoom) = plt.subplots(1, 2, figsize=(13, 5.8), constrained_layout=True)
+    _fe_campbell_axes(full, diagram, diagram.speeds_rad_s[-1], annotate=False)
+    full.set_title(f"every mode up to {diagram.ceiling_rad_s:.0f} rad/s")
+    _fe_campbell_axes(zoom, diagram, min(1.2 * diagram.operating_speed_rad_s, diagram.speeds_rad_s[-1]),
+                      annotate=True)
+    zoom.set_title("zoom: 0 to 1.2 x the FBO speed")
+    handles, labels = full.get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=4, fontsize=9)
+    fig.suptitle(f"Campbell diagram, {diagram.architecture} (FE rotor, post-fuse)")
+    return _save(fig, path)
+
+
+def plot_fe_response(curve, path=None):
+    """Damped unbalance response against speed, one axis per unit: fan orbit [mm], fan tilt
+    [mrad], bearing forces [kN] and mount peak loads [kN]."""
+    fig, axes = plt.subplots(4, 1, figsize=(8.5, 11), sharex=True, constrained_layout=True)
+    w = curve.speeds_rad_s
+    panels = [
+        ({"fan orbit |r|": curve.orbit_m * 1e3}, "fan orbit [mm]"),
+        ({"fan tilt |phi|": curve.tilt_rad * 1e3}, "fan tilt [mrad]"),
+        ({f"{k} bearing": v / 1e3 for k, v in curve.bearing_force_N.items()}, "bearing force amplitude [kN]"),
+        ({f"{k} mount": v / 1e3 for k, v in curve.mount_peak_N.items()}, "mount peak load [kN]"),
+    ]
+    for ax, (series, label) in zip(axes, panels):
+        for name, values in series.items():
+            ax.semilogy(w, values, lw=1.6, label=name)
+        for i, wc in enumerate(c for c in curve.critical_speeds_rad_s if c <= w[-1]):
+            ax.axvline(wc, color="tab:red", ls="--", lw=1, label=f"forward critical speed" if i == 0 else None)
+        ax.axvline(curve.operating_speed_rad_s, color="tab:green", lw=1.5, label="FBO speed")
+        _mark_band(ax, curve.windmill_band_rad_s)
+        ax.set_ylabel(label)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(loc="upper right", fontsize=8)
+    _off_plot_note(axes[-1], curve.critical_speeds_rad_s, w[-1], "forward critical speed")
+    axes[-1].set_xlabel("spin speed $\\Omega$ [rad/s]")
+    axes[-1].set_xlim(0, w[-1])
+    axes[0].set_title(f"Damped unbalance response, {curve.architecture} (FE rotor)")
+    _rpm_axis(axes[0])
+    return _save(fig, path)
+
+
+def plot_mode_shapes(result, path=None):
+    """Mode shapes (translation along the shaft) at each synchronous critical speed."""
+    crit = result.critical_speeds
+    n = max(1, len(crit))
+    fig, axes = plt.subplots(n, 1, figsize=(8.5, 2.2 * n + 1), sharex=True, constrained_layout=True, squeeze=False)
+    z = result.node_z_m
+    z_st = [float(v) for v in result.rotor.station_z()]
+    for ax, c in zip(axes[:, 0], crit):
+        ax.plot(z, c.mode[0::2], color="tab:red" if c.whirl == "forward" else "tab:blue", lw=2)
+        ax.axhline(0, color="k", lw=0.6)
+        for b in result.rotor.bearings:
+            ax.plot([z_st[b.station]], [0], "^", color="k", ms=9)
+        for d in result.rotor.disks:
+            ax.plot([z_st[d.station]], [c.mode[2 * result.rotor.station_nodes()[d.station]]], "o", color="tab:purple",
+                    ms=8)
+        ax.set_ylabel("translation [-]")
+        ax.set_title(f"{c.whirl} {c.index}: {c.speed_rad_s:.1f} rad/s ({rpm(c.speed_rad_s):.0f} rpm, "
+                     f"{c.fraction_of_operating:.2f} x FBO speed)", fontsize=10)
+        ax.grid(True, alpha=0.3)
+    if not crit:
+        axes[0, 0].text(0.5, 0.5, "no critical speed below the ceiling", ha="center", transform=axes[0, 0].transAxes)
+    axes[-1, 0].set_xlabel("z along the shaft [m] (triangles: bearings, dots: disks)")
+    fig.suptitle(f"Mode shapes at the synchronous critical speeds, {result.architecture}")
+    return _save(fig, path)
+
+
+def plot_bending_moment(result, path=None):
+    """Bending-moment amplitude and von Mises stress along the shaft at the FBO speed."""
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8.5, 7), sharex=True, constrained_layout=True)
+    p = result.profile
+    ax1.plot(p.z_m, p.bending_moment_Nm / 1e3, color="tab:red", lw=2)
+    ax2.plot(p.z_m, p.von_mises_Pa / 1e6, color="tab:purple", lw=2)
+    for ax in (ax1, ax2):
+        for s in result.stress.values():
+            ax.axvline(s.at_m, color="0.6", lw=0.8, ls=":")
+        for b in result.rotor.bearings:
+            ax.axvline(float(result.rotor.station_z()[b.station]), color="k", lw=0.8, ls="--")
+        ax.grid(True, alpha=0.3)
+    ax1.set_ylabel("bending moment |M| [kN m]")
+    ax2.set_ylabel("von Mises (bending + torque) [MPa]")
+    ax2.set_xlabel("z along the shaft [m] (dashed: bearings; dotted: each segment's maximum)")
+    ax1.set_title(f"Internal loads at the FBO speed, {result.architecture} (FE rotor)")
+    return _save(fig, path)

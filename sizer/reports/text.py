@@ -66,6 +66,57 @@ def analysis_report(result) -> str:
     return "\n".join(lines)
 
 
+def fe_analysis_report(result) -> str:
+    """The ``sizer analyze --model fe`` table."""
+    r = result
+    mesh = r.mesh
+    elems = " + ".join(f"{n} {k}" for k, n in mesh["elements"].items())
+    lines = [f"{r.architecture}: fan blade-off analysis (FE rotor: {mesh['element']} elements, {elems}; "
+             f"{mesh['nodes']} nodes)", ""]
+    lines.append("Operating point")
+    lines.append(_row("FBO speed (redline)", _num(r.operating_speed_rad_s),
+                      f"rad/s  ({rpm(r.operating_speed_rad_s):,.0f} rpm)"))
+    lines.append(_row("fan mass after the loss", _num(r.fan_mass_kg, "{:,.3f}"), "kg"))
+    lines.append(_row("fan Jp / Jt", f"{r.fan_polar_inertia_kg_m2:.4f} / {r.fan_transverse_inertia_kg_m2:.4f}",
+                      "kg m^2"))
+    lines.append(_row("eccentricity", _num(r.eccentricity_m * 1e3, "{:.3f}"), "mm"))
+    lines.append(_row("unbalance force m eps omega^2", _num(r.unbalance_force_N / 1e3, "{:,.2f}"), "kN"))
+    lines.append(_row("LP-shaft mass", _num(r.shaft_mass_kg, "{:.2f}"), "kg"))
+    lines.append("")
+    lines.append(f"Synchronous critical speeds up to {r.ceiling_rad_s:,.1f} rad/s "
+                 f"({r.ceiling_rad_s / r.operating_speed_rad_s:.1f} x redline)")
+    for c in r.critical_speeds:
+        lines.append(_row(f"{c.whirl} {c.index}", _num(c.speed_rad_s),
+                          f"rad/s  ({rpm(c.speed_rad_s):,.0f} rpm, {c.fraction_of_operating:.3f} x redline)"))
+    if not r.critical_speeds:
+        lines.append(_row("none below the ceiling", "", ""))
+    lines.append("")
+    lines.append("Unbalance response at the FBO speed (real part: the instant the unbalance points along +x)")
+    lines.append(_row("fan displacement", _num(r.displacement_m * 1e3, "{:+.3f}"), "mm"))
+    lines.append(_row("fan orbit |r|", _num(r.orbit_m * 1e3, "{:.3f}"), "mm"))
+    lines.append(_row("fan tilt", _num(r.tilt_rad * 1e3, "{:+.3f}"), "mrad"))
+    lines.append("")
+    lines.append(f"  {'Bearings':<24} {'z [m]':>8} {'k [MN/m]':>10} {'c [kN s/m]':>11} {'|x| [mm]':>10} "
+                 f"{'|F| [kN]':>10} {'k Re x [kN]':>12}")
+    for b in r.bearings.values():
+        lines.append(f"  {b.name:<24} {b.z_m:>8.3f} {b.stiffness_N_per_m / 1e6:>10.2f} {b.damping_Ns_per_m / 1e3:>11.2f} "
+                     f"{b.deflection_m * 1e3:>10.3f} {b.force_N / 1e3:>10.2f} {b.spring_force_N / 1e3:>+12.2f}")
+    lines.append("")
+    lines.append(f"  {'Engine mounts [kN]':<24} {'z [m]':>8} {'static':>10} {'rotating':>11} {'peak':>10}")
+    for m in r.mounts.values():
+        lines.append(f"  {m.name:<24} {m.z_m:>8.3f} {m.static_N / 1e3:>+10.2f} {m.rotating_N / 1e3:>11.2f} "
+                     f"{m.peak_N / 1e3:>10.2f}")
+    lines.append("  (peak = |static| + |rotating|: the largest load over one revolution)")
+    lines.append("")
+    lines.append(f"  {'Shaft strength':<24} {'max |M|':>10} {'max |V|':>10} {'max von Mises':>14} {'at z':>8}")
+    lines.append(f"  {'':<24} {'[kN m]':>10} {'[kN]':>10} {'[MPa]':>14} {'[m]':>8}")
+    for s in r.stress.values():
+        lines.append(f"  {s.name:<24} {s.max_bending_moment_Nm / 1e3:>10.2f} {s.max_shear_N / 1e3:>10.2f} "
+                     f"{s.max_von_mises_Pa / 1e6:>14.1f} {s.at_m:>8.3f}")
+    lines.append(f"  (von Mises with the LP torque of {r.rotor.lp_shaft_torque_Nm / 1e3:.1f} kN m)")
+    return "\n".join(lines)
+
+
 def _shown(value, unit):
     from ..units import display
 

@@ -173,8 +173,8 @@ class RotorModel:
         """z of every mesh node [m] (floats only)."""
         z = [0.0]
         for s in self.segments:
-            step = float(s.length_m) / s.elements
-            z.extend(z[-1] + step * (k + 1) for k in range(s.elements))
+            step, base = float(s.length_m) / s.elements, z[-1]
+            z.extend([base + step * (k + 1) for k in range(s.elements)])
         return np.array(z)
 
     def element_segments(self) -> list[int]:

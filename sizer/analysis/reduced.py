@@ -15,12 +15,12 @@ from typing import Any
 
 import numpy as np
 
-from .architecture import Architecture
-from .model import CONVENTIONS, LOAD_CASES, RotorParameters, evaluate
-from .model import campbell as campbell_model
-from .model import loads as loads_model
-from .model import rotor as rotor_model
-from .units import rpm
+from ..architecture import Architecture
+from ..model import CONVENTIONS, LOAD_CASES, RotorParameters, evaluate
+from ..model import campbell as campbell_model
+from ..model import loads as loads_model
+from ..model import rotor as rotor_model
+from ..units import rpm
 
 
 @dataclass(frozen=True)
@@ -173,7 +173,7 @@ class CampbellDiagram:
         return pd.DataFrame(data)
 
     def plot(self, path=None):
-        from .reports.plots import plot_campbell
+        from ..reports.plots import plot_campbell
 
         return plot_campbell(self, path)
 
@@ -199,7 +199,7 @@ class ResponseCurve:
                              "dynamic_unbalance_force_N": self.dynamic_force_N})
 
     def plot(self, path=None):
-        from .reports.plots import plot_response
+        from ..reports.plots import plot_response
 
         return plot_response(self, path)
 
