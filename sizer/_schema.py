@@ -49,7 +49,8 @@ class Field:
         if self.kind == "str":
             return "a string"
         what = {"float": "a number", "int": "a whole number",
-                "float_pair": "a list of two numbers [low, high], low < high"}[self.kind]
+                "float_pair": "a list of two numbers [low, high], low < high",
+                "float_pairs": "a list of [low, high] pairs, low < high"}[self.kind]
         parts = []
         if self.positive:
             parts.append("> 0")
@@ -74,6 +75,20 @@ class Table:
     required: bool = True
     description: str = ""
     value: Any = None
+
+
+@dataclass(frozen=True)
+class PatternTable:
+    """A table with fixed keys (``fields``) and keys matching a pattern.
+
+    ``patterns`` is a sequence of (compiled regex, spec, example) where spec is a Field or
+    a Table; the example is shown in the error for an unknown key.
+    """
+
+    fields: Mapping[str, Any] = field(default_factory=dict)
+    patterns: tuple = ()
+    required: bool = False
+    description: str = ""
 
 
 @dataclass(frozen=True)
@@ -120,6 +135,11 @@ def check_value(source, key, value, spec: Field):
         if not isinstance(value, str) or (spec.choices and value not in spec.choices):
             raise bad
         return value
+    if spec.kind == "float_pairs":
+        if not isinstance(value, list):
+            raise bad
+        pair = Field(kind="float_pair", unit=spec.unit, positive=spec.positive, nonnegative=spec.nonnegative)
+        return [check_value(source, f"{key}[{i}]", v, pair) for i, v in enumerate(value)]
     if spec.kind == "float_pair":
         if (not isinstance(value, list) or len(value) != 2 or not all(_is_number(v) for v in value)
                 or not all(math.isfinite(v) for v in value) or not value[0] < value[1]):
@@ -166,7 +186,11 @@ def validate(source, data: Mapping, schema: Mapping, prefix: str = "") -> dict:
                 out[key] = spec.default
             continue
         value = data[key]
-        if isinstance(spec, TableList):
+        if isinstance(spec, PatternTable):
+            if not isinstance(value, dict):
+                raise InputError(source, dotted, value, "a table")
+            out[key] = _validate_pattern_table(source, value, spec, f"{dotted}.")
+        elif isinstance(spec, TableList):
             if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
                 raise InputError(source, dotted, value, f"an array of tables ([[{dotted}]])")
             if len(value) < spec.min_items:
@@ -182,4 +206,27 @@ def validate(source, data: Mapping, schema: Mapping, prefix: str = "") -> dict:
                 out[key] = validate(source, value, spec.fields, prefix=f"{dotted}.")
         else:
             out[key] = check_value(source, dotted, value, spec)
+    return out
+
+
+def _validate_pattern_table(source, data: Mapping, spec: PatternTable, prefix: str) -> dict:
+    out = {}
+    fixed = {k: data[k] for k in data if k in spec.fields}
+    out.update(validate(source, fixed, spec.fields, prefix=prefix))
+    for key, value in data.items():
+        if key in spec.fields:
+            continue
+        for regex, sub, _ in spec.patterns:
+            if regex.match(key):
+                if isinstance(sub, Table):
+                    if not isinstance(value, dict):
+                        raise InputError(source, f"{prefix}{key}", value, "a table")
+                    out[key] = validate(source, value, sub.fields, prefix=f"{prefix}{key}.")
+                else:
+                    out[key] = check_value(source, f"{prefix}{key}", value, sub)
+                break
+        else:
+            allowed = list(spec.fields) + [example for _, _, example in spec.patterns]
+            raise InputError(source, f"{prefix}{key}", allowed="unknown key; allowed here: " + ", ".join(allowed),
+                             has_value=False)
     return out

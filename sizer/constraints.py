@@ -20,7 +20,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping
 
-from ._schema import Field, Table, load_toml, validate
+import re
+
+from ._schema import Field, PatternTable, Table, load_toml, validate
+from .design import NAME_PATTERN
 from .architecture import apply_overrides
 from .errors import InputError
 
@@ -56,6 +59,47 @@ STRENGTH = {
     "shaft_b_allowable_stress_Pa": ("Pa", "allowable von Mises stress of part B at the front bearing"),
 }
 
+_ID = r"[a-z][a-z0-9_]*?"
+#: FE limit keys named after the layout's bearings and mounts -> (unit, meaning)
+LIMIT_PATTERNS = (
+    (re.compile(rf"^bearing_({_ID})_deflection_m$"), "m",
+     "bearing {0}: journal orbit |x| at the FBO speed (radial room in the bearing)", "bearing_<name>_deflection_m"),
+    (re.compile(rf"^bearing_({_ID})_N$"), "N",
+     "bearing {0}: force amplitude |k + i w c| |x| at the FBO speed", "bearing_<name>_N"),
+    (re.compile(r"^mount_(front|rear)_N$"), "N",
+     "{0} engine mount: peak load over a revolution, |static| + |rotating|", "mount_<front|rear>_N"),
+)
+#: FE strength keys: per segment allowable (pattern) and the thin-wall checks
+STRENGTH_PATTERN = (re.compile(rf"^({_ID})_allowable_stress_Pa$"), "<segment>_allowable_stress_Pa")
+FE_STRENGTH = {
+    "over_torque_factor": ("-", "design torque / LP-shaft torque at redline (rub and transient torque)"),
+    "buckling_knockdown": ("-", "knock-down on the classical torsional-buckling stress of each thin tube"),
+    "min_wall_m": ("m", "minimum wall thickness of every segment (manufacturing gauge)"),
+    "max_diameter_to_wall": ("-", "maximum outer diameter / wall thickness of every segment"),
+}
+
+
+def limit_info(key: str) -> tuple[str, str]:
+    """(SI unit, meaning) of a [limits] key, fixed or named after a bearing or mount."""
+    if key in LIMITS:
+        return LIMITS[key]
+    for regex, unit, meaning, _ in LIMIT_PATTERNS:
+        m = regex.match(key)
+        if m:
+            return unit, meaning.format(m.group(1))
+    raise KeyError(key)
+
+
+def strength_info(key: str) -> tuple[str, str]:
+    if key in STRENGTH:
+        return STRENGTH[key]
+    if key in FE_STRENGTH:
+        return FE_STRENGTH[key]
+    m = STRENGTH_PATTERN[0].match(key)
+    if m:
+        return "Pa", f"allowable von Mises stress of segment {m.group(1)} (bending + design torque)"
+    raise KeyError(key)
+
 DESIGN_VARIABLES = ("shaft_a_outer_radius_m", "shaft_a_wall_m", "shaft_b_outer_radius_m", "shaft_b_wall_m",
                     "bearing_rear_stiffness_N_per_m", "bearing_front_stiffness_N_per_m", "bearing_span_m")
 
@@ -64,6 +108,9 @@ _DESIGN_ENTRY = {
     "upper": Field(positive=True, required=False, description="upper bound, SI"),
     "frozen": Field(kind="bool", required=False, description="keep the layout file's value"),
 }
+_DAMPING_ENTRY = dict(_DESIGN_ENTRY, lower=Field(nonnegative=True, required=False, description="lower bound, SI"))
+_DAMPING_NAME = re.compile(r"^bearing_[a-z][a-z0-9_]*_damping_Ns_per_m$")
+_OTHER_DESIGN_NAME = re.compile(r"^(?!bearing_[a-z][a-z0-9_]*_damping_Ns_per_m$)")
 
 SCHEMA = {
     "name": Field(kind="str", required=False, description="constraint-set name (default: file name)"),
@@ -71,8 +118,10 @@ SCHEMA = {
     "objective": Table({"minimize": Field(kind="str", choices=tuple(OBJECTIVES))}),
     "load_cases": Table({k: Field(kind="str", choices=LOAD_CASE_CHOICES, required=False, default=v)
                          for k, v in LOAD_CASE_DEFAULTS.items()}, required=False),
-    "limits": Table({k: Field(unit=u, description=d, positive=True, required=False)
-                     for k, (u, d) in LIMITS.items()}, required=False),
+    "limits": PatternTable({k: Field(unit=u, description=d, positive=True, required=False)
+                            for k, (u, d) in LIMITS.items()},
+                           tuple((rx, Field(unit=u, positive=True, description=m), ex)
+                                 for rx, u, m, ex in LIMIT_PATTERNS), required=False),
     "critical_speed": Table({
         "max_fraction_of_redline": Field(unit="-", positive=True, required=False,
                                          description="forward critical speed / FBO speed, upper limit"),
@@ -82,10 +131,27 @@ SCHEMA = {
                                      required=False, description="separation from the band edge, fraction"),
         "windmill_side": Field(kind="str", choices=("below", "above", "either"), required=False,
                                description="which side of the band the critical speed must lie"),
+        "exclusion_bands_fraction_of_redline": Field(kind="float_pairs", unit="-", positive=True, required=False,
+                                                     description="bands [lo, hi] x redline in which no forward "
+                                                                 "critical speed may lie (FE)"),
+        "intact_margin": Field(unit="-", nonnegative=True, maximum=1.0, exclusive_maximum=True, required=False,
+                               description="FE, intact front support: no critical within this fraction of the "
+                                           "idle-to-redline range"),
     }, required=False),
-    "strength": Table({k: Field(unit=u, description=d, positive=True, required=False)
-                       for k, (u, d) in STRENGTH.items()}, required=False),
-    "design": Table({k: Table(_DESIGN_ENTRY, required=False) for k in DESIGN_VARIABLES}, required=False),
+    "strength": PatternTable(
+        {**{k: Field(unit=u, description=d, positive=True, required=False) for k, (u, d) in STRENGTH.items()},
+         "over_torque_factor": Field(unit="-", minimum=1.0, maximum=10.0, required=False,
+                                     description=FE_STRENGTH["over_torque_factor"][1]),
+         "buckling_knockdown": Field(unit="-", positive=True, maximum=1.0, required=False,
+                                     description=FE_STRENGTH["buckling_knockdown"][1]),
+         "min_wall_m": Field(unit="m", positive=True, required=False, description=FE_STRENGTH["min_wall_m"][1]),
+         "max_diameter_to_wall": Field(unit="-", minimum=2.0, required=False,
+                                       description=FE_STRENGTH["max_diameter_to_wall"][1])},
+        ((STRENGTH_PATTERN[0], Field(unit="Pa", positive=True, description="allowable von Mises stress"),
+          STRENGTH_PATTERN[1]),), required=False),
+    "design": PatternTable({}, ((_DAMPING_NAME, Table(_DAMPING_ENTRY), "bearing_<name>_damping_Ns_per_m"),
+                                (NAME_PATTERN, Table(_DESIGN_ENTRY), "<design variable>, e.g. bearing_span_m")),
+                           required=False),
 }
 
 

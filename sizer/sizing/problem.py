@@ -154,7 +154,7 @@ class SizingNLP:
     # ------------------------------------------------------------------ solving
     def numeric_bounds(self, architecture: Architecture, constraints: ConstraintSet):
         """(lbx, ubx, lbg, ubg, p, bounds) for one solve; limits enter here, not in the NLP."""
-        bounds = resolve_bounds(architecture.design(), constraints)
+        bounds = resolve_bounds(architecture.variables("reduced"), architecture.design(), constraints)
         lbx = [bounds[v].lower / s for v, s in zip(DESIGN_VARIABLES, self.var_scale)]
         ubx = [bounds[v].upper / s for v, s in zip(DESIGN_VARIABLES, self.var_scale)]
         if self.peak:

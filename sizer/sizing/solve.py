@@ -21,6 +21,7 @@ from ..model import evaluate
 from .problem import IPOPT_OPTIONS, SizingNLP, extra_values, structure_key
 from .result import ConstraintResult, SizingResult
 from .rows import bounds_of, limit_of, margin_fraction, objective_value, reported_value
+from .variables import check_design_keys
 
 #: relative distance to a limit under which a constraint counts as active
 ACTIVE_TOLERANCE = 1e-6
@@ -260,6 +261,7 @@ def size(architecture: Architecture, constraints: ConstraintSet, starts: int = D
     if starts < 1:
         raise InputError("--starts", "starts", starts, "a whole number >= 1")
     check_sizable(architecture)
+    check_design_keys(architecture.variables("fe"), constraints, architecture.name)
     cache = cache or ProblemCache()
     sides = constraints.windmill_sides() or (None,)
     baseline = architecture.design()

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from .._schema import Field, Table
+from .._schema import Field, PatternTable, Table
 from ..architecture import Architecture, _top_schema, apply_overrides, architecture_from_dict
 from ..constraints import SCHEMA as CONSTRAINT_SCHEMA
 from ..constraints import ConstraintSet, constraints_from_dict
@@ -36,6 +36,14 @@ class SweepAxis:
 def _field_at(schema, dotted: str):
     node: Any = schema
     for part in dotted.split("."):
+        if isinstance(node, PatternTable):
+            if part in node.fields:
+                node = node.fields[part]
+                continue
+            node = next((spec for rx, spec, _ in node.patterns if rx.match(part)), None)
+            if node is None:
+                return None
+            continue
         if isinstance(node, Table):
             node = node.fields
         if not isinstance(node, dict) or part not in node:
