@@ -130,7 +130,10 @@ def _cmd_size(args) -> int:
     cons_over, arch_over = _split_overrides(args.set)
     arch = load_architecture(args.architecture, arch_over)
     cons = load_constraints(args.constraints, cons_over)
-    result = size(arch, cons, starts=args.starts)
+    model = args.model
+    if model == "reduced":
+        _require_reduced(arch)
+    result = size(arch, cons, starts=args.starts, model=model)
     if args.json:
         print_json(result.to_dict())
     else:
@@ -196,7 +199,8 @@ def _cmd_trade(args) -> int:
         default_layouts, default_sets = default_inputs()
     layouts = [load_architecture(p) for p in (args.architectures or default_layouts)]
     sets = [load_constraints(p) for p in (args.constraints or default_sets)]
-    study = trade_study(layouts, sets, starts=args.starts, progress=Progress("trade study"))
+    study = trade_study(layouts, sets, starts=args.starts, progress=Progress("trade study"), model=args.model,
+                        compare_reduced=not args.no_reduced)
     from .reports.excel import write_trade_workbook
 
     write_trade_workbook(study, out, embed_plots=args.embed_plots)
@@ -227,7 +231,9 @@ def _cmd_whatif(args) -> int:
     arch = load_architecture(args.architecture, arch_over)
     cons = load_constraints(args.constraints, cons_over)
     axes = [parse_vary(v, arch) for v in args.vary]
-    study = whatif_study(arch, cons, axes, workers=args.workers, progress=Progress("what-if"))
+    if args.model == "reduced":
+        _require_reduced(arch)
+    study = whatif_study(arch, cons, axes, workers=args.workers, progress=Progress("what-if"), model=args.model)
     if out is not None:
         from .reports.excel import write_whatif_workbook
 
@@ -269,6 +275,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help="override a constraint-file (or layout) key by its dotted path, e.g. "
                         "limits.mount_front_N=250e3; repeatable")
+    p.add_argument("--model", choices=("fe", "reduced"), default="fe",
+                   help="fe: the finite-element rotor, every optimum verified on a twice-finer mesh (default); "
+                        "reduced: the thesis's 4-DoF model")
     p.add_argument("--starts", type=int, default=4, metavar="N",
                    help="multistart: the layout design plus N-1 space-filling points (default 4)")
     p.add_argument("--json", action="store_true", help="one JSON object on stdout (SI, signed)")
@@ -283,7 +292,12 @@ def build_parser() -> argparse.ArgumentParser:
                    help="constraint file; repeatable (default: every constraints/*.toml)")
     p.add_argument("-o", "--output", default="outputs/trade_study.xlsx", help="workbook path "
                                                                                "(default outputs/trade_study.xlsx)")
+    p.add_argument("--model", choices=("fe", "reduced"), default="fe",
+                   help="fe: the finite-element rotor, every optimum verified on a twice-finer mesh (default); "
+                        "reduced: the thesis's 4-DoF model")
     p.add_argument("--starts", type=int, default=4, metavar="N", help="multistart per case (default 4)")
+    p.add_argument("--no-reduced", action="store_true",
+                   help="with --model fe, skip sizing each case on the reduced model for comparison")
     p.add_argument("--embed-plots", action="store_true", help="add a Plots sheet with the matplotlib figures")
     p.add_argument("--json", action="store_true", help='print {"cases": [one sizer size --json object per case]}')
     p.set_defaults(func=_cmd_trade)
@@ -295,6 +309,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="key to sweep (a --set path or a layout key), N >= 2 points; give two for a grid")
     p.add_argument("--set", action="append", metavar="KEY=VALUE", help="fixed override, as for sizer size")
     p.add_argument("-o", "--output", metavar="PATH.xlsx", help="also write a workbook")
+    p.add_argument("--model", choices=("fe", "reduced"), default="fe",
+                   help="fe: the finite-element rotor, every optimum verified on a twice-finer mesh (default); "
+                        "reduced: the thesis's 4-DoF model")
     p.add_argument("--workers", type=int, default=1, metavar="N", help="processes to run the points in")
     p.add_argument("--json", action="store_true", help='print {"varied": [...], "points": [...]}')
     p.set_defaults(func=_cmd_whatif)

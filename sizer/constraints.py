@@ -15,6 +15,7 @@ Schema (every key optional unless marked; see README "Constraint files"):
 
 from __future__ import annotations
 
+import copy
 import hashlib
 from dataclasses import dataclass
 from pathlib import Path
@@ -170,6 +171,15 @@ class ConstraintSet:
     source: str
     sha256: str
     data: Mapping[str, Any]
+    raw: Mapping[str, Any] | None = None      # as parsed, before defaults
+    overrides: tuple = ()
+
+    @property
+    def explicit_load_cases(self) -> dict:
+        """The [load_cases] keys the file itself gives (no defaults)."""
+        raw = self.raw if self.raw is not None else self.data
+        lc = raw.get("load_cases", {}) if isinstance(raw, Mapping) else {}
+        return dict(lc) if isinstance(lc, Mapping) else {}
 
     @property
     def objective(self) -> str:
@@ -222,7 +232,7 @@ class ConstraintSet:
 
 
 def constraints_from_dict(data: Mapping, source: str = "<dict>", sha256: str = "",
-                          default_name: str = "constraints") -> ConstraintSet:
+                          default_name: str = "constraints", overrides=()) -> ConstraintSet:
     """Validate a constraint tree (as parsed from TOML)."""
     tree = validate(source, data, SCHEMA)
     crit = tree.get("critical_speed", {})
@@ -242,7 +252,8 @@ def constraints_from_dict(data: Mapping, source: str = "<dict>", sha256: str = "
         if "lower" in entry and "upper" in entry and not entry["lower"] < entry["upper"]:
             raise InputError(source, f"design.{var}.lower", entry["lower"],
                              f"must be less than design.{var}.upper = {entry['upper']:g}")
-    return ConstraintSet(name=tree.get("name", default_name), source=str(source), sha256=sha256, data=tree)
+    return ConstraintSet(name=tree.get("name", default_name), source=str(source), sha256=sha256, data=tree,
+                         raw=copy.deepcopy(dict(data)), overrides=tuple(overrides))
 
 
 def parse_override(source: str, text: str) -> tuple[str, Any]:
@@ -276,4 +287,5 @@ def load_constraints(path, overrides: Mapping[str, Any] | None = None) -> Constr
     if overrides:
         data = apply_overrides(data, overrides, f"{source} (--set)")
         source = f"{source} (with --set {', '.join(f'{k}={v}' for k, v in overrides.items())})"
-    return constraints_from_dict(data, source=source, sha256=sha, default_name=path.stem)
+    return constraints_from_dict(data, source=source, sha256=sha, default_name=path.stem,
+                                 overrides=tuple((overrides or {}).items()))

@@ -138,21 +138,31 @@ def _fmt(value, unit, signed=False):
     return s
 
 
+def _design_unit(name):
+    if "stiffness" in name:
+        return "MN/m", 1e-6
+    if "damping" in name:
+        return "kN s/m", 1e-3
+    return "mm", 1e3
+
+
 def _design_value(name, value):
     if value is None:
         return "-"
-    if "stiffness" in name:
-        return f"{value / 1e6:,.2f}"
-    return f"{value * 1e3:,.2f}"
+    return f"{value * _design_unit(name)[1]:,.2f}"
 
 
 def sizing_report(result) -> str:
     """The ``sizer size`` table: status, objective, design variables, constraints."""
-    from ..constraints import DESIGN_VARIABLES, OBJECTIVES
+    from ..constraints import OBJECTIVES
 
     r = result
     s = r.solver
     lines = [f"{r.architecture} sized against '{r.constraint_set}'  ({r.architecture_source}, {r.constraint_source})"]
+    if r.model == "fe":
+        mesh = r.verification.get("mesh") if r.verification else None
+        lines.append(f"Model: FE rotor ({r.baseline_metrics.rotor.theory} elements"
+                     + (", " + " + ".join(f"{n} {k}" for k, n in mesh.items()) if mesh else "") + ")")
     converged = f"{s['converged_starts']} of {s['starts']} start(s) converged"
     lines.append(f"Status: {r.status.upper()}  (IPOPT {s['return_status']}, {s['iterations']} iterations, "
                  f"{1e3 * s['solve_wall_time_s']:.1f} ms for the chosen solve, {1e3 * s['wall_time_s']:.0f} ms "
@@ -163,8 +173,18 @@ def sizing_report(result) -> str:
     if r.branches:
         for b in r.branches:
             val = "-" if b["objective_value"] is None else _fmt(b["objective_value"], r.objective_unit)
-            lines.append(f"  windmill branch '{b['windmill_side']}': {b['status']}, objective {val}"
-                         f"{'  <- kept' if b['chosen'] else ''}")
+            label = b.get("branch") or f"windmill branch '{b['windmill_side']}'"
+            lines.append(f"  {label}: {b['status']}, objective {val}{'  <- kept' if b['chosen'] else ''}")
+    for reason in r.failure_reasons:
+        lines.append(f"Why not optimal: {reason}")
+    if r.model == "fe" and r.verification:
+        v = r.verification
+        mode_text = ", ".join(f"{m['mode']} {m.get('speed_dense_rad_s', float('nan')):.1f} rad/s "
+                              f"(MAC {m.get('mac_nlp_vs_dense', 0):.3f})" for m in v["modes_checked"]) or "no modes"
+        lines.append(f"Verification: {'PASSED' if v['passed'] else 'FAILED'} - every limit re-evaluated by dense "
+                     f"solves (worst margin {v['min_margin_percent_nlp_mesh']:+.2g} %); on a mesh twice as fine "
+                     f"worst margin {v['min_margin_percent_fine_mesh']:+.2g} %, largest change "
+                     f"{100 * v['mesh_refinement_error']:.2g} % of a limit; tracked modes: {mode_text}")
     unit_shown = _shown(1.0, r.objective_unit)[1]
     before = _fmt(r.baseline_objective, r.objective_unit)
     desc = OBJECTIVES[r.objective_name][2]
@@ -179,9 +199,9 @@ def sizing_report(result) -> str:
     lines.append(f"Layout design {'meets' if r.baseline_feasible else 'does NOT meet'} this constraint set.")
     lines.append("")
     lines.append(f"  {'design variable':<34} {'unit':>6} {'layout':>10} {'optimum':>10} {'lower':>10} {'upper':>10}")
-    names = list(DESIGN_VARIABLES) + ["shaft_a_inner_radius_m", "shaft_b_inner_radius_m"]
+    names = list(r.bounds) + [k for k in r.baseline_design if k not in r.bounds]
     for name in names:
-        unit = "MN/m" if "stiffness" in name else "mm"
+        unit = _design_unit(name)[0]
         b = r.bounds.get(name)
         opt = r.design[name] if r.design else None
         lo = _design_value(name, b.lower) if b else ""
@@ -231,18 +251,35 @@ def sizing_report(result) -> str:
 
 def trade_report(study, path) -> str:
     """Short terminal summary of a trade study: one line per case."""
+    model = getattr(study, "model", "reduced")
     lines = [f"Trade study: {len(study.cases)} cases ({', '.join(a.name for a in study.architectures)} x "
-             f"{', '.join(c.name for c in study.constraint_sets)})", ""]
-    lines.append(f"  {'constraint set':<18} {'layout':<10} {'status':<11} {'objective':<18} {'layout':>12} "
-                 f"{'optimum':>12} {'change':>8}  active constraints")
+             f"{', '.join(c.name for c in study.constraint_sets)}), {model.upper()} model", ""]
+    lines.append(f"  {'constraint set':<18} {'layout':<12} {'status':<11} {'objective':<22} {'layout':>10} "
+                 f"{'optimum':>10} {'change':>8}  {'verified':<9} active constraints")
     for c in study.cases:
         unit = _shown(1.0, c.objective_unit)[1]
         base = _fmt(c.baseline_objective, c.objective_unit)
         optv = _fmt(c.objective_value, c.objective_unit) if c.optimal else "-"
         change = f"{100 * (c.objective_value - c.baseline_objective) / c.baseline_objective:+.1f}%" if c.optimal else "-"
         active = ", ".join(x.name for x in c.active_constraints if x.physical) if c.optimal else c.status
-        lines.append(f"  {c.constraint_set:<18} {c.architecture:<10} {c.status:<11} "
-                     f"{c.objective_name + ' [' + unit + ']':<18} {base:>12} {optv:>12} {change:>8}  {active}")
+        v = c.verification
+        verified = ("yes" if v and v["passed"] else ("NO" if v else "-")) if model == "fe" else "n/a"
+        lines.append(f"  {c.constraint_set:<18} {c.architecture:<12} {c.status:<11} "
+                     f"{c.objective_name + ' [' + unit + ']':<22} {base:>10} {optv:>10} {change:>8}  {verified:<9} "
+                     f"{active}")
+    if getattr(study, "reduced", None):
+        lines.append("")
+        lines.append("The reduced (thesis) model on the same cases (steady loads), its optimum re-checked on the FE rotor:")
+        for (arch, cons), r in study.reduced.items():
+            check = study.rechecks.get((arch, cons))
+            unit = _shown(1.0, r.objective_unit)[1]
+            if r.optimal and check:
+                claimed = _fmt(r.objective_value, r.objective_unit)
+                on_fe = _fmt(check["objective_on_fe"], r.objective_unit)
+                lines.append(f"  {cons:<18} {arch:<12} reduced optimum {claimed} {unit}, on the FE rotor {on_fe} "
+                             f"{unit}; limits: {check['summary']}")
+            else:
+                lines.append(f"  {cons:<18} {arch:<12} reduced model: {r.status}")
     lines.append("")
     lines.append(f"Workbook: {path}")
     return "\n".join(lines)
@@ -254,7 +291,8 @@ def whatif_report(study, path) -> str:
     unit = _shown(1.0, first.objective_unit)[1]
     keys = [a.key for a in study.axes]
     lines = [f"What-if: {study.architecture.name} under '{study.constraints.name}', {len(study.points)} points "
-             f"in {study.wall_time_s:.2f} s ({study.workers} worker{'s' if study.workers > 1 else ''})", ""]
+             f"in {study.wall_time_s:.2f} s ({study.workers} worker{'s' if study.workers > 1 else ''}), "
+             f"{getattr(study, 'model', 'reduced').upper()} model", ""]
     lines.append("  " + " ".join(f"{k:>28}" for k in keys) + f" {'status':>11} {first.objective_name + ' [' + unit + ']':>24}"
                  "  active constraints")
     for p in study.points:

@@ -1,6 +1,52 @@
-"""Sizing: the CasADi/IPOPT NLP over shaft radii, bearing stiffnesses and bearing span."""
+"""Sizing: CasADi/IPOPT NLPs over shaft radii, bearing stiffnesses, dampers and spans.
 
+``size(architecture, constraints, model="fe")`` sizes on the finite-element rotor (the
+default; every optimum verified by dense solves on a twice-finer mesh), ``model="reduced"``
+on the 4-DoF model of the thesis.
+"""
+
+from .fe_solve import FEProblemCache, size_fe
 from .result import ConstraintResult, SizingResult
-from .solve import ProblemCache, size
+from .solve import ProblemCache as ReducedProblemCache
+from .solve import size as size_reduced
 
-__all__ = ["ConstraintResult", "ProblemCache", "SizingResult", "size"]
+MODELS = ("fe", "reduced")
+
+
+class ProblemCache:
+    """NLPs of both models, built once per layout and constraint structure (sweeps reuse them)."""
+
+    def __init__(self):
+        self.reduced = ReducedProblemCache()
+        self.fe = FEProblemCache()
+
+    def get(self, constraints, side, reference):     # the reduced model's interface
+        return self.reduced.get(constraints, side, reference)
+
+
+def size(architecture, constraints, starts: int = 4, cache: ProblemCache | None = None, warm_start=None,
+         model: str = "fe") -> SizingResult:
+    """Size one layout against one constraint set.
+
+    Parameters
+    ----------
+    architecture : validated layout; its design is the first start
+    constraints : validated constraint set
+    starts : the layout design plus ``starts - 1`` space-filling points (default 4)
+    cache : reuse NLPs across calls (sweeps)
+    warm_start : a previous result on the same NLP structure
+    model : "fe" (default) or "reduced"
+
+    Returns
+    -------
+    SizingResult with status "optimal", "infeasible" or "failed"
+    """
+    if model not in MODELS:
+        raise ValueError(f"model must be one of {MODELS}")
+    cache = cache or ProblemCache()
+    if model == "reduced":
+        return size_reduced(architecture, constraints, starts=starts, cache=cache.reduced, warm_start=warm_start)
+    return size_fe(architecture, constraints, starts=starts, cache=cache.fe, warm_start=warm_start)
+
+
+__all__ = ["ConstraintResult", "MODELS", "ProblemCache", "SizingResult", "size", "size_fe", "size_reduced"]

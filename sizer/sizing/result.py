@@ -70,6 +70,10 @@ class SizingResult:
     diagnosis: dict | None = None
     raw: Any = field(default=None, repr=False)      # RawSolution, for warm starts
     nlp: Any = field(default=None, repr=False)
+    model: str = "reduced"
+    verification: dict | None = None                # FE: the independent check of the optimum
+    failure_reasons: list = field(default_factory=list)
+    notes: list = field(default_factory=list)       # e.g. keys the reduced model does not use
 
     @property
     def optimal(self) -> bool:
@@ -99,6 +103,13 @@ class SizingResult:
             "windmill_side": self.windmill_side,
             "sources": {"architecture": self.architecture_source, "constraint_set": self.constraint_source},
         }
+        if self.model != "reduced":
+            out["model"] = self.model
+            out["verification"] = _json_verification(self.verification)
+        if self.failure_reasons:
+            out["failure_reasons"] = list(self.failure_reasons)
+        if self.notes:
+            out["notes"] = list(self.notes)
         if self.branches is not None:
             out["branches"] = self.branches
         if self.diagnosis is not None:
@@ -124,3 +135,9 @@ class SizingResult:
                          "optimum": self.design[name] if self.design else None})
         return pd.DataFrame(rows)
 
+
+
+def _json_verification(info):
+    if info is None:
+        return None
+    return {k: v for k, v in info.items()}

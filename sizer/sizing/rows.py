@@ -69,6 +69,8 @@ def build_rows(constraints: ConstraintSet, windmill_side: str | None) -> list[Ro
     rows: list[Row] = []
     cases = constraints.load_cases
     for key, value in constraints.limits.items():
+        if key not in LIMITS:
+            continue        # an FE-only limit (a named bearing): listed in the result's notes
         unit, meaning = LIMITS[key]
         if key in _LOAD_VALUES:
             for case in _cases(cases[_CASE_SETTING[key]]):
@@ -156,3 +158,13 @@ def margin_fraction(row: Row, value: float, limit: float) -> float:
     if row.kind in ("upper", "squared_upper"):
         return (limit - value) / denom
     return (value - limit) / denom
+
+
+def fe_only_keys(constraints: ConstraintSet) -> list[str]:
+    """Keys of the set that only the FE model uses (the reduced model ignores them)."""
+    out = [f"limits.{k}" for k in constraints.limits if k not in LIMITS]
+    out += [f"strength.{k}" for k in constraints.strength if k not in STRENGTH]
+    out += [f"critical_speed.{k}" for k in constraints.critical_speed
+            if k in ("exclusion_bands_fraction_of_redline", "intact_margin")]
+    out += [f"design.{k}" for k in constraints.design if "damping" in k]
+    return out

@@ -20,7 +20,7 @@ from ..errors import InputError
 from ..model import evaluate
 from .problem import IPOPT_OPTIONS, SizingNLP, extra_values, structure_key
 from .result import ConstraintResult, SizingResult
-from .rows import bounds_of, limit_of, margin_fraction, objective_value, reported_value
+from .rows import bounds_of, fe_only_keys, limit_of, margin_fraction, objective_value, reported_value
 from .variables import check_design_keys
 
 #: relative distance to a limit under which a constraint counts as active
@@ -260,8 +260,13 @@ def size(architecture: Architecture, constraints: ConstraintSet, starts: int = D
     """
     if starts < 1:
         raise InputError("--starts", "starts", starts, "a whole number >= 1")
+    if not architecture.has_reduced_model:
+        raise InputError(architecture.source, "rotor", allowed="the reduced (thesis) model describes the two-part "
+                         "overhung rotor only ([shaft.a], [shaft.b], two bearings); size this layout with --model fe",
+                         has_value=False)
     check_sizable(architecture)
     check_design_keys(architecture.variables("fe"), constraints, architecture.name)
+    notes = [f"ignored by the reduced model: {k}" for k in fe_only_keys(constraints)]
     cache = cache or ProblemCache()
     sides = constraints.windmill_sides() or (None,)
     baseline = architecture.design()
@@ -335,5 +340,5 @@ def size(architecture: Architecture, constraints: ConstraintSet, starts: int = D
         baseline_constraints=baseline_rows, metrics=metrics,
         baseline_metrics=analyze_parameters(base_params, architecture.name), solver=solver,
         windmill_side=chosen["side"], branches=branch_summary, diagnosis=chosen["diagnosis"],
-        raw=raw if status == "optimal" else None, nlp=nlp,
+        raw=raw if status == "optimal" else None, nlp=nlp, notes=notes,
     )

@@ -2,15 +2,18 @@
 
 from __future__ import annotations
 
+import copy
 import datetime as _dt
+import os
 import platform
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from ..architecture import Architecture
-from ..constraints import ConstraintSet
+from ..constraints import LOAD_CASE_DEFAULTS, ConstraintSet
 from ..errors import InputError
 from ..sizing import ProblemCache, SizingResult, size
+from ..sizing.fe_solve import recheck_on_fe
 
 #: The shipped defaults (relative to the working directory, i.e. the repository root).
 DEFAULT_LAYOUTS = ("architectures/nsa_1hpt.toml", "architectures/nsa_2hpt.toml")
@@ -45,7 +48,7 @@ def provenance(architectures, constraint_sets, extra=None) -> dict:
         "python": platform.python_version(),
         "casadi": casadi.__version__,
         "numpy": numpy.__version__,
-        "solver": "IPOPT via CasADi nlpsol (exact Hessian), convention: corrected",
+        "solver": "IPOPT via CasADi nlpsol (exact Hessian)",
         "solver_options": dict(IPOPT_OPTIONS),
         "inputs": [{"kind": "layout", "name": a.name, "file": a.source, "sha256": a.sha256} for a in architectures]
         + [{"kind": "constraint set", "name": c.name, "file": c.source, "sha256": c.sha256} for c in constraint_sets],
@@ -62,6 +65,9 @@ class TradeStudy:
     constraint_sets: list
     cases: list = field(default_factory=list)
     provenance: dict = field(default_factory=dict)
+    model: str = "fe"
+    reduced: dict = field(default_factory=dict)    # (layout, set) -> the reduced model's answer
+    rechecks: dict = field(default_factory=dict)   # (layout, set) -> that answer re-checked on the FE rotor
 
     def case(self, architecture: str, constraint_set: str) -> SizingResult:
         for c in self.cases:
@@ -71,18 +77,83 @@ class TradeStudy:
 
     def to_dict(self) -> dict:
         """The ``sizer trade --json`` object: one ``sizer size --json`` object per case."""
-        return {"cases": [c.to_dict() for c in self.cases]}
+        out = {"model": self.model, "cases": [c.to_dict() for c in self.cases]}
+        if self.reduced:
+            out["reduced"] = []
+            for key, r in self.reduced.items():
+                entry = r.to_dict()
+                check = self.rechecks.get(key)
+                if check is not None:
+                    entry["checked_on_fe"] = {
+                        "summary": check["summary"], "missed": check["missed"],
+                        "worst_margin_percent": check["worst_margin_percent"],
+                        "objective_on_fe": check["objective_on_fe"],
+                        "constraints": [{"name": c.name, "value": c.value, "limit": c.limit, "unit": c.unit,
+                                         "margin_percent": c.margin_percent} for c in check["rows"]]}
+                out["reduced"].append(entry)
+        return out
 
 
-def trade_study(architectures: list[Architecture], constraint_sets: list[ConstraintSet], starts: int = 1,
-                progress=None) -> TradeStudy:
+def _strip(result):
+    """What crosses a process boundary: no CasADi objects."""
+    result.nlp = None
+    result.raw = None
+    return result
+
+
+def _size_cases(pairs, starts, model, compare_reduced):
+    """Size (layout, set) pairs in this process with one NLP cache; returns results in order."""
+    cache = ProblemCache()
+    out = []
+    for arch, cons in pairs:
+        case = size(arch, cons, starts=starts, cache=cache, model=model)
+        reduced = check = None
+        if model == "fe" and compare_reduced and arch.has_reduced_model:
+            reduced = size(arch, reduced_counterpart(cons), starts=starts, cache=cache, model="reduced")
+            if reduced.optimal and case.nlp is not None:
+                check = recheck_on_fe(case, arch, cons, reduced.design)
+                check.pop("analysis", None)
+        out.append((case, reduced, check))
+    return out
+
+
+def reduced_counterpart(constraints: ConstraintSet) -> ConstraintSet:
+    """The set as the reduced model answers it beside the FE model: every load from its
+    steady ("dynamic") case, as the FE loads are the steady redline response, unless the file
+    names its [load_cases] itself. FE-only keys are ignored by the reduced model (noted)."""
+    if constraints.explicit_load_cases:
+        return constraints
+    data = copy.deepcopy(dict(constraints.data))
+    data["load_cases"] = {k: "dynamic" for k in LOAD_CASE_DEFAULTS}
+    return replace(constraints, data=data)
+
+
+def _worker(payload):
+    pairs, starts, model, compare_reduced = payload
+    return [(_strip(c), _strip(r) if r is not None else None, k)
+            for c, r, k in _size_cases(pairs, starts, model, compare_reduced)]
+
+
+def default_workers(n_cases: int) -> int:
+    """Processes for a trade study: one per core, at most two, never more than cases."""
+    return max(1, min(2, os.cpu_count() or 1, n_cases))
+
+
+def trade_study(architectures: list[Architecture], constraint_sets: list[ConstraintSet], starts: int = 4,
+                progress=None, model: str = "fe", compare_reduced: bool = True, workers: int | None = None
+                ) -> TradeStudy:
     """Size every layout under every constraint set.
 
     Parameters
     ----------
     architectures, constraint_sets : validated inputs
-    starts : multistart count per case (see ``size``)
+    starts : multistart count per case (see ``size``; the CLI's default, 4)
     progress : optional callable(done, total)
+    model : "fe" (default) or "reduced"
+    compare_reduced : with the FE model, also size each two-part layout on the reduced model
+        and re-check that optimum on the FE rotor, so the workbook shows both answers
+    workers : processes (default: one per core, at most two). The cases of one constraint set
+        stay in one process, so they share its NLPs.
     """
     names = [a.name for a in architectures]
     if len(set(names)) != len(names):
@@ -91,13 +162,58 @@ def trade_study(architectures: list[Architecture], constraint_sets: list[Constra
     if len(set(set_names)) != len(set_names):
         raise InputError(constraint_sets[0].source, "name", set_names[0],
                          "each constraint set in a trade study needs its own name")
-    study = TradeStudy(list(architectures), list(constraint_sets))
-    total = len(architectures) * len(constraint_sets)
-    cache = ProblemCache()
-    for cons in constraint_sets:
+    for cons in constraint_sets:       # every case's inputs are checked before any solve
         for arch in architectures:
-            study.cases.append(size(arch, cons, starts=starts, cache=cache))
+            check_case(arch, cons, model)
+    study = TradeStudy(list(architectures), list(constraint_sets), model=model)
+    pairs = [(a, c) for c in constraint_sets for a in architectures]
+    total = len(pairs)
+    workers = default_workers(total) if workers is None else max(1, min(workers, total))
+    results = {}
+    if workers == 1:
+        for k, pair in enumerate(pairs):
+            results[k] = _size_cases([pair], starts, model, compare_reduced)[0]
             if progress:
-                progress(len(study.cases), total)
-    study.provenance = provenance(architectures, constraint_sets, {"starts_per_case": starts})
+                progress(len(results), total)
+    else:
+        import multiprocessing as mp
+
+        # whole constraint sets per process (largest first), so a set's cases share their NLPs
+        groups = [[k for k, (_, c) in enumerate(pairs) if c is cons] for cons in constraint_sets]
+        blocks = [[] for _ in range(workers)]
+        for g in sorted(groups, key=len, reverse=True):
+            min(blocks, key=len).extend(g)
+        blocks = [b for b in blocks if b]
+        ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else mp.get_context()
+        with ctx.Pool(len(blocks)) as pool:
+            jobs = [(b, pool.apply_async(_worker, (([(pairs[k][0], pairs[k][1]) for k in b], starts, model,
+                                                    compare_reduced),))) for b in blocks]
+            for b, job in jobs:
+                for k, res in zip(b, job.get()):
+                    results[k] = res
+                    if progress:
+                        progress(len(results), total)
+    for k, (a, c) in enumerate(pairs):
+        case, reduced, check = results[k]
+        study.cases.append(case)
+        if reduced is not None:
+            study.reduced[(a.name, c.name)] = reduced
+        if check is not None:
+            study.rechecks[(a.name, c.name)] = check
+    study.provenance = provenance(architectures, constraint_sets, {"starts_per_case": starts, "model": model,
+                                                                   "workers": workers})
     return study
+
+
+def check_case(architecture, constraints, model) -> None:
+    """The input errors a case would hit, raised before any solving (exit 2)."""
+    from ..sizing.fe_solve import check_fe_inputs
+    from ..sizing.variables import check_design_keys
+
+    if model == "reduced":
+        if not architecture.has_reduced_model:
+            raise InputError(architecture.source, "rotor", allowed="the reduced (thesis) model describes the "
+                             "two-part overhung rotor only; use --model fe for this layout", has_value=False)
+    else:
+        check_fe_inputs(architecture, constraints)
+    check_design_keys(architecture.variables("fe"), constraints, architecture.name)

@@ -124,10 +124,12 @@ class WhatIfStudy:
     wall_time_s: float = 0.0
     workers: int = 1
     provenance: dict = field(default_factory=dict)
+    model: str = "fe"
 
     def to_dict(self) -> dict:
         """The ``sizer whatif --json`` object; points in sweep order."""
-        return {"varied": [a.key for a in self.axes], "points": [p.to_dict() for p in self.points]}
+        return {"model": self.model, "varied": [a.key for a in self.axes],
+                "points": [p.to_dict() for p in self.points]}
 
 
 def _grid(axes) -> list[tuple]:
@@ -158,7 +160,7 @@ def _neighbour(previous: dict, index: tuple):
     return previous.get((i, j - 1)) or previous.get((i - 1, j))
 
 
-def _solve_block(arch, cons, axes, indices, progress=None):
+def _solve_block(arch, cons, axes, indices, progress=None, model="fe"):
     """Solve a contiguous block of grid points, each warm-started from the previous one."""
     base_arch, base_cons = arch.raw, cons.data   # apply_overrides copies; these stay untouched
     cache = ProblemCache()
@@ -167,7 +169,8 @@ def _solve_block(arch, cons, axes, indices, progress=None):
     for k, index in enumerate(indices):
         a, c, values = _inputs_at(base_arch, base_cons, arch, cons, axes, index)
         neighbour = _neighbour(previous, index)
-        result = size(a, c, cache=cache, warm_start=neighbour if neighbour and neighbour.optimal else None)
+        result = size(a, c, cache=cache, warm_start=neighbour if neighbour and neighbour.optimal else None,
+                      model=model)
         previous[index] = result
         out.append(WhatIfPoint(values, result, index))
         if progress:
@@ -176,8 +179,8 @@ def _solve_block(arch, cons, axes, indices, progress=None):
 
 
 def _worker(payload):
-    arch, cons, axes, indices = payload
-    points = _solve_block(arch, cons, axes, indices)
+    arch, cons, axes, indices, model = payload
+    points = _solve_block(arch, cons, axes, indices, model=model)
     for p in points:           # what crosses the process boundary: no CasADi objects
         p.result.nlp = None
         p.result.raw = None
@@ -185,7 +188,7 @@ def _worker(payload):
 
 
 def whatif_study(architecture: Architecture, constraints: ConstraintSet, axes: list[SweepAxis],
-                 workers: int = 1, progress=None) -> WhatIfStudy:
+                 workers: int = 1, progress=None, model: str = "fe") -> WhatIfStudy:
     """Sweep one or two keys; every grid point is sized, and none is dropped.
 
     Parameters
@@ -205,11 +208,11 @@ def whatif_study(architecture: Architecture, constraints: ConstraintSet, axes: l
     for corner in (indices[0], indices[-1]):
         _inputs_at(architecture.raw, constraints.data, architecture, constraints, axes, corner)
     t0 = time.perf_counter()
-    study = WhatIfStudy(architecture, constraints, list(axes), workers=workers)
+    study = WhatIfStudy(architecture, constraints, list(axes), workers=workers, model=model)
     total = len(indices)
     if workers == 1 or total < 2 * workers:
         study.points = _solve_block(architecture, constraints, axes, indices,
-                                    (lambda k: progress(k, total)) if progress else None)
+                                    (lambda k: progress(k, total)) if progress else None, model=model)
         study.workers = 1
     else:
         import multiprocessing as mp
@@ -219,7 +222,7 @@ def whatif_study(architecture: Architecture, constraints: ConstraintSet, axes: l
         ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else mp.get_context()
         with ctx.Pool(len(blocks)) as pool:
             done = 0
-            for block_points in pool.imap(_worker, [(architecture, constraints, axes, b) for b in blocks]):
+            for block_points in pool.imap(_worker, [(architecture, constraints, axes, b, model) for b in blocks]):
                 study.points.extend(block_points)
                 done += len(block_points)
                 if progress:
@@ -229,5 +232,5 @@ def whatif_study(architecture: Architecture, constraints: ConstraintSet, axes: l
 
     study.provenance = provenance([architecture], [constraints],
                                   {"varied": [f"{a.key} = {a.values[0]:g} .. {a.values[-1]:g} ({len(a.values)} points)"
-                                              for a in axes], "workers": study.workers})
+                                              for a in axes], "workers": study.workers, "model": model})
     return study

@@ -21,6 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 
 WHIRLS = ("forward", "backward")
+#: damping ratio from which a root counts as overdamped (no whirl mode)
+OVERDAMPED = 0.9
 
 
 @dataclass(frozen=True)
@@ -112,13 +114,29 @@ class ModeSet:
         return 2.0 * np.pi * z / np.sqrt(1.0 - z * z)
 
 
-def whirl_modes(K, M, P, C, spin_rad_s, max_frequency_rad_s=None) -> ModeSet:
+def modal_basis(K, M, max_frequency_rad_s, factor=4.0, minimum=12):
+    """Mass-normalised modes of the non-rotating undamped rotor (K phi = w^2 M phi) up to
+    ``factor`` x ``max_frequency_rad_s`` (at least ``minimum`` of them): a basis in which the
+    whirl modes below ``max_frequency_rad_s`` are reproduced to within a small fraction of a
+    per cent (checked in the tests), at a fraction of the cost of the full state-space problem."""
+    K, M = np.asarray(K, float), np.asarray(M, float)
+    L = np.linalg.cholesky(M)
+    Linv = np.linalg.inv(L)
+    w2, v = np.linalg.eigh(Linv @ K @ Linv.T)
+    keep = max(minimum, int(np.sum(w2 <= (factor * max_frequency_rad_s) ** 2)))
+    return Linv.T @ v[:, :min(keep, K.shape[0])]
+
+
+def whirl_modes(K, M, P, C, spin_rad_s, max_frequency_rad_s=None, basis=None) -> ModeSet:
     """Damped whirl modes at one spin speed from the state-space form (numpy).
 
     Modes whose |frequency| exceeds ``max_frequency_rad_s`` are dropped, as are
-    non-oscillating (overdamped) roots.
+    non-oscillating (overdamped) roots. With ``basis`` (from :func:`modal_basis`) the
+    problem is solved in that reduced modal space.
     """
     K, M, P, C = (np.asarray(a, dtype=float) for a in (K, M, P, C))
+    if basis is not None:
+        K, M, P, C = (basis.T @ a @ basis for a in (K, M, P, C))
     n = K.shape[0]
     Minv = np.linalg.inv(M)
     A = np.zeros((2 * n, 2 * n), dtype=complex)
@@ -128,7 +146,8 @@ def whirl_modes(K, M, P, C, spin_rad_s, max_frequency_rad_s=None) -> ModeSet:
     s = np.linalg.eigvals(A)
     freq = s.imag
     zeta = -s.real / np.abs(s)
-    keep = np.abs(freq) > 1e-9 * max(1.0, np.max(np.abs(freq)))
+    # overdamped roots (zeta >= 0.9) are not whirl modes one crosses; they are dropped
+    keep = (np.abs(freq) > 1e-9 * max(1.0, np.max(np.abs(freq)))) & (zeta < OVERDAMPED)
     if max_frequency_rad_s is not None:
         keep &= np.abs(freq) <= max_frequency_rad_s
     freq, zeta = freq[keep], zeta[keep]

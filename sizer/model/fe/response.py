@@ -123,8 +123,11 @@ def element_end_forces(model: RotorModel, mats: Matrices, omega_rad_s, q_re, q_i
     (left, right) ends: ``[((V_re, V_im, M_re, M_im), (V_re, V_im, M_re, M_im)), ...]``
     """
     out = []
+    dynamic = {}     # the elements of a segment share their matrices: one D_e per segment
     for e, (ke, me, pe) in enumerate(mats.element_blocks):
-        de = ke - omega_rad_s**2 * (me - pe)
+        de = dynamic.get(id(ke))
+        if de is None:
+            de = dynamic[id(ke)] = ke - omega_rad_s**2 * (me - pe)
         sl = slice(2 * e, 2 * e + 4)
         f_re = de @ q_re[sl]
         f_im = de @ q_im[sl]
@@ -139,8 +142,8 @@ def von_mises_squared(moment_sq, torque_Nm, inner_radius_m, outer_radius_m):
     outer fibre sees the amplitude |M| as a steady stress together with the torque.
     """
     _, inertia = section_properties(inner_radius_m, outer_radius_m)
-    c = outer_radius_m / inertia
-    return moment_sq * c**2 + 3.0 * (torque_Nm * c / 2.0) ** 2
+    c_sq = (outer_radius_m / inertia) ** 2
+    return (moment_sq + 0.75 * torque_Nm**2) * c_sq
 
 
 def stress_outputs(model: RotorModel, mats: Matrices, omega_rad_s, q_re, q_im) -> list:

@@ -1,0 +1,146 @@
+"""Styles, table and chart helpers shared by every sheet."""
+
+from __future__ import annotations
+
+import numpy as np
+from openpyxl.chart import Reference, ScatterChart, Series
+from openpyxl.chart.marker import Marker
+from openpyxl.formatting.rule import ColorScaleRule, FormulaRule
+from openpyxl.styles import Alignment, Font, PatternFill
+from openpyxl.utils import get_column_letter
+
+from ...units import RAD_S_TO_RPM, display, display_ratio
+from .._atomic import atomic_path
+
+BOLD = Font(bold=True)
+TITLE = Font(bold=True, size=14)
+GROUP_FILL = PatternFill("solid", fgColor="DDEBF7")
+HEADER_FILL = PatternFill("solid", fgColor="BDD7EE")
+BETTER_FILL = PatternFill("solid", fgColor="C6EFCE")
+RED_FILL = PatternFill("solid", fgColor="FFC7CE")
+AMBER_FILL = PatternFill("solid", fgColor="FFEB9C")
+NOTE_FONT = Font(italic=True, color="404040")
+WRAP = Alignment(wrap_text=True, vertical="top")
+
+
+def design_display(name: str) -> tuple[str, float]:
+    """Display unit and factor of a design variable (or an inner radius) by its name."""
+    if "stiffness" in name:
+        return "MN/m", 1e-6
+    if "damping" in name:
+        return "kN s/m", 1e-3
+    return "mm", 1e3
+
+
+def design_names(case) -> list:
+    """The case's design variables, then the derived inner radii."""
+    return list(case.bounds) + [k for k in case.baseline_design if k not in case.bounds]
+
+
+def shown(value, unit):
+    if value is None:
+        return None, display(1.0, unit)[1]
+    v, u = display(value, unit)
+    return float(v), u
+
+
+def header(ws, row, names, col=1):
+    """A row of bold, shaded column headers starting at ``col``; returns the cells."""
+    cells = []
+    for j, name in enumerate(names):
+        cell = ws.cell(row=row, column=col + j, value=name)
+        cell.font = BOLD
+        cell.fill = HEADER_FILL
+        cells.append(cell)
+    return cells
+
+
+def fit_columns(ws, widths):
+    for col, width in widths.items():
+        ws.column_dimensions[col].width = width
+
+
+def landscape(ws, title_rows=None):
+    ws.page_setup.orientation = "landscape"
+    ws.page_setup.fitToWidth = 1
+    ws.page_setup.fitToHeight = 0
+    ws.sheet_properties.pageSetUpPr.fitToPage = True
+    if title_rows:
+        ws.print_title_rows = title_rows
+
+
+def axis_titles(chart, x, y):
+    chart.x_axis.title = x
+    chart.y_axis.title = y
+    chart.x_axis.delete = False
+    chart.y_axis.delete = False
+    chart.legend.position = "b"
+
+
+def line_series(ws, xcol, ycol, r0, r1, title, color=None, dash=None, marker=None, width=20000):
+    s = Series(Reference(ws, min_col=ycol, min_row=r0, max_row=r1),
+               Reference(ws, min_col=xcol, min_row=r0, max_row=r1), title=title)
+    s.smooth = False
+    if marker:
+        s.marker = Marker(symbol=marker, size=9)
+        s.graphicalProperties.line.noFill = True
+        if color:
+            s.marker.graphicalProperties.solidFill = color
+            s.marker.graphicalProperties.line.solidFill = color
+    else:
+        s.marker = Marker(symbol="none")
+        if color:
+            s.graphicalProperties.line.solidFill = color
+        s.graphicalProperties.line.width = width
+        if dash:
+            s.graphicalProperties.line.dashStyle = dash
+    return s
+
+
+#: charts sit in a grid of two per row at the top of a sheet; their data below
+CHART_ROWS = 26
+CHART_COLS = 8
+
+
+def chart_anchor(k: int) -> str:
+    return f"{get_column_letter(1 + (k % 2) * CHART_COLS)}{3 + (k // 2) * CHART_ROWS}"
+
+
+def data_start_row(n_charts: int) -> int:
+    return 3 + ((n_charts + 1) // 2) * CHART_ROWS + 3
+
+
+def chart_print_setup(ws, n_charts: int) -> None:
+    """Print (and PDF) the chart grid, one pair of charts per row, landscape; the data stay in the sheet."""
+    last_row = 2 + ((n_charts + 1) // 2) * CHART_ROWS
+    ws.print_area = f"A1:{get_column_letter(2 * CHART_COLS)}{last_row}"
+    landscape(ws)
+    ws.page_setup.fitToHeight = 1   # the whole chart grid on one page: no chart split by a page break
+    ws.cell(row=last_row + 2, column=1, value="Chart data (one block per case):").font = BOLD
+    ws.merge_cells(start_row=1, start_column=1, end_row=1, end_column=2 * CHART_COLS)
+    ws["A1"].alignment = Alignment(wrap_text=True, vertical="top")
+    ws.row_dimensions[1].height = 32
+
+
+def which(case) -> str:
+    return "optimum" if case.metrics is not None else "layout design"
+
+
+def data_block(ws, row0, col, title, names, data, number_format) -> int:
+    """A titled table of floats (chart data) at (row0, col); returns its last row."""
+    ws.cell(row=row0 - 1, column=col, value=title).font = BOLD
+    header(ws, row0, names, col)
+    for i, values in enumerate(data):
+        for j, v in enumerate(values):
+            ws.cell(row=row0 + 1 + i, column=col + j, value=float(v)).number_format = number_format
+    return row0 + len(data)
+
+
+def case_analysis(case):
+    return case.metrics if case.metrics is not None else case.baseline_metrics
+
+
+def save(wb, path) -> str:
+    with atomic_path(path) as tmp:
+        wb.save(tmp)
+    return str(path)

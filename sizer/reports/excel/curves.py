@@ -1,0 +1,320 @@
+"""Campbell and Response sheets: native scatter charts at the top, their data below.
+
+The reduced model's four whirl branches (eq. 115) and its response (eqs. 119-122), or the FE
+rotor's damped modes up to the ceiling and its damped response, at the optimum of each case
+(the layout design where there is none). The windmill band, where the case has one, is drawn
+as two vertical lines; criticals above a chart's range are listed under it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from openpyxl.chart import ScatterChart
+from openpyxl.utils import get_column_letter
+
+from ...units import RAD_S_TO_RPM
+from .common import (BOLD, axis_titles, case_analysis, chart_anchor, chart_print_setup, data_block, data_start_row,
+                     line_series, which)
+
+FORWARD_COLOURS = ("C00000", "E46C0A", "FF0066", "993300", "CC6600", "FF9999")
+BACKWARD_COLOURS = ("1F77B4", "17BECF", "3366CC", "003366", "6699CC", "99CCFF")
+
+
+def _vertical_line(ws, row, col, x, y0, y1, label):
+    ws.cell(row=row, column=col, value=label).font = BOLD
+    ws.cell(row=row + 1, column=col, value=float(x))
+    ws.cell(row=row + 1, column=col + 1, value=float(y0))
+    ws.cell(row=row + 2, column=col, value=float(x))
+    ws.cell(row=row + 2, column=col + 1, value=float(y1))
+    return row + 1, row + 2
+
+
+def _point(ws, row, col, x, label):
+    ws.cell(row=row, column=col, value=label).font = BOLD
+    ws.cell(row=row + 1, column=col, value=float(x))
+    ws.cell(row=row + 1, column=col + 1, value=float(x))
+    return row + 1
+
+
+def write_reduced_campbell(wb, cases, points=121):
+    ws = wb.create_sheet("Campbell")
+    ws["A1"] = ("Campbell diagram per case at the optimum (layout design where there is none): whirl frequency "
+                "|lambda| of the four branches of eq. 115 against spin speed, with the 1x line. The upper branches "
+                "(above 1000 rad/s) are off the charts' scale; their values are in the tables below.")
+    ws["A1"].font = BOLD
+    row0 = data_start_row(len(cases))
+    col = 1
+    for k, case in enumerate(cases):
+        a = case_analysis(case)
+        diagram = a.campbell(points=points)
+        which = which(case)
+        lam = np.abs(diagram.whirl_rad_s)
+        w = diagram.speeds_rad_s
+        r1 = data_block(ws, row0, col, f"{case.architecture} | {case.constraint_set} ({which})",
+                         ["spin speed [rad/s]", "forward upper [rad/s]", "forward lower [rad/s]",
+                          "backward lower [rad/s]", "backward upper [rad/s]", "1x line [rad/s]"],
+                         np.column_stack([w, lam, w]), "0.00")
+        # marker rows: operating speed (vertical line) and critical speeds
+        mrow = r1 + 2
+        ymax = float(np.max(lam[:, 1])) * 1.3
+        ws.cell(row=mrow, column=col, value="operating speed line").font = BOLD
+        ws.cell(row=mrow + 1, column=col, value=diagram.operating_speed_rad_s)
+        ws.cell(row=mrow + 1, column=col + 1, value=0.0)
+        ws.cell(row=mrow + 2, column=col, value=diagram.operating_speed_rad_s)
+        ws.cell(row=mrow + 2, column=col + 1, value=ymax)
+        ws.cell(row=mrow + 3, column=col, value="forward critical speed").font = BOLD
+        crit = a.critical_speed_rad_s or 0.0
+        ws.cell(row=mrow + 4, column=col, value=crit)
+        ws.cell(row=mrow + 4, column=col + 1, value=crit)
+        ws.cell(row=mrow + 5, column=col, value="backward critical speed").font = BOLD
+        back = a.backward_critical_speed_rad_s or 0.0
+        ws.cell(row=mrow + 6, column=col, value=back)
+        ws.cell(row=mrow + 6, column=col + 1, value=back)
+
+        chart = ScatterChart()
+        chart.title = f"Campbell: {case.architecture}, {case.constraint_set} ({which})"
+        chart.style = 13
+        chart.height, chart.width = 12.5, 19
+        axis_titles(chart, "spin speed [rad/s]", "|lambda| [rad/s]")
+        chart.series.append(line_series(ws, col, col + 2, row0 + 1, r1, "forward whirl (lower)", "E46C0A"))
+        chart.series.append(line_series(ws, col, col + 3, row0 + 1, r1, "backward whirl (lower)", "1F77B4",
+                                         dash="dash"))
+        chart.series.append(line_series(ws, col, col + 1, row0 + 1, r1, "forward whirl (upper)", "C00000"))
+        chart.series.append(line_series(ws, col, col + 4, row0 + 1, r1, "backward whirl (upper)", "17BECF",
+                                         dash="dash"))
+        chart.series.append(line_series(ws, col, col + 5, row0 + 1, r1, "1x line", "000000", dash="sysDot",
+                                         width=12000))
+        chart.series.append(line_series(ws, col, col + 1, mrow + 1, mrow + 2,
+                                         f"operating speed {diagram.operating_speed_rad_s:.1f} rad/s", "00A000"))
+        chart.series.append(line_series(ws, col, col + 1, mrow + 4, mrow + 4,
+                                         f"forward critical speed {crit:.1f} rad/s", "C00000", marker="circle"))
+        chart.series.append(line_series(ws, col, col + 1, mrow + 6, mrow + 6,
+                                         f"backward critical speed {back:.1f} rad/s", "1F77B4", marker="square"))
+        chart.x_axis.scaling.min = 0
+        chart.x_axis.scaling.max = float(diagram.speeds_rad_s[-1])
+        chart.y_axis.scaling.min = 0
+        chart.y_axis.scaling.max = float(np.ceil(ymax / 50.0) * 50.0)
+        ws.add_chart(chart, chart_anchor(k))
+        for j in range(6):
+            ws.column_dimensions[get_column_letter(col + j)].width = 14
+        col += 8
+    chart_print_setup(ws, len(cases))
+    return ws
+
+
+def write_reduced_response(wb, cases, points=240):
+    ws = wb.create_sheet("Response")
+    ws["A1"] = ("Unbalance response per case at the optimum (layout design where there is none): |r0|, |phi0| "
+                "(eqs. 119-120) and |F_dyn| (eq. 122) against spin speed; log axes.")
+    ws["A1"].font = BOLD
+    row0 = data_start_row(len(cases))
+    col = 1
+    for k, case in enumerate(cases):
+        a = case_analysis(case)
+        curve = a.unbalance_response(points=points)
+        which = which(case)
+        data = np.column_stack([curve.speeds_rad_s, np.abs(curve.displacement_m) * 1e3, np.abs(curve.tilt_rad) * 1e3,
+                                np.abs(curve.dynamic_force_N) / 1e3])
+        r1 = data_block(ws, row0, col, f"{case.architecture} | {case.constraint_set} ({which})",
+                         ["spin speed [rad/s]", "|r0| [mm]", "|phi0| [mrad]", "|F_dyn| [kN]"], data, "0.000")
+        mrow = r1 + 2
+        finite = data[:, 3][np.isfinite(data[:, 3]) & (data[:, 3] > 0)]
+        lo = float(10 ** np.floor(np.log10(max(np.percentile(finite, 2), 1e-6))))
+        hi = float(10 ** np.ceil(np.log10(np.percentile(finite, 99.5))))
+        crit = a.critical_speed_rad_s or 0.0
+        ws.cell(row=mrow, column=col, value="critical speed line").font = BOLD
+        for m, y in enumerate((lo, hi)):
+            ws.cell(row=mrow + 1 + m, column=col, value=crit)
+            ws.cell(row=mrow + 1 + m, column=col + 1, value=y)
+        ws.cell(row=mrow + 3, column=col, value="operating speed line").font = BOLD
+        for m, y in enumerate((lo, hi)):
+            ws.cell(row=mrow + 4 + m, column=col, value=a.operating_speed_rad_s)
+            ws.cell(row=mrow + 4 + m, column=col + 1, value=y)
+        chart = ScatterChart()
+        chart.title = f"Unbalance response: {case.architecture}, {case.constraint_set} ({which})"
+        chart.style = 13
+        chart.height, chart.width = 12.5, 19
+        axis_titles(chart, "spin speed [rad/s]", "amplitude (log)")
+        chart.series.append(line_series(ws, col, col + 1, row0 + 1, r1, "|r0| [mm]", "1F77B4"))
+        chart.series.append(line_series(ws, col, col + 2, row0 + 1, r1, "|phi0| [mrad]", "7030A0"))
+        chart.series.append(line_series(ws, col, col + 3, row0 + 1, r1, "|F_dyn| [kN]", "C00000"))
+        chart.series.append(line_series(ws, col, col + 1, mrow + 1, mrow + 2, f"critical speed {crit:.1f} rad/s",
+                                         "C00000", dash="dash", width=12000))
+        chart.series.append(line_series(ws, col, col + 1, mrow + 4, mrow + 5,
+                                         f"operating speed {a.operating_speed_rad_s:.1f} rad/s", "00A000"))
+        chart.y_axis.scaling.logBase = 10
+        chart.y_axis.scaling.min = lo
+        chart.y_axis.scaling.max = hi
+        chart.x_axis.scaling.min = 0
+        chart.x_axis.scaling.max = float(curve.speeds_rad_s[-1])
+        ws.add_chart(chart, chart_anchor(k))
+        for j in range(4):
+            ws.column_dimensions[get_column_letter(col + j)].width = 14
+        col += 6
+    chart_print_setup(ws, len(cases))
+    return ws
+
+
+
+
+def write_fe_campbell(wb, cases, bands, points=61):
+    """Damped FE Campbell diagram per case: every mode up to the ceiling, the 1x line, the FBO
+    speed, the synchronous critical speeds and the windmill band (``bands``: case -> (lo, hi))."""
+    ws = wb.create_sheet("Campbell")
+    ws["A1"] = ("Campbell diagram per case, FE rotor, at the optimum (layout design where there is none): damped whirl "
+                "frequency of every mode up to the ceiling (2 x FBO speed) against spin speed, forward solid, backward "
+                "dashed, with the 1x line; circles forward and squares backward synchronous critical speeds (rpm in "
+                "the tables below); the windmill band between the two olive lines.")
+    ws["A1"].font = BOLD
+    row0 = data_start_row(len(cases))
+    col = 1
+    for k, case in enumerate(cases):
+        a = case_analysis(case)
+        band = bands.get(id(case))
+        d = a.campbell(points=points)
+        d = type(d)(**{**d.__dict__, "windmill_band_rad_s": band})
+        w = d.speeds_rad_s
+        names = ["spin speed [rad/s]"] + [f"forward {j + 1} [rad/s]" for j in range(d.forward.shape[1])] + \
+            [f"backward {j + 1} [rad/s]" for j in range(d.backward.shape[1])] + ["1x line [rad/s]"]
+        data = np.column_stack([w, d.forward, d.backward, w])
+        data = np.where(np.isfinite(data), data, np.nan)
+        r1 = _nan_block(ws, row0, col, f"{case.architecture} | {case.constraint_set} ({which(case)})", names, data)
+        top = float(d.ceiling_rad_s)
+        mrow = r1 + 2
+        fbo = _vertical_line(ws, mrow, col, d.operating_speed_rad_s, 0.0, top, "FBO speed line")
+        mrow += 3
+        band_rows = None
+        if band is not None:
+            # one series tracing the band: up its low edge, across the top, down its high edge
+            ws.cell(row=mrow, column=col, value="windmill band outline").font = BOLD
+            for m, (x, y) in enumerate(((band[0], 0.0), (band[0], top), (band[1], top), (band[1], 0.0))):
+                ws.cell(row=mrow + 1 + m, column=col, value=float(x))
+                ws.cell(row=mrow + 1 + m, column=col + 1, value=float(y))
+            band_rows = (mrow + 1, mrow + 4)
+            mrow += 6
+        crit_rows = {}
+        ws.cell(row=mrow, column=col, value="critical speed [rad/s]").font = BOLD
+        ws.cell(row=mrow, column=col + 1, value="(same, on 1x)").font = BOLD
+        ws.cell(row=mrow, column=col + 2, value="[rpm]").font = BOLD
+        ws.cell(row=mrow, column=col + 3, value="mode").font = BOLD
+        mrow += 1
+        for whirl in ("forward", "backward"):
+            first_row = mrow
+            for c in (c for c in a.critical_speeds if c.whirl == whirl):
+                ws.cell(row=mrow, column=col, value=c.speed_rad_s)
+                ws.cell(row=mrow, column=col + 1, value=c.speed_rad_s)
+                ws.cell(row=mrow, column=col + 2, value=round(c.speed_rad_s * RAD_S_TO_RPM))
+                ws.cell(row=mrow, column=col + 3, value=f"{c.whirl} {c.index}")
+                mrow += 1
+            if mrow > first_row:
+                crit_rows[whirl] = (first_row, mrow - 1)
+        chart = ScatterChart()
+        chart.title = f"Campbell (FE): {case.architecture}, {case.constraint_set} ({which(case)})"
+        chart.style = 13
+        chart.height, chart.width = 12.5, 19
+        axis_titles(chart, "spin speed [rad/s]", "whirl frequency [rad/s]")
+        nf, nb = d.forward.shape[1], d.backward.shape[1]
+        for j in range(nf):
+            chart.series.append(line_series(ws, col, col + 1 + j, row0 + 1, r1, f"forward {j + 1}",
+                                            FORWARD_COLOURS[j % len(FORWARD_COLOURS)]))
+        for j in range(nb):
+            chart.series.append(line_series(ws, col, col + 1 + nf + j, row0 + 1, r1, f"backward {j + 1}",
+                                            BACKWARD_COLOURS[j % len(BACKWARD_COLOURS)], dash="dash"))
+        chart.series.append(line_series(ws, col, col + 1 + nf + nb, row0 + 1, r1, "1x line", "000000", dash="sysDot",
+                                        width=12000))
+        chart.series.append(line_series(ws, col, col + 1, *fbo, f"FBO speed {d.operating_speed_rad_s:.1f} rad/s",
+                                        "00A000"))
+        if band_rows is not None:
+            chart.series.append(line_series(ws, col, col + 1, *band_rows, f"windmill band {band[0]:.0f}-{band[1]:.0f} "
+                                            "rad/s", "808000", dash="dash", width=15000))
+        for whirl, rows in crit_rows.items():
+            speeds = ", ".join(f"{c.speed_rad_s:.0f}" for c in a.critical_speeds if c.whirl == whirl)
+            chart.series.append(line_series(ws, col, col + 1, *rows, f"{whirl} criticals ({speeds} rad/s)",
+                                            "C00000" if whirl == "forward" else "1F77B4",
+                                            marker="circle" if whirl == "forward" else "square"))
+        chart.x_axis.scaling.min, chart.x_axis.scaling.max = 0, float(w[-1])
+        chart.y_axis.scaling.min, chart.y_axis.scaling.max = 0, top
+        chart.legend.position = "r"
+        ws.add_chart(chart, chart_anchor(k))
+        for j in range(len(names)):
+            ws.column_dimensions[get_column_letter(col + j)].width = 13
+        col += len(names) + 2
+    chart_print_setup(ws, len(cases))
+    return ws
+
+
+def _nan_block(ws, row0, col, title, names, data):
+    """Like data_block, but empty cells where a mode lies above the ceiling at that speed."""
+    ws.cell(row=row0 - 1, column=col, value=title).font = BOLD
+    from .common import header
+
+    header(ws, row0, names, col)
+    for i, values in enumerate(data):
+        for j, v in enumerate(values):
+            if np.isfinite(v):
+                ws.cell(row=row0 + 1 + i, column=col + j, value=float(v)).number_format = "0.00"
+    return row0 + len(data)
+
+
+def write_fe_response(wb, cases, bands, points=150):
+    """Damped FE unbalance response per case, one chart per unit: amplitudes [mm] (fan orbit,
+    bearing orbits) and forces [kN] (bearing forces, mount peak loads), log axes."""
+    ws = wb.create_sheet("Response")
+    ws["A1"] = ("Unbalance response per case, FE rotor (damped), at the optimum (layout design where there is none): "
+                "left, orbits [mm]; right, forces [kN]; log axes; the forward critical speeds, the FBO speed and the "
+                "windmill band marked.")
+    ws["A1"].font = BOLD
+    n_charts = 2 * len(cases)
+    row0 = data_start_row(n_charts)
+    col = 1
+    for k, case in enumerate(cases):
+        a = case_analysis(case)
+        band = bands.get(id(case))
+        curve = a.unbalance_response(points=points)
+        mm_cols = {"fan orbit": curve.orbit_m * 1e3}
+        mm_cols.update({f"bearing {n} orbit": v * 1e3 for n, v in curve.bearing_deflection_m.items()})
+        kn_cols = {f"bearing {n} force": v / 1e3 for n, v in curve.bearing_force_N.items()}
+        kn_cols.update({f"{n} mount peak": v / 1e3 for n, v in curve.mount_peak_N.items()})
+        names = ["spin speed [rad/s]"] + [f"{n} [mm]" for n in mm_cols] + [f"{n} [kN]" for n in kn_cols]
+        data = np.column_stack([curve.speeds_rad_s, *mm_cols.values(), *kn_cols.values()])
+        r1 = data_block(ws, row0, col, f"{case.architecture} | {case.constraint_set} ({which(case)})", names, data,
+                        "0.000")
+        mrow = r1 + 2
+        for unit_cols, offset, ylabel, kk in ((mm_cols, 1, "orbit [mm] (log)", 2 * k),
+                                              (kn_cols, 1 + len(mm_cols), "force [kN] (log)", 2 * k + 1)):
+            values = np.concatenate([v for v in unit_cols.values()])
+            finite = values[np.isfinite(values) & (values > 0)]
+            lo = float(10 ** np.floor(np.log10(max(np.percentile(finite, 1), 1e-6))))
+            hi = float(10 ** np.ceil(np.log10(np.max(finite))))
+            chart = ScatterChart()
+            chart.title = f"{'Orbits' if offset == 1 else 'Forces'}: {case.architecture}, {case.constraint_set}"
+            chart.style = 13
+            chart.height, chart.width = 12.5, 19
+            axis_titles(chart, "spin speed [rad/s]", ylabel)
+            palette = FORWARD_COLOURS + BACKWARD_COLOURS
+            for j, name in enumerate(unit_cols):
+                chart.series.append(line_series(ws, col, col + offset + j, row0 + 1, r1, name, palette[j % 12]))
+            lines = [(c, "forward critical", "C00000") for c in curve.critical_speeds_rad_s
+                     if c <= curve.speeds_rad_s[-1]]
+            lines.append((curve.operating_speed_rad_s, "FBO speed", "00A000"))
+            if band is not None:
+                lines += [(band[0], "windmill band low edge", "808000"), (band[1], "windmill band high edge", "808000")]
+            for x, label, colour in lines:
+                rr = _vertical_line(ws, mrow, col, x, lo, hi, label)
+                mrow += 3
+                chart.series.append(line_series(ws, col, col + 1, *rr, f"{label} {x:.1f} rad/s", colour, dash="dash",
+                                                width=12000))
+            chart.y_axis.scaling.logBase = 10
+            chart.y_axis.scaling.min, chart.y_axis.scaling.max = lo, hi
+            chart.x_axis.scaling.min, chart.x_axis.scaling.max = 0, float(curve.speeds_rad_s[-1])
+            chart.legend.position = "r"
+            ws.add_chart(chart, chart_anchor(kk))
+        off = [c for c in curve.critical_speeds_rad_s if c > curve.speeds_rad_s[-1]]
+        if off:
+            ws.cell(row=mrow, column=col, value="forward criticals above the charts: "
+                    + ", ".join(f"{c:.1f} rad/s" for c in off))
+        for j in range(len(names)):
+            ws.column_dimensions[get_column_letter(col + j)].width = 13
+        col += len(names) + 2
+    chart_print_setup(ws, n_charts)
+    return ws

@@ -1,0 +1,295 @@
+"""The Summary sheet: one column per case, the layouts of a constraint set side by side."""
+
+from __future__ import annotations
+
+from openpyxl.styles import Alignment
+from openpyxl.utils import get_column_letter
+
+from ...units import RAD_S_TO_RPM, display
+from .common import (BETTER_FILL, BOLD, GROUP_FILL, HEADER_FILL, NOTE_FONT, TITLE, design_display, design_names,
+                     fit_columns, landscape, shown)
+
+
+class _Rows:
+    """Row specs (group, label, unit, getter, better, fmt); getter(case) -> value as shown."""
+
+    def __init__(self):
+        self.rows = []
+
+    def add(self, group, label, unit, getter, better=None, fmt=None):
+        self.rows.append((group, label, unit, getter, better, fmt))
+
+
+def _metric(case, which, fn):
+    m = case.metrics if which == "optimum" else case.baseline_metrics
+    return fn(m) if m is not None else None
+
+
+def _objective_rows(rows, cases, label_layout):
+    rows.add("Objective", "objective [unit of the rows below]", "",
+             lambda c: f"{c.objective_name} [{display(1.0, c.objective_unit)[1]}]")
+    rows.add("Objective", f"objective at the {label_layout}", None,
+             lambda c: shown(c.baseline_objective, c.objective_unit)[0], "lower")
+    rows.add("Objective", "objective at the optimum", None,
+             lambda c: shown(c.objective_value, c.objective_unit)[0] if c.optimal else None, "lower")
+    rows.add("Objective", "change from the layout design", "%",
+             lambda c: 100.0 * (c.objective_value - c.baseline_objective) / c.baseline_objective if c.optimal
+             else None, "lower", "0.0")
+
+
+def _design_rows(rows, cases):
+    names = []
+    for c in cases:
+        names += [n for n in design_names(c) if n not in names]
+    for v in names:
+        unit, f = design_display(v)
+        g = "Design variables (layout -> optimum)"
+        rows.add(g, f"{v}: layout", unit, lambda c, v=v, f=f: c.baseline_design[v] * f if v in c.baseline_design
+                 else None)
+        rows.add(g, f"{v}: optimum", unit, lambda c, v=v, f=f: c.design[v] * f if c.design and v in c.design
+                 else None)
+
+
+def _binding(case) -> str:
+    """The binding limits, each with its value: 'name: value / limit unit'."""
+    if not case.optimal:
+        return "-"
+    out = []
+    for x in case.active_constraints:
+        if not x.physical:
+            continue
+        v, u = display(x.value, x.unit)
+        lim = display(x.limit, x.unit)[0]
+        out.append(f"{x.name}: {v:,.4g} / {lim:,.4g} {u}".rstrip())
+    return "\n".join(out) or "(bounds only)"
+
+
+def _solver_rows(rows, cases):
+    rows.add("Solver", "status", "", lambda c: c.status)
+    rows.add("Solver", "IPOPT return status", "", lambda c: c.solver["return_status"])
+    rows.add("Solver", "iterations", "", lambda c: c.solver["iterations"], fmt="0")
+    rows.add("Solver", "solve wall time", "ms", lambda c: 1e3 * c.solver["solve_wall_time_s"], fmt="0.0")
+    rows.add("Solver", "starts converged / run", "", lambda c: f"{c.solver['converged_starts']} / {c.solver['starts']}")
+    if any(c.windmill_side is not None or c.branches for c in cases):
+        rows.add("Solver", "windmill side kept", "", lambda c: c.windmill_side or "-")
+
+
+def reduced_rows(cases):
+    rows = _Rows()
+    _objective_rows(rows, cases, "layout (thesis) design")
+    _design_rows(rows, cases)
+    for which in ("optimum", "layout"):
+        g = f"Critical speeds ({'at the optimum' if which == 'optimum' else 'layout design'})"
+        rows.add(g, "forward critical speed", "rad/s",
+                 lambda c, w=which: _metric(c, w, lambda m: m.critical_speed_rad_s))
+        rows.add(g, "forward critical speed", "rpm",
+                 lambda c, w=which: _metric(c, w, lambda m: m.critical_speed_rad_s * RAD_S_TO_RPM), fmt="#,##0")
+        rows.add(g, "critical speed / FBO speed", "-",
+                 lambda c, w=which: _metric(c, w, lambda m: m.critical_speed_fraction), fmt="0.000")
+        rows.add(g, "margin below the FBO speed, (1 - wcr/w) x 100", "%",
+                 lambda c, w=which: _metric(c, w, lambda m: 100.0 * (1.0 - m.critical_speed_fraction)), "higher",
+                 "0.0")
+        rows.add(g, "backward critical speed", "rad/s",
+                 lambda c, w=which: _metric(c, w, lambda m: m.backward_critical_speed_rad_s))
+        rows.add(g, "backward critical speed", "rpm",
+                 lambda c, w=which: _metric(c, w, lambda m: m.backward_critical_speed_rad_s * RAD_S_TO_RPM),
+                 fmt="#,##0")
+    for which in ("optimum", "layout"):
+        g = f"FBO loads ({'at the optimum' if which == 'optimum' else 'layout design'}), signed"
+        for case_ in ("static", "dynamic"):
+            for key, label in (("bearing_front_N", "front bearing"), ("bearing_rear_N", "rear bearing"),
+                               ("mount_front_N", "front mount"), ("mount_rear_N", "rear mount")):
+                rows.add(g, f"{label}, {case_} unbalance", "kN",
+                         lambda c, w=which, k=key, cs=case_: _metric(c, w, lambda m: getattr(m.loads[cs], k) / 1e3),
+                         "abs_lower")
+        rows.add(g, "fan orbit r0", "mm", lambda c, w=which: _metric(c, w, lambda m: m.displacement_m * 1e3),
+                 "abs_lower")
+        rows.add(g, "fan tilt phi0", "mrad", lambda c, w=which: _metric(c, w, lambda m: m.tilt_rad * 1e3),
+                 "abs_lower")
+        for part in ("a", "b"):
+            rows.add(g, f"part {part.upper()} von Mises (dynamic)", "MPa",
+                     lambda c, w=which, p=part: _metric(
+                         c, w, lambda m: getattr(m.shaft_stress["dynamic"], f"shaft_{p}_von_mises_Pa") / 1e6), "lower")
+        rows.add(g, "shaft mass", "kg", lambda c, w=which: _metric(c, w, lambda m: m.shaft_mass_kg), "lower")
+    rows.add("Constraints", "binding limits at the optimum (value / limit)", "", _binding)
+    rows.add("Constraints", "layout design meets the set", "", lambda c: "yes" if c.baseline_feasible else "no")
+    _solver_rows(rows, cases)
+    return rows.rows
+
+
+def _union(cases, fn):
+    out = []
+    for c in cases:
+        for m in (c.metrics, c.baseline_metrics):
+            if m is not None:
+                out += [k for k in fn(m) if k not in out]
+    return out
+
+
+def fe_rows(cases, reduced=None, rechecks=None):
+    """Rows of an FE trade study; ``reduced`` maps (layout, set) to the reduced model's answer,
+    ``rechecks`` to that answer's design re-checked on the FE rotor."""
+    rows = _Rows()
+    _objective_rows(rows, cases, "layout (thesis) design")
+    g = "Verification of the optimum (independent re-check)"
+    rows.add(g, "passed", "", lambda c: ("yes" if c.verification["passed"] else "NO") if c.verification else "-")
+    rows.add(g, "NLP mesh -> check mesh (elements)", "",
+             lambda c: (" + ".join(str(n) for n in c.verification["mesh"].values()) + " -> "
+                        + " + ".join(str(n) for n in c.verification["mesh_fine"].values())) if c.verification else "-")
+    rows.add(g, "largest change of a constrained value on the finer mesh", "% of limit",
+             lambda c: 100.0 * c.verification["mesh_refinement_error"] if c.verification else None, fmt="0.000")
+    rows.add(g, "worst margin on the finer mesh", "%",
+             lambda c: c.verification["min_margin_percent_fine_mesh"] if c.verification else None, fmt="0.000")
+    rows.add(g, "tracked modes (dense solve, MAC)", "",
+             lambda c: "; ".join(f"{m['mode']} {m.get('speed_dense_rad_s', float('nan')):.1f} rad/s, "
+                                 f"MAC {m.get('mac_nlp_vs_dense', 0.0):.3f}" for m in c.verification["modes_checked"])
+             if c.verification else "-")
+    if reduced:
+        g = "The reduced (thesis) model's answer to the same case"
+        rows.add(g, "reduced model status", "", lambda c: reduced[(c.architecture, c.constraint_set)].status
+                 if (c.architecture, c.constraint_set) in reduced else "n/a (FE-only layout)")
+        rows.add(g, "reduced model optimum", None,
+                 lambda c: shown(reduced[(c.architecture, c.constraint_set)].objective_value, c.objective_unit)[0]
+                 if (c.architecture, c.constraint_set) in reduced and reduced[(c.architecture, c.constraint_set)].optimal
+                 else None)
+        if rechecks:
+            rows.add(g, "its design on the FE rotor: limits missed", "",
+                     lambda c: rechecks.get((c.architecture, c.constraint_set), {}).get("summary", "-"))
+            rows.add(g, "its design on the FE rotor: worst margin", "%",
+                     lambda c: rechecks.get((c.architecture, c.constraint_set), {}).get("worst_margin_percent"),
+                     fmt="0.0")
+    _design_rows(rows, cases)
+    for which in ("optimum", "layout"):
+        g = f"Critical speeds, FE ({'at the optimum' if which == 'optimum' else 'layout design'})"
+        for j in (1, 2):
+            rows.add(g, f"forward critical {j}", "rad/s",
+                     lambda c, w=which, j=j: _metric(c, w, lambda m: _nth(m.forward_critical_speeds_rad_s, j)))
+            rows.add(g, f"forward critical {j}", "rpm",
+                     lambda c, w=which, j=j: _metric(c, w, lambda m: _rpm(_nth(m.forward_critical_speeds_rad_s, j))),
+                     fmt="#,##0")
+            rows.add(g, f"forward critical {j} / FBO speed", "-",
+                     lambda c, w=which, j=j: _metric(c, w, lambda m: _ratio(_nth(m.forward_critical_speeds_rad_s, j),
+                                                                            m.operating_speed_rad_s)), fmt="0.000")
+        rows.add(g, "backward critical 1", "rad/s",
+                 lambda c, w=which: _metric(c, w, lambda m: _nth(m.backward_critical_speeds_rad_s, 1)))
+        rows.add(g, "backward critical 1", "rpm",
+                 lambda c, w=which: _metric(c, w, lambda m: _rpm(_nth(m.backward_critical_speeds_rad_s, 1))),
+                 fmt="#,##0")
+    bearings = _union(cases, lambda m: list(m.bearings))
+    mounts = _union(cases, lambda m: list(m.mounts))
+    segments = _union(cases, lambda m: list(m.stress))
+    for which in ("optimum", "layout"):
+        g = f"FBO loads at redline, FE ({'at the optimum' if which == 'optimum' else 'layout design'})"
+        for b in bearings:
+            rows.add(g, f"bearing {b}: force amplitude", "kN",
+                     lambda c, w=which, b=b: _metric(c, w, lambda m: m.bearings[b].force_N / 1e3
+                                                     if b in m.bearings else None), "lower")
+            rows.add(g, f"bearing {b}: orbit |x|", "mm",
+                     lambda c, w=which, b=b: _metric(c, w, lambda m: m.bearings[b].deflection_m * 1e3
+                                                     if b in m.bearings else None), "lower")
+        for mt in mounts:
+            rows.add(g, f"{mt} mount: peak |static| + |rotating|", "kN",
+                     lambda c, w=which, mt=mt: _metric(c, w, lambda m: m.mounts[mt].peak_N / 1e3), "lower")
+        rows.add(g, "fan orbit |r|", "mm", lambda c, w=which: _metric(c, w, lambda m: m.orbit_m * 1e3), "lower")
+        rows.add(g, "fan tilt |phi|", "mrad", lambda c, w=which: _metric(c, w, lambda m: m.tilt_amplitude_rad * 1e3),
+                 "lower")
+        for s in segments:
+            rows.add(g, f"{s}: max von Mises (1x torque)", "MPa",
+                     lambda c, w=which, s=s: _metric(c, w, lambda m: m.stress[s].max_von_mises_Pa / 1e6
+                                                     if s in m.stress else None), "lower")
+        rows.add(g, "shaft mass", "kg", lambda c, w=which: _metric(c, w, lambda m: m.shaft_mass_kg), "lower")
+    rows.add("Constraints", "binding limits at the optimum (value / limit)", "", _binding)
+    rows.add("Constraints", "layout design meets the set", "", lambda c: "yes" if c.baseline_feasible else "no")
+    _solver_rows(rows, cases)
+    rows.add("Solver", "branch kept", "", lambda c: c.solver.get("branch", "-"))
+    return rows.rows
+
+
+def _nth(values, j):
+    return values[j - 1] if len(values) >= j else None
+
+
+def _rpm(v):
+    return None if v is None else v * RAD_S_TO_RPM
+
+
+def _ratio(a, b):
+    return None if a is None else a / b
+
+
+def _better(values, rule):
+    nums = [v for v in values if isinstance(v, (int, float)) and not isinstance(v, bool)]
+    if len(nums) != len(values) or len(nums) < 2 or rule is None:
+        return None
+    keyed = [abs(v) if rule == "abs_lower" else (-v if rule == "higher" else v) for v in nums]
+    best = min(keyed)
+    if sum(1 for k in keyed if abs(k - best) <= 1e-9 * max(1.0, abs(best))) != 1:
+        return None
+    return keyed.index(best)
+
+
+def write_summary(wb, study, rows, notes):
+    ws = wb.active
+    ws.title = "Summary"
+    cases = study.cases
+    ws["A1"] = "fbo-sizer trade study: fan blade-off sizing of " + " vs ".join(a.name for a in study.architectures)
+    ws["A1"].font = TITLE
+    for i, text in enumerate(notes):
+        cell = ws.cell(row=2 + i, column=1, value=text)
+        cell.font = NOTE_FONT
+        ws.merge_cells(start_row=2 + i, start_column=1, end_row=2 + i, end_column=2 + len(cases))
+        cell.alignment = Alignment(wrap_text=True, vertical="top")
+        ws.row_dimensions[2 + i].height = 30
+    header = 2 + len(notes) + 1
+    ws.cell(row=header, column=1, value="constraint set").font = BOLD
+    ws.cell(row=header + 1, column=1, value="layout").font = BOLD
+    ws.cell(row=header + 1, column=2, value="unit").font = BOLD
+    for j, case in enumerate(cases):
+        for r, text in ((header, case.constraint_set), (header + 1, case.architecture)):
+            cell = ws.cell(row=r, column=3 + j, value=text)
+            cell.font = BOLD
+            cell.fill = HEADER_FILL
+            cell.alignment = Alignment(horizontal="center")
+    for c in (1, 2):
+        ws.cell(row=header, column=c).fill = HEADER_FILL
+        ws.cell(row=header + 1, column=c).fill = HEADER_FILL
+    groups_by_set = {}
+    for j, case in enumerate(cases):
+        groups_by_set.setdefault(case.constraint_set, []).append(j)
+    r = header + 2
+    current = None
+    for group, label, unit, getter, better, fmt in rows:
+        if group != current:
+            cell = ws.cell(row=r, column=1, value=group)
+            cell.font = BOLD
+            for c in range(1, 3 + len(cases)):
+                ws.cell(row=r, column=c).fill = GROUP_FILL
+            current = group
+            r += 1
+        ws.cell(row=r, column=1, value=label).alignment = Alignment(indent=1, vertical="top", wrap_text=True)
+        values = [getter(c) for c in cases]
+        row_units = [unit if unit is not None else display(1.0, c.objective_unit)[1] for c in cases]
+        ws.cell(row=r, column=2, value=row_units[0] if len(set(row_units)) == 1 else "per column")
+        for j, v in enumerate(values):
+            cell = ws.cell(row=r, column=3 + j, value=v)
+            if isinstance(v, float):
+                cell.number_format = fmt or ("#,##0.000" if abs(v) < 1e3 else "#,##0.0")
+            elif isinstance(v, int) and fmt:
+                cell.number_format = fmt
+            cell.alignment = (Alignment(horizontal="right") if not isinstance(v, str)
+                              else Alignment(wrap_text=True, vertical="top"))
+        lines = max((v.count("\n") + 1 + len(v) // 26 for v in values if isinstance(v, str)), default=1)
+        if lines > 1:  # lists (binding limits, modes): let the row grow to show them whole
+            ws.row_dimensions[r].height = 15 * lines
+        for cols in groups_by_set.values():
+            idx = _better([values[j] for j in cols], better)
+            if idx is not None:
+                ws.cell(row=r, column=3 + cols[idx]).fill = BETTER_FILL
+        r += 1
+    ws.freeze_panes = ws.cell(row=header + 2, column=3)
+    fit_columns(ws, {"A": 50, "B": 11})
+    for j in range(len(cases)):
+        ws.column_dimensions[get_column_letter(3 + j)].width = 26
+    ws.sheet_view.zoomScale = 90
+    landscape(ws, f"{header}:{header + 1}")
+    return ws

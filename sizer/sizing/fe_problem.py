@@ -1,0 +1,496 @@
+"""The FE sizing NLP: the rotor's eigenpairs and its response are NLP variables.
+
+Decision variables (all scaled to order one):
+
+* the design variables d (divided by the layout's values);
+* t, the epigraph of a peak-load objective (peak / the layout design's peak);
+* for each tracked forward critical speed j: s_j = omega_j / omega_redline and the mode
+  shape phi_j, with (K - (s_j omega_redline)^2 (M - P)) phi_j = 0 and phi_j' phi_j / n = 1;
+  the same on the intact front support where the set checks the intact state;
+* the redline response q = q_re + i q_im, with (K - Omega^2 (M - P) + i Omega C) q = F.
+
+So every equation is sparse and polynomial in the variables: no eigen-solve and no
+linear solve inside the NLP, and exact derivatives from CasADi. Every layout parameter
+that is not a design variable, and every limit, is an entry of the parameter vector p,
+so one NLP serves a whole what-if sweep (warm starts) and d objective / d limit is the
+gradient of the Lagrangian with respect to p.
+
+Which eigenpair a tracked variable converges to is not enforced by the equations: the
+optimum is verified by a dense eigen-solve (:mod:`sizer.sizing.fe_verify`).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, replace
+
+import casadi as ca
+import numpy as np
+
+from ..constraints import ConstraintSet
+from ..design import apply_design
+from ..model.fe import modes as fe_modes
+from ..model.fe import response as fe_response
+from ..model.fe.rotor import MountLayout, Point, RotorModel, assemble
+from .fe_rows import (Branch, FEContext, build_rows, exclusion_bands, objective_residuals, objective_value,
+                      tracked_counts)
+from .problem import IPOPT_OPTIONS, WARM_START_OPTIONS, RawSolution
+
+#: a converging FE solve takes 20-110 iterations; one that runs past 200 is a start that failed
+FE_IPOPT_OPTIONS = dict(IPOPT_OPTIONS, **{"ipopt.tol": 1e-9, "ipopt.acceptable_tol": 1e-9,
+                                          "ipopt.mu_strategy": "adaptive", "ipopt.max_iter": 200})
+#: warm starts begin near the solution: a monotone barrier from a small mu
+FE_WARM_OPTIONS = dict(WARM_START_OPTIONS, **{"ipopt.mu_strategy": "monotone"})
+PEAK_OBJECTIVES = ("peak_mount_load", "peak_bearing_load")
+
+
+# ------------------------------------------------------------------------------ the rotor as parameters
+def rotor_leaves(rotor: RotorModel) -> list[tuple[str, float]]:
+    """Every numeric field of the rotor as (path, value): what p holds besides the limits."""
+    out = [("eccentricity_m", rotor.eccentricity_m), ("operating_speed_rad_s", rotor.operating_speed_rad_s),
+           ("lp_shaft_torque_Nm", rotor.lp_shaft_torque_Nm)]
+    for i, s in enumerate(rotor.segments):
+        out += [(f"segments.{i}.{f}", getattr(s, f)) for f in ("length_m", "inner_radius_m", "outer_radius_m",
+                                                             "youngs_modulus_Pa", "poisson_ratio",
+                                                             "density_kg_per_m3")]
+    for i, d in enumerate(rotor.disks):
+        out += [(f"disks.{i}.{f}", getattr(d, f)) for f in ("mass_kg", "polar_inertia_kg_m2",
+                                                          "transverse_inertia_kg_m2")]
+    for i, b in enumerate(rotor.bearings):
+        out += [(f"bearings.{i}.stiffness_N_per_m", b.stiffness_N_per_m),
+                (f"bearings.{i}.damping_Ns_per_m", b.damping_Ns_per_m)]
+        if b.intact_stiffness_N_per_m is not None:
+            out.append((f"bearings.{i}.intact_stiffness_N_per_m", b.intact_stiffness_N_per_m))
+    g = rotor.mounts
+    for name in ("front", "rear", "centre_of_gravity", "thrust_point"):
+        out.append((f"mounts.{name}.offset_m", getattr(g, name).offset_m))
+    out += [(f"mounts.{f}", getattr(g, f)) for f in ("thrust_offset_m", "thrust_angle_rad", "net_thrust_N",
+                                                     "engine_mass_kg", "gravity_m_per_s2")]
+    return [(k, v) for k, v in out]
+
+
+def rotor_with_leaves(rotor: RotorModel, values: dict) -> RotorModel:
+    """``rotor`` with the fields named in ``values`` (paths of :func:`rotor_leaves`) replaced."""
+    segs = [replace(s, **{f: values.get(f"segments.{i}.{f}", getattr(s, f))
+                          for f in ("length_m", "inner_radius_m", "outer_radius_m", "youngs_modulus_Pa",
+                                    "poisson_ratio", "density_kg_per_m3")}) for i, s in enumerate(rotor.segments)]
+    disks = [replace(d, **{f: values.get(f"disks.{i}.{f}", getattr(d, f))
+                           for f in ("mass_kg", "polar_inertia_kg_m2", "transverse_inertia_kg_m2")})
+             for i, d in enumerate(rotor.disks)]
+    bearings = []
+    for i, b in enumerate(rotor.bearings):
+        intact = b.intact_stiffness_N_per_m
+        if intact is not None:
+            intact = values.get(f"bearings.{i}.intact_stiffness_N_per_m", intact)
+        bearings.append(replace(b, stiffness_N_per_m=values.get(f"bearings.{i}.stiffness_N_per_m", b.stiffness_N_per_m),
+                                damping_Ns_per_m=values.get(f"bearings.{i}.damping_Ns_per_m", b.damping_Ns_per_m),
+                                intact_stiffness_N_per_m=intact))
+    g = rotor.mounts
+    points = {n: Point(getattr(g, n).station, values.get(f"mounts.{n}.offset_m", getattr(g, n).offset_m))
+              for n in ("front", "rear", "centre_of_gravity", "thrust_point")}
+    mounts = MountLayout(**points, **{f: values.get(f"mounts.{f}", getattr(g, f))
+                                      for f in ("thrust_offset_m", "thrust_angle_rad", "net_thrust_N",
+                                                "engine_mass_kg", "gravity_m_per_s2")})
+    return replace(rotor, segments=tuple(segs), disks=tuple(disks), bearings=tuple(bearings), mounts=mounts,
+                   **{f: values.get(f, getattr(rotor, f)) for f in ("eccentricity_m", "operating_speed_rad_s",
+                                                                    "lp_shaft_torque_Nm")})
+
+
+def topology_key(rotor: RotorModel) -> tuple:
+    """What fixes the NLP's shape on the rotor side."""
+    return (rotor.theory, tuple((s.name, s.elements, s.carries_torque) for s in rotor.segments),
+            tuple((d.name, d.station) for d in rotor.disks),
+            tuple((b.name, b.station, b.intact_stiffness_N_per_m is not None) for b in rotor.bearings),
+            tuple(getattr(rotor.mounts, n).station for n in ("front", "rear", "centre_of_gravity", "thrust_point")))
+
+
+def intact_stiffness(rotor: RotorModel) -> dict:
+    return {b.name: b.intact_stiffness_N_per_m for b in rotor.bearings if b.intact_stiffness_N_per_m is not None}
+
+
+# ------------------------------------------------------------------------------ solve-time parameters
+def solve_parameters(architecture, constraints: ConstraintSet, rows) -> dict:
+    """Limits and other solve-time inputs by parameter name [SI]."""
+    rotor = architecture.rotor
+    out = {}
+    lim = constraints.limits
+    st = constraints.strength
+    crit = constraints.critical_speed
+    out.update({k: float(v) for k, v in lim.items()})
+    out.update({k: float(v) for k, v in st.items()})
+    out.setdefault("over_torque_factor", 1.0)
+    if "max_fraction_of_redline" in crit:
+        out["max_fraction_of_redline"] = float(crit["max_fraction_of_redline"])
+    band = crit.get("windmill_band_rad_s", [1.0, 1.0])
+    out["windmill_low_rad_s"], out["windmill_high_rad_s"] = float(band[0]), float(band[1])
+    out["windmill_separation"] = float(crit.get("windmill_separation", 0.0))
+    for i, (lo, hi) in enumerate(exclusion_bands(constraints)):
+        out[f"band_{i}_low"], out[f"band_{i}_high"] = float(lo), float(hi)
+    margin = float(crit.get("intact_margin", 0.0))
+    redline = float(rotor.operating_speed_rad_s)
+    idle = architecture.idle_speed_rad_s
+    if idle is not None:
+        out["intact_low"] = float(idle) * (1.0 - margin) / redline
+    out["intact_high"] = 1.0 + margin
+    for i, s in enumerate(rotor.segments):
+        out[f"bore_{i}"] = float(s.outer_radius_m)
+        out[f"wall_scale_{i}"] = float(s.outer_radius_m - s.inner_radius_m)
+    return out
+
+
+# ------------------------------------------------------------------------------ numbers at a design
+@dataclass
+class DesignState:
+    """A design evaluated with numpy: rotor, matrices, ordered forward criticals and modes, response."""
+
+    rotor: RotorModel
+    mats: object
+    forward: np.ndarray          # s_j ascending
+    forward_modes: np.ndarray    # (n, k)
+    intact: np.ndarray
+    intact_modes: np.ndarray
+    q: np.ndarray
+    ctx: FEContext
+
+
+def evaluate_design(architecture, variables, design: dict, params: dict, rotor: RotorModel | None = None,
+                    max_modes: int = 8) -> DesignState:
+    """Everything the rows need at ``design``, by dense numpy solves (no NLP variables)."""
+    base = rotor if rotor is not None else architecture.rotor
+    r = apply_design(base, variables, {k: design[k] for k in (v.name for v in variables) if k in design})
+    mats = assemble(r)
+    omega = float(r.operating_speed_rad_s)
+    w2, modes = fe_modes.synchronous_eigenpairs(mats.K, mats.M, mats.P, "forward")
+    fwd = np.sqrt(w2[:max_modes]) / omega
+    intact = np.array([])
+    intact_modes = np.zeros((mats.K.shape[0], 0))
+    stiff = intact_stiffness(r)
+    if stiff:
+        mats_i = assemble(r, bearing_stiffness=stiff)
+        wi2, intact_modes = fe_modes.synchronous_eigenpairs(mats_i.K, mats_i.M, mats_i.P, "forward")
+        intact = np.sqrt(wi2[:max_modes]) / omega
+        intact_modes = intact_modes[:, :max_modes]
+    q = fe_response.solve_response(r, mats, omega)
+    ctx = FEContext(r, mats, omega, q.real, q.imag, list(fwd), list(intact), params, design)
+    return DesignState(r, mats, fwd, modes[:, :max_modes], intact, intact_modes, q, ctx)
+
+
+# ------------------------------------------------------------------------------ the NLP
+def _pow2(values) -> np.ndarray:
+    """Scales rounded to powers of two: layouts of one topology and similar size share an NLP."""
+    v = np.abs(np.asarray(values, dtype=float))
+    return np.where(v > 0, 2.0 ** np.round(np.log2(np.where(v > 0, v, 1.0))), 1.0)
+
+
+def nlp_scales(architecture) -> dict:
+    """Variable, row and DOF scales of the NLP, from the layout design (rounded to powers of two)."""
+    ref = architecture.rotor
+    variables = architecture.variables("fe")
+    baseline = architecture.design("fe")
+    var_scale = _pow2([abs(float(baseline[v.name])) or v.scale for v in variables])
+    mats0 = assemble(ref)
+    k_diag = _pow2(np.abs(np.diag(mats0.K)))
+    ell = float(_pow2([sum(float(s.length_m) for s in ref.segments) / sum(s.elements for s in ref.segments)])[0])
+    n = ref.dof_count
+    dof_scale = np.tile([1.0, 1.0 / ell], n // 2)
+    q_ref = float(_pow2([float(ref.eccentricity_m)])[0])
+    return {"var": var_scale, "k_diag": k_diag, "dof": dof_scale, "q": q_ref * dof_scale}
+
+
+def structure_key(architecture, constraints: ConstraintSet, branch: Branch, damped: bool) -> tuple:
+    scales = nlp_scales(architecture)
+    return ("fe", topology_key(architecture.rotor), tuple(v.name for v in architecture.variables("fe")),
+            constraints.objective, tuple(sorted(constraints.limits)), tuple(sorted(constraints.strength)),
+            tuple(sorted(constraints.critical_speed)), branch, damped,
+            tuple(tuple(np.round(np.log2(v)).astype(int)) for v in scales.values()))
+
+
+class FESizingNLP:
+    """The FE sizing NLP for one layout topology, constraint structure and branch.
+
+    Parameters
+    ----------
+    architecture : the layout whose design scales the variables and whose topology is fixed
+    constraints : the set whose rows (not limits) fix the structure
+    branch : how many criticals lie below each band edge (see :class:`~.fe_rows.Branch`)
+    damped : whether the response has an imaginary part (some damper non-zero or free)
+    """
+
+    model = "fe"
+
+    def __init__(self, architecture, constraints: ConstraintSet, branch: Branch, damped: bool):
+        self.key = structure_key(architecture, constraints, branch, damped)
+        self.branch = branch
+        self.damped = damped
+        self.objective = constraints.objective
+        self.variables = architecture.variables("fe")
+        self.names = [v.name for v in self.variables]
+        ref = architecture.rotor
+        self.reference_rotor = ref
+        self.rows = build_rows(constraints, ref, branch, architecture.name)
+        self.n_fwd, self.n_intact = tracked_counts(constraints, branch)
+        n = ref.dof_count
+        self.n = n
+        self.leaf_names = [k for k, _ in rotor_leaves(ref)]
+        params0 = solve_parameters(architecture, constraints, self.rows)
+        self.param_names = sorted(params0) + ["objective_scale"]
+        self.p_names = self.leaf_names + self.param_names
+        self.peak = self.objective in PEAK_OBJECTIVES
+        scales = nlp_scales(architecture)
+        self.var_scale, self.k_diag, self.dof_scale, self.q_scale = (scales[k] for k in ("var", "k_diag", "dof", "q"))
+
+        # ---- symbols
+        nd = len(self.variables)
+        x_parts = [ca.SX.sym("d", nd)]
+        if self.peak:
+            x_parts.append(ca.SX.sym("t", 1))
+        s_f = [ca.SX.sym(f"s{j}") for j in range(self.n_fwd)]
+        phi_f = [ca.SX.sym(f"phi{j}", n) for j in range(self.n_fwd)]
+        s_i = [ca.SX.sym(f"si{j}") for j in range(self.n_intact)]
+        phi_i = [ca.SX.sym(f"phii{j}", n) for j in range(self.n_intact)]
+        for s, ph in zip(s_f + s_i, phi_f + phi_i):
+            x_parts += [s, ph]
+        q_re = ca.SX.sym("q_re", n)
+        x_parts.append(q_re)
+        q_im = ca.SX.sym("q_im", n) if damped else None
+        if damped:
+            x_parts.append(q_im)
+        x = ca.vertcat(*x_parts)
+        p = ca.SX.sym("p", len(self.p_names))
+        pv = {name: p[i] for i, name in enumerate(self.p_names)}
+        d_hat = x_parts[0]
+        design = {v.name: d_hat[i] * self.var_scale[i] for i, v in enumerate(self.variables)}
+        rotor = apply_design(rotor_with_leaves(ref, {k: pv[k] for k in self.leaf_names}), self.variables, design)
+        mats = assemble(rotor)
+        omega = rotor.operating_speed_rad_s
+        B = mats.M - mats.P
+        eq = []
+        row_scale = 1.0 / self.k_diag
+        for s, ph in zip(s_f, phi_f):
+            phys = ph * self.dof_scale
+            eq.append(((mats.K - (s * omega) ** 2 * B) @ phys) * row_scale)
+            eq.append(ca.dot(ph, ph) / n - 1.0)
+        if self.n_intact:
+            mats_i = assemble(rotor, bearing_stiffness=intact_stiffness(rotor))
+            Bi = mats_i.M - mats_i.P
+            for s, ph in zip(s_i, phi_i):
+                phys = ph * self.dof_scale
+                eq.append(((mats_i.K - (s * omega) ** 2 * Bi) @ phys) * row_scale)
+                eq.append(ca.dot(ph, ph) / n - 1.0)
+        qr = q_re * self.q_scale
+        qi = q_im * self.q_scale if damped else ca.DM.zeros(n)
+        r_re, r_im = fe_response.response_residual(rotor, mats, omega, qr, qi)
+        resp_scale = 1.0 / (self.k_diag * self.q_scale)
+        eq.append(r_re * resp_scale)
+        if damped:
+            eq.append(r_im * resp_scale)
+        ctx = FEContext(rotor, mats, omega, qr, qi, s_f, s_i, {k: pv[k] for k in self.param_names}, design)
+        row_g, self.row_slices = [], []
+        for row in self.rows:
+            res = row.residuals(ctx)
+            self.row_slices.append(slice(len(row_g), len(row_g) + len(res)))
+            row_g += res
+        self.n_row_g = len(row_g)
+        obj_g = []
+        obj_scale = pv["objective_scale"]
+        if self.peak:
+            obj_g = objective_residuals(self.objective, ctx, x_parts[1], obj_scale)
+            f = x_parts[1]
+        else:
+            f = rotor.shaft_mass_kg() / obj_scale
+        eq_g = ca.vertcat(*eq)
+        self.n_eq = eq_g.shape[0]
+        g = ca.vertcat(ca.vertcat(*row_g), ca.vertcat(*obj_g) if obj_g else ca.SX(0, 1), eq_g)
+        self.n_obj_g = len(obj_g)
+        # common subexpressions once (the element matrices recur in every row): a smaller graph
+        # makes CasADi's derivative functions, and so IPOPT's set-up, about twice as quick
+        f, g = ca.cse(f), ca.cse(g)
+        self._x, self._p, self._f, self._g = x, p, f, g
+        self._row_g = g[:len(row_g)]
+        self.nx = x.shape[0]
+        self.nd = nd
+        self._nlp = {"x": x, "p": p, "f": f, "g": g}
+        self._solvers: dict = {}
+        self._sens = None
+
+    # ----------------------------------------------------------------- layout of x
+    def _offsets(self):
+        i = self.nd + (1 if self.peak else 0)
+        modes = []
+        for _ in range(self.n_fwd + self.n_intact):
+            modes.append((i, slice(i + 1, i + 1 + self.n)))
+            i += 1 + self.n
+        q_re = slice(i, i + self.n)
+        q_im = slice(i + self.n, i + 2 * self.n) if self.damped else None
+        return modes, q_re, q_im
+
+    def solver(self, warm: bool = False):
+        if warm not in self._solvers:
+            opts = dict(FE_IPOPT_OPTIONS, **(FE_WARM_OPTIONS if warm else {}))
+            self._solvers[warm] = ca.nlpsol("fe_sizing_warm" if warm else "fe_sizing", "ipopt", self._nlp, opts)
+        return self._solvers[warm]
+
+    def set_objective_scale(self, architecture, params):
+        """The objective's scale: its value at the layout design (a solve-time parameter)."""
+        state0 = evaluate_design(architecture, self.variables, architecture.design("fe"), params)
+        self.objective_scale = max(objective_value(self.objective, state0.ctx), 1e-12)
+        return self.objective_scale
+
+    def parameter_vector(self, architecture, constraints: ConstraintSet) -> np.ndarray:
+        leaves = dict(rotor_leaves(architecture.rotor))
+        params = solve_parameters(architecture, constraints, self.rows)
+        params["objective_scale"] = self.set_objective_scale(architecture, params)
+        return np.array([float(leaves[n]) for n in self.leaf_names] + [float(params[n]) for n in self.param_names])
+
+    def numeric_bounds(self, bounds: dict):
+        lbx = np.full(self.nx, -np.inf)
+        ubx = np.full(self.nx, np.inf)
+        for i, v in enumerate(self.variables):
+            lbx[i], ubx[i] = bounds[v.name].lower / self.var_scale[i], bounds[v.name].upper / self.var_scale[i]
+        if self.peak:
+            lbx[self.nd], ubx[self.nd] = 0.0, np.inf
+        modes, _, _ = self._offsets()
+        for i_s, _ in modes:
+            lbx[i_s], ubx[i_s] = 1e-3, 20.0
+        ng = self._g.shape[0]
+        lbg = np.concatenate([np.full(self.n_row_g + self.n_obj_g, -np.inf), np.zeros(self.n_eq)])
+        ubg = np.zeros(ng)
+        return lbx, ubx, lbg, ubg
+
+    def start_point(self, state: DesignState) -> np.ndarray:
+        """x0 from a design evaluated with numpy: its dense eigenpairs and its response."""
+        x0 = np.zeros(self.nx)
+        for i, v in enumerate(self.variables):
+            x0[i] = float(state.ctx.design[v.name]) / self.var_scale[i]
+        if self.peak:
+            x0[self.nd] = 1.0001 * objective_value(self.objective, state.ctx) / self.objective_scale
+        modes, q_re, q_im = self._offsets()
+        tracked = [(state.forward, state.forward_modes, j) for j in range(self.n_fwd)]
+        tracked += [(state.intact, state.intact_modes, j) for j in range(self.n_intact)]
+        for (i_s, sl), (speeds, vecs, j) in zip(modes, tracked):
+            if j >= len(speeds):
+                x0[i_s] = 10.0
+                x0[sl] = 1.0
+                continue
+            ph = vecs[:, j] / self.dof_scale
+            ph = ph * np.sqrt(self.n / np.dot(ph, ph))
+            trans = ph[0::2]
+            if trans[np.argmax(np.abs(trans))] < 0:
+                ph = -ph
+            x0[i_s], x0[sl] = speeds[j], ph
+        x0[q_re] = state.q.real / self.q_scale
+        if self.damped:
+            x0[q_im] = state.q.imag / self.q_scale
+        return x0
+
+    def solve(self, x0, lbx, ubx, lbg, ubg, p, lam_x0=None, lam_g0=None) -> RawSolution:
+        warm = lam_x0 is not None and lam_g0 is not None
+        args = dict(x0=np.clip(x0, lbx, ubx), lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, p=p)
+        if warm:
+            args.update(lam_x0=lam_x0, lam_g0=lam_g0)
+        solver = self.solver(warm)
+        start = time.perf_counter()
+        sol = solver(**args)
+        elapsed = time.perf_counter() - start
+        stats = solver.stats()
+        return RawSolution(
+            x=np.array(sol["x"]).ravel(), lam_x=np.array(sol["lam_x"]).ravel(), lam_g=np.array(sol["lam_g"]).ravel(),
+            objective_scaled=float(sol["f"]), return_status=str(stats.get("return_status", "unknown")),
+            success=bool(stats.get("success", False)) and stats.get("return_status") == "Solve_Succeeded",
+            iterations=int(stats.get("iter_count", -1)), wall_time_s=elapsed)
+
+    def design_of(self, x) -> dict:
+        return {v.name: float(x[i]) * self.var_scale[i] for i, v in enumerate(self.variables)}
+
+    def tracked_of(self, x):
+        """(post-fuse s_j, their modes in physical DOFs, intact s_j, their modes) from x."""
+        modes, _, _ = self._offsets()
+        out = [(float(x[i_s]), x[sl] * self.dof_scale) for i_s, sl in modes]
+        return out[:self.n_fwd], out[self.n_fwd:]
+
+    def parameter_sensitivity(self, raw: RawSolution, p) -> np.ndarray:
+        """d f*/d p in objective units (SI) per parameter unit (SI): the gradient of the
+        Lagrangian f + lam_g' g with respect to p at the optimum."""
+        if self._sens is None:
+            lam = ca.SX.sym("lam", self._g.shape[0])
+            self._sens = ca.Function("sens", [self._x, self._p, lam],
+                                     [ca.gradient(self._f + ca.dot(lam, self._g), self._p)])
+        scale = float(p[self.p_names.index("objective_scale")])
+        return scale * np.array(self._sens(raw.x, p, raw.lam_g)).ravel()
+
+    # ----------------------------------------------------------------- infeasibility
+    def elastic_solver(self):
+        """min sum(slack) s.t. physical row residuals <= slack, slack >= 0; equalities hard.
+
+        The residuals are normalised (relative to their limit), so the objective is the sum
+        of relative violations. The objective's epigraph rows are dropped."""
+        if "elastic" not in self._solvers:
+            phys = [k for k, r in enumerate(self.rows) if r.physical]
+            n_sl = sum(self.row_slices[k].stop - self.row_slices[k].start for k in phys)
+            slack = ca.SX.sym("slack", n_sl)
+            x = self._x
+            g_rows = []
+            j = 0
+            for k, row in enumerate(self.rows):
+                expr = self._row_g[self.row_slices[k]]
+                if row.physical:
+                    m = expr.shape[0]
+                    g_rows.append(expr - slack[j:j + m])
+                    j += m
+                else:
+                    g_rows.append(expr)
+            eq = self._g[self.n_row_g + self.n_obj_g:]
+            # the epigraph variable stays in x but no longer matters: pin it with a tiny weight
+            f = ca.sum1(slack) + (1e-12 * x[self.nd] if self.peak else 0.0)
+            nlp = {"x": ca.vertcat(x, slack), "p": self._p, "f": f, "g": ca.vertcat(*g_rows, eq)}
+            self._solvers["elastic"] = (ca.nlpsol("fe_elastic", "ipopt", nlp, FE_IPOPT_OPTIONS), n_sl)
+        return self._solvers["elastic"]
+
+
+def branches_for(architecture, constraints: ConstraintSet, params: dict) -> list[Branch]:
+    """The branches to solve, from the layout design's criticals (dense, on the NLP mesh).
+
+    Windmill side "below" keeps forward 1 below the band (forward 2 above), "above" all
+    above, "either" both. For an exclusion band, the number of criticals below its low edge
+    at the layout, or, if some lie inside it, both ways out. The intact state likewise
+    against the idle-to-redline range.
+    """
+    crit = constraints.critical_speed
+    baseline = architecture.design("fe")
+    state = evaluate_design(architecture, architecture.variables("fe"), baseline, params)
+    sides = constraints.windmill_sides()
+    windmill = [None] if not sides else [1 if s == "below" else 0 for s in sides]
+    band_choices = []
+    for lo, hi in exclusion_bands(constraints):
+        below = int(np.sum(state.forward < lo))
+        inside = int(np.sum((state.forward >= lo) & (state.forward <= hi)))
+        band_choices.append(sorted({below, below + inside}))
+    intact_choices = [None]
+    if "intact_margin" in crit and intact_stiffness(architecture.rotor) and architecture.idle_speed_rad_s:
+        lo, hi = params["intact_low"], params["intact_high"]
+        below = int(np.sum(state.intact < lo))
+        inside = int(np.sum((state.intact >= lo) & (state.intact <= hi)))
+        intact_choices = sorted({below, below + inside})
+    out = []
+    import itertools
+
+    frac = crit.get("max_fraction_of_redline")
+    for w in windmill:
+        for bands in itertools.product(*band_choices) if band_choices else [()]:
+            for it in intact_choices:
+                b = Branch(w, tuple(bands), it)
+                # prune what contradicts the first-critical limit: forward 1 above a band edge beyond it
+                if frac is not None and any(k == 0 and lo_hi[0] > frac for k, lo_hi in
+                                            zip(bands, exclusion_bands(constraints))):
+                    continue
+                out.append(b)
+    return out or [Branch(None, (), None)]
+
+
+def damped_structure(architecture, bounds: dict) -> bool:
+    """The response needs an imaginary part when some damper is non-zero or free."""
+    rotor = architecture.rotor
+    if any(float(b.damping_Ns_per_m) != 0.0 for b in rotor.bearings):
+        return True
+    return any(v.kind == "damping" and not bounds[v.name].frozen for v in architecture.variables("fe"))
+
