@@ -25,8 +25,12 @@ ROOT = Path(__file__).resolve().parent.parent
 LAYOUT_FILES = {"NSA-1HPT": ROOT / "architectures" / "nsa_1hpt.toml",
                 "NSA-2HPT": ROOT / "architectures" / "nsa_2hpt.toml"}
 ENGINES = tuple(LAYOUT_FILES)
-BASELINE = ROOT / "constraints" / "baseline.toml"
-WINDMILL = ROOT / "constraints" / "windmill_below.toml"
+# the reduced (thesis) model and the constraint sets written for it (the shipped
+# constraints/*.toml are the FE sets now)
+REDUCED_SETS = ROOT / "tests" / "data" / "reduced_sets"
+BASELINE = REDUCED_SETS / "baseline.toml"
+WINDMILL = REDUCED_SETS / "windmill_below.toml"
+MODEL = ("--model", "reduced")
 
 
 def cli(capsys, *argv):
@@ -36,7 +40,7 @@ def cli(capsys, *argv):
 
 
 def size_json(capsys, engine, cset=BASELINE, *extra):
-    rc, out, err = cli(capsys, "size", LAYOUT_FILES[engine], "-c", cset, *extra, "--json")
+    rc, out, err = cli(capsys, "size", LAYOUT_FILES[engine], "-c", cset, *MODEL, *extra, "--json")
     return rc, json.loads(out), err
 
 
@@ -132,7 +136,7 @@ def test_infeasible_set_diagnosis(engine, key, value, capsys):
         assert mine["required_limit"] > eps
 
     # the text report names the limit(s) to move
-    rc_t, text, _ = cli(capsys, "size", LAYOUT_FILES[engine], "-c", BASELINE, "--set", f"{key}={value!r}")
+    rc_t, text, _ = cli(capsys, "size", LAYOUT_FILES[engine], "-c", BASELINE, *MODEL, "--set", f"{key}={value!r}")
     assert rc_t == 3
     assert "INFEASIBLE" in text
     for m in moves:
@@ -171,7 +175,7 @@ def test_orbit_limit_below_eccentricity_by_hand():
     eps = float(arch.parameters.eccentricity_m)
     assert eps == pytest.approx(0.0301, rel=2e-3)
     cons = load_constraints(BASELINE, {"limits.fan_orbit_m": 0.02})
-    res = size(arch, cons)
+    res = size(arch, cons, model="reduced")
     (move,) = [m for m in res.diagnosis["limits_to_move"] if m["limit_key"] == "limits.fan_orbit_m"]
     assert move["required_limit"] > eps
 
@@ -212,7 +216,7 @@ def test_bad_constraint_file_exit_2_one_line(case, tmp_path, capsys):
     assert text != _baseline_text()
     path = tmp_path / f"{case}.toml"
     path.write_text(text, encoding="utf-8")
-    rc, out, err = cli(capsys, "size", LAYOUT_FILES["NSA-1HPT"], "-c", path)
+    rc, out, err = cli(capsys, "size", LAYOUT_FILES["NSA-1HPT"], "-c", path, *MODEL)
     assert rc == 2
     assert out == ""
     lines = err.strip().splitlines()
@@ -223,21 +227,23 @@ def test_bad_constraint_file_exit_2_one_line(case, tmp_path, capsys):
 
 
 def test_bad_starts_zero(capsys):
-    rc, out, err = cli(capsys, "size", LAYOUT_FILES["NSA-1HPT"], "-c", BASELINE, "--starts", "0")
+    rc, out, err = cli(capsys, "size", LAYOUT_FILES["NSA-1HPT"], "-c", BASELINE, *MODEL, "--starts", "0")
     assert rc == 2 and out == ""
     lines = err.strip().splitlines()
     assert len(lines) == 1 and "--starts" in lines[0]
 
 
 def test_malformed_set(capsys):
-    rc, out, err = cli(capsys, "size", LAYOUT_FILES["NSA-1HPT"], "-c", BASELINE, "--set", "limits.mount_front_N")
+    rc, out, err = cli(capsys, "size", LAYOUT_FILES["NSA-1HPT"], "-c", BASELINE, *MODEL,
+                       "--set", "limits.mount_front_N")
     assert rc == 2 and out == ""
     lines = err.strip().splitlines()
     assert len(lines) == 1 and "--set" in lines[0] and "limits.mount_front_N" in lines[0]
 
 
 def test_set_unknown_key_names_file_and_key(capsys):
-    rc, out, err = cli(capsys, "size", LAYOUT_FILES["NSA-1HPT"], "-c", BASELINE, "--set", "limits.mount_frnt_N=3e5")
+    rc, out, err = cli(capsys, "size", LAYOUT_FILES["NSA-1HPT"], "-c", BASELINE, *MODEL,
+                       "--set", "limits.mount_frnt_N=3e5")
     assert rc == 2 and out == ""
     lines = err.strip().splitlines()
     assert len(lines) == 1 and str(BASELINE) in lines[0] and "mount_frnt_N" in lines[0]
@@ -251,7 +257,7 @@ def _run(*argv):
 
 
 def test_subprocess_infeasible_exit_3():
-    proc = _run("size", LAYOUT_FILES["NSA-2HPT"], "-c", BASELINE, "--set",
+    proc = _run("size", LAYOUT_FILES["NSA-2HPT"], "-c", BASELINE, *MODEL, "--set",
                 "strength.shaft_a_allowable_stress_Pa=0.3e9", "--json")
     assert proc.returncode == 3
     assert "Traceback" not in proc.stderr
@@ -263,7 +269,7 @@ def test_subprocess_infeasible_exit_3():
 def test_subprocess_bad_input_exit_2(tmp_path):
     path = tmp_path / "typo.toml"
     path.write_text(_baseline_text().replace("mount_front_N = 500e3", "mount_frnt_N = 500e3"), encoding="utf-8")
-    proc = _run("size", LAYOUT_FILES["NSA-2HPT"], "-c", path)
+    proc = _run("size", LAYOUT_FILES["NSA-2HPT"], "-c", path, *MODEL)
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr
     assert proc.stdout == ""
@@ -309,7 +315,8 @@ def test_windmill_either_keeps_the_better_branch(engine, capsys):
     arch = load_architecture(LAYOUT_FILES[engine])
     cache = ProblemCache()
     for b in branches:
-        r = size(arch, load_constraints(WINDMILL, {"critical_speed.windmill_side": b["windmill_side"]}), cache=cache)
+        r = size(arch, load_constraints(WINDMILL, {"critical_speed.windmill_side": b["windmill_side"]}), cache=cache,
+                 model="reduced")
         assert r.status == "optimal"
         assert b["objective_value"] == pytest.approx(r.objective_value, rel=1e-6), b["windmill_side"]
     # the chosen side's separation row is in the reported constraints and holds

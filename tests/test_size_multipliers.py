@@ -1,6 +1,7 @@
 """Multipliers as sensitivities: d objective* / d limit against a central finite difference.
 
-For each physical row of the shipped sets, the limit is moved by +-1 % through
+On the reduced (thesis) model, with the sets written for it (tests/data/reduced_sets):
+for each physical row, the limit is moved by +-1 % through
 ``load_constraints(..., overrides={limit_key: ...})`` and the problem re-solved
 (warm-started, same ProblemCache). Active rows: the reported multiplier equals
 (f(+1 %) - f(-1 %)) / (0.02 limit) to 2 %. Inactive rows: the multiplier is 0 and
@@ -31,9 +32,9 @@ def perturbed():
     data = {}
     for engine, cset in CASES:
         arch = load_architecture(LAYOUT_FILES[engine])
-        path = ROOT / "constraints" / f"{cset}.toml"
+        path = ROOT / "tests" / "data" / "reduced_sets" / f"{cset}.toml"  # the reduced-model sets
         cache = ProblemCache()
-        nominal = size(arch, load_constraints(path), cache=cache)
+        nominal = size(arch, load_constraints(path), cache=cache, model="reduced")
         assert nominal.status == "optimal", (engine, cset)
         moved = {}
         for row in nominal.constraints:
@@ -46,7 +47,7 @@ def perturbed():
                 # the set really carries the moved limit
                 section, key = row.limit_key.split(".")
                 assert cons.data[section][key] == row.limit * (1 + sign * STEP)
-                r = size(arch, cons, cache=cache, warm_start=nominal)
+                r = size(arch, cons, cache=cache, warm_start=nominal, model="reduced")
                 assert r.status == "optimal", (engine, cset, row.limit_key, sign)
                 objectives.append(r.objective_value)
             moved[row.limit_key] = (row.limit, rows, objectives[0], objectives[1])

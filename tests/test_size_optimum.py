@@ -1,6 +1,8 @@
-"""The reported optimum of every layout x shipped set, checked from outside the NLP.
+"""The reported reduced-model optimum of every layout x set, checked from outside the NLP.
 
-Each optimum (from ``sizer size --json``, in process) is re-evaluated with the numpy
+The sets are the ones written for the reduced (thesis) model, tests/data/reduced_sets
+(the shipped constraints/*.toml are the FE sets). Each optimum (from
+``sizer size --model reduced --json``, in process) is re-evaluated with the numpy
 model: every limit of the constraint file is recomputed here from the model outputs
 (not through sizer.sizing.rows) and must hold to 1e-6 relative; the reported row
 values and the ``metrics`` block must match the re-evaluation (and ``sizer analyze`` on
@@ -29,7 +31,9 @@ from sizer.model import evaluate
 ROOT = Path(__file__).resolve().parent.parent
 LAYOUT_FILES = {"NSA-1HPT": ROOT / "architectures" / "nsa_1hpt.toml",
                 "NSA-2HPT": ROOT / "architectures" / "nsa_2hpt.toml"}
-SETS = {name: ROOT / "constraints" / f"{name}.toml" for name in ("baseline", "windmill_below", "min_shaft_mass")}
+# the constraint sets written for the reduced (thesis) model (constraints/*.toml are the FE sets now)
+SETS = {name: ROOT / "tests" / "data" / "reduced_sets" / f"{name}.toml"
+        for name in ("baseline", "windmill_below", "min_shaft_mass")}
 COMBOS = [(e, s) for e in LAYOUT_FILES for s in SETS]
 IDS = [f"{e}-{s}" for e, s in COMBOS]
 
@@ -51,10 +55,10 @@ def run_cli(argv):
 
 @pytest.fixture(scope="module")
 def sized():
-    """(engine, set) -> JSON of `sizer size ARCH -c SET --json`."""
+    """(engine, set) -> JSON of `sizer size ARCH -c SET --model reduced --json`."""
     results = {}
     for engine, cset in COMBOS:
-        rc, out, err = run_cli(["size", LAYOUT_FILES[engine], "-c", SETS[cset], "--json"])
+        rc, out, err = run_cli(["size", LAYOUT_FILES[engine], "-c", SETS[cset], "--model", "reduced", "--json"])
         results[engine, cset] = (rc, json.loads(out), err)
     return results
 
@@ -354,7 +358,7 @@ def test_tightened_rear_mount_set_has_a_feasible_witness(tightened_mass_case, ar
 
 def test_set_tightens_mount_rear_limit_mass_objective(tightened_mass_case):
     tree, witness, free, new_limit = tightened_mass_case
-    rc, out, err = run_cli(["size", LAYOUT_FILES["NSA-2HPT"], "-c", SETS["min_shaft_mass"],
+    rc, out, err = run_cli(["size", LAYOUT_FILES["NSA-2HPT"], "-c", SETS["min_shaft_mass"], "--model", "reduced",
                             "--set", f"limits.mount_rear_N={new_limit!r}", "--json"])
     res = json.loads(out)
     assert (rc, res["status"]) == (0, "optimal"), err

@@ -123,7 +123,7 @@ def test_bound_constrained_mass_default_bounds(engine, archs, cache):
                           lower["shaft_b_outer_radius_m"], lower["shaft_b_wall_m"], lower["bearing_span_m"])
 
     cons = constraints_from_dict({"objective": {"minimize": "shaft_mass"}})
-    result = size(archs[engine], cons, cache=cache)
+    result = size(archs[engine], cons, cache=cache, model="reduced")
     assert result.status == "optimal"
     for v in GEOMETRY:
         assert result.design[v] == pytest.approx(lower[v], rel=1e-8), v
@@ -143,7 +143,7 @@ def test_bound_constrained_mass_file_bounds(engine, archs, cache):
              "shaft_b_wall_m": 0.008, "bearing_span_m": 0.9 * tree["rotor"]["bearing_span_m"]}
     cons = constraints_from_dict({"objective": {"minimize": "shaft_mass"},
                                   "design": {v: {"lower": x} for v, x in lower.items()}})
-    result = size(archs[engine], cons, cache=cache)
+    result = size(archs[engine], cons, cache=cache, model="reduced")
     assert result.status == "optimal"
     for v in GEOMETRY:
         assert result.design[v] == pytest.approx(lower[v], rel=1e-8), v
@@ -186,7 +186,7 @@ def test_one_variable_stress_limit(engine, archs, cache):
     cons = constraints_from_dict({"objective": {"minimize": "shaft_mass"},
                                   "strength": {"shaft_a_allowable_stress_Pa": allow},
                                   "design": _frozen_except("shaft_a_outer_radius_m")})
-    result = size(arch, cons, cache=cache)
+    result = size(arch, cons, cache=cache, model="reduced")
     assert result.status == "optimal"
     assert result.design["shaft_a_outer_radius_m"] == pytest.approx(root, rel=1e-6)
     for v in DESIGN_VARIABLES:
@@ -247,7 +247,7 @@ def test_one_variable_windmill_above(engine, archs, cache):
         "objective": {"minimize": "peak_mount_load"},
         "critical_speed": {"windmill_band_rad_s": band, "windmill_separation": sep, "windmill_side": "above"},
         "design": _frozen_except("bearing_front_stiffness_N_per_m")})
-    result = size(arch, cons, cache=cache)
+    result = size(arch, cons, cache=cache, model="reduced")
     assert result.status == "optimal"
     assert result.windmill_side == "above"
     assert result.design["bearing_front_stiffness_N_per_m"] == pytest.approx(root, rel=1e-6)

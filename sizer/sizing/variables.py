@@ -24,13 +24,14 @@ class Bounds:
     source: str  # "default", "constraint file", "frozen"
 
 
-def check_design_keys(variables, constraints: ConstraintSet, layout_name: str, model: str = "fe") -> None:
-    """Every [design.<var>] of the set must be a variable of this layout (and model)."""
+def check_design_keys(variables, constraints: ConstraintSet, layout_name: str) -> None:
+    """Every [design.<var>] of the set must be a design variable of this layout (the reduced
+    model ignores the dampers, with a note; see ``fe_only_keys``)."""
     names = [v.name for v in variables]
     for key in constraints.design:
         if key not in names:
-            raise InputError(constraints.source, f"design.{key}", allowed=f"not a design variable of {layout_name} "
-                             f"({model} model); its variables are: {', '.join(names)}", has_value=False)
+            raise InputError(constraints.source, f"design.{key}", allowed=f"not a design variable of {layout_name}; "
+                             f"its variables are: {', '.join(names)}", has_value=False)
 
 
 def resolve_bounds(variables: tuple[DesignVariable, ...], baseline: dict, constraints: ConstraintSet
