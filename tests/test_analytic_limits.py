@@ -350,7 +350,7 @@ def test_von_mises_by_hand():
 def test_shaft_mass_and_stress_outputs(nsa_architectures, engine):
     p = nsa_architectures[engine].parameters
     # shaft mass: rho pi (Ro^2 - Ri^2) length for each part; densities 8000 (A.2/A.3 rho) and 4430
-    # (Ti-6Al-4V, MODEL_NOTES.md)
+    # (Ti-6Al-4V)
     mass = (8000.0 * math.pi * (0.055**2 - 0.045**2) * p.span_m
             + 4430.0 * math.pi * (0.1917**2 - 0.1713**2) * p.overhang_m)
     out = evaluate(p)

@@ -201,7 +201,7 @@ def test_readable_report_critical_speed(nsa_1hpt_path, capsys):
     assert _number(match.group(2)) == pytest.approx(135.98 * 60 / (2 * 3.141592653589793), abs=0.6)
     assert float(match.group(3)) == pytest.approx(135.98 / 448.9336, abs=0.0005)
     assert "0.303 x operating" in out
-    # backward critical speed, MODEL_NOTES.md FE: 99.28 rad/s
+    # backward critical speed of a massless-shaft FE rotor (8 + 4 Euler-Bernoulli elements): 99.28 rad/s
     match = re.search(r"backward critical speed 1\s+([\d,.]+) rad/s", out)
     assert match and _number(match.group(1)) == pytest.approx(99.28, abs=0.005)
 

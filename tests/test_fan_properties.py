@@ -12,16 +12,16 @@ from sizer.model import fan
 
 
 # ---------------------------------------------------------------------------------------------
-# direct: the NSA engines (A.2/A.3 listings, MODEL_NOTES.md)
+# direct: the NSA engines (A.2/A.3 listings)
 
 def test_direct_nsa_fan():
     props = fan.direct_fan(hub_mass_kg=98.6040, airfoil_mass_kg=5.7889, airfoil_count=18, airfoils_lost=2,
                            polar_inertia_kg_m2=31.8992, transverse_inertia_kg_m2=18.3463,
                            fan_diameter_m=1.77, airfoil_length_m=0.616, airfoil_cm_fraction=0.42)
-    # MODEL_NOTES.md: m = 98.6040 + 16 x 5.7889 = 191.2264 kg (listing: Maf = 92.6224 for 16 airfoils)
+    # hand calculation from the A.2 listing: m = 98.6040 + 16 x 5.7889 = 191.2264 kg (listing: Maf = 92.6224 for 16 airfoils)
     assert props.mass_kg == pytest.approx(191.2264, rel=1e-12)
     assert props.lost_mass_kg == pytest.approx(2 * 92.6224 / 16, rel=1e-12)
-    # MODEL_NOTES.md: eps = (1.77/2 + (0.42 - 1) 0.616) 2 x 5.7889 / (191.2264 + 2 x 5.7889) = 0.0301268 m
+    # hand calculation, eq. 103 in the listing's form: eps = (1.77/2 + (0.42 - 1) 0.616) 2 x 5.7889 / (191.2264 + 2 x 5.7889) = 0.0301268 m
     hand = (1.77 / 2 + (0.42 - 1) * 0.616) * 2 * 5.7889 / (191.2264 + 2 * 5.7889)
     assert props.eccentricity_m == pytest.approx(hand, rel=1e-12)
     assert props.eccentricity_m == pytest.approx(0.0301268, abs=0.5e-7)  # printed digits
@@ -33,8 +33,8 @@ def test_direct_nsa_fan():
 def test_direct_layouts(nsa_architectures, engine):
     arch = nsa_architectures[engine]
     assert arch.fan_method == "direct"
-    assert arch.parameters.fan_mass_kg == pytest.approx(191.2264, rel=1e-12)       # MODEL_NOTES.md
-    assert arch.parameters.eccentricity_m == pytest.approx(0.0301268, abs=0.5e-7)  # MODEL_NOTES.md
+    assert arch.parameters.fan_mass_kg == pytest.approx(191.2264, rel=1e-12)       # hand calculation above
+    assert arch.parameters.eccentricity_m == pytest.approx(0.0301268, abs=0.5e-7)  # hand calculation above
     assert arch.parameters.fan_polar_inertia_kg_m2 == pytest.approx(31.8992, rel=1e-12)       # A.2/A.3 Jp
     assert arch.parameters.fan_transverse_inertia_kg_m2 == pytest.approx(18.3463, rel=1e-12)  # A.2/A.3 Jt
 

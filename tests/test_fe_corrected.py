@@ -1,9 +1,8 @@
-"""The ``corrected`` convention reproduces the finite-element reference of MODEL_NOTES.md.
+"""The ``corrected`` convention reproduces an independent massless-shaft FE rotor.
 
-MODEL_NOTES.md, "The corrected convention": an independent finite-element rotor
-(Euler-Bernoulli shaft elements with no mass, 8 in part A and 4 in part B, rigid
-disk, two isotropic linear bearings) at omega = 448.9336 rad/s gave the values in
-FE_TABLE. The tolerance of each check is half a unit in the last printed digit,
+Reference: an independent finite-element rotor (Euler-Bernoulli shaft elements with no
+mass, 8 in part A and 4 in part B, rigid disk, two isotropic linear bearings) of the NSA
+layouts (thesis appendix A.2/A.3), at omega = 448.9336 rad/s, gave the values in FE_TABLE. The tolerance of each check is half a unit in the last printed digit,
 except where noted.
 
 A second, in-test FE model of the same kind (built here with numpy, not with
@@ -19,7 +18,7 @@ import pytest
 from sizer import analyze
 from sizer.model import loads
 
-# MODEL_NOTES.md FE table, at omega = 448.9336 rad/s. Tuples: (value, half unit of the last printed digit).
+# The massless-shaft FE rotor's values, at omega = 448.9336 rad/s. Tuples: (value, half unit of the last printed digit).
 FE_TABLE = {
     "NSA-1HPT": {
         "forward_critical_rad_s": (135.98, 0.005),
@@ -97,7 +96,7 @@ def test_unbalance_response(corrected, engine):
 
 @pytest.mark.parametrize("engine", ENGINES)
 def test_bearing_spring_forces_are_eqs_128_129_without_shaft_bending(corrected, engine):
-    """MODEL_NOTES.md: the FE spring forces equal eqs. 128-129 (corrected) with F_SB = 0."""
+    """The FE spring forces equal eqs. 128-129 (corrected) with F_SB = 0 (the FE shaft has no mass)."""
     r = corrected[engine]
     p = r.parameters
     f_dynamic = r.loads["dynamic"].unbalance_force_N
@@ -111,7 +110,7 @@ def test_bearing_spring_forces_are_eqs_128_129_without_shaft_bending(corrected, 
 
 # ---------------------------------------------------------------------------------------------
 # In-test finite-element rotor (independent of sizer.model): massless Euler-Bernoulli elements,
-# dofs (y, dy/dz) per node, 8 elements in part A and 4 in part B as in MODEL_NOTES.md, springs at
+# dofs (y, dy/dz) per node, 8 elements in part A and 4 in part B as the reference, springs at
 # node 0 (rear bearing) and node 8 (front bearing), rigid disk at the last node.
 
 def _beam_element(ei, length):

@@ -3,7 +3,7 @@
 The thesis prints magnitudes. Our outputs are signed: in the thesis convention
 every force and moment is taken as a magnitude before eqs. 128-135 combine them,
 and the front bearing and front mount loads then come out negative
-(MODEL_NOTES.md, "The published numbers", item 3). So each entry is checked for
+(the MATLAB listings of appendix A.2/A.3 do so). So each entry is checked for
 its magnitude (relative 5e-4, the printed digits) AND its sign.
 """
 
@@ -59,10 +59,10 @@ THESIS = {
 
 # Table 12, NSA-2HPT, static unbalance, front mount: printed 1334.3 kN.
 TABLE_12_PRINTED_FRONT_MOUNT_STATIC = 1334.3 * KN
-# MODEL_NOTES.md, "The published numbers", item 4: the model (every other one of
-# the 26 published loads reproduced to < 5e-5) gives 1332.33 kN here, so the
-# printed 1334.3 is a misprint in the thesis, not a model difference.
-MODEL_NOTES_FRONT_MOUNT_STATIC = 1332.33 * KN
+# Eq. 134 evaluated with the A.3 listing's inputs and its magnitudes (the same evaluation
+# reproduces every other one of the 26 published loads to < 5e-5) gives 1332.33 kN here, so
+# the printed 1334.3 is a misprint in the thesis, not a model difference.
+EQ134_FRONT_MOUNT_STATIC = 1332.33 * KN
 
 
 def _get(tree: dict, dotted: str):
@@ -143,22 +143,22 @@ def test_cli_json_subprocess_nsa_2hpt(nsa_2hpt_path):
         _check_entry(result, *row)
     front_mount = result["loads"]["static"]["mount_front_N"]
     assert front_mount < 0
-    assert abs(front_mount) == pytest.approx(MODEL_NOTES_FRONT_MOUNT_STATIC, abs=0.005 * KN)
+    assert abs(front_mount) == pytest.approx(EQ134_FRONT_MOUNT_STATIC, abs=0.005 * KN)
 
 
 def test_table_12_misprint(thesis_results):
     """Table 12 static front mount: the model gives 1332.33 kN, the thesis prints 1334.3 kN."""
     value = thesis_results["NSA-2HPT"]["loads"]["static"]["mount_front_N"]
-    assert value < 0  # front mount negative in the thesis convention (MODEL_NOTES.md item 3)
-    # to the printed digits of MODEL_NOTES.md (half a unit of 0.01 kN)
-    assert abs(value) == pytest.approx(MODEL_NOTES_FRONT_MOUNT_STATIC, abs=0.005 * KN)
+    assert value < 0  # front mount negative in the thesis convention (magnitudes before eq. 134)
+    # to the digits of the eq. 134 evaluation above (half a unit of 0.01 kN)
+    assert abs(value) == pytest.approx(EQ134_FRONT_MOUNT_STATIC, abs=0.005 * KN)
     # and it is NOT the printed table value at the table tolerance: the test documents the misprint
     assert abs(abs(value) - TABLE_12_PRINTED_FRONT_MOUNT_STATIC) / TABLE_12_PRINTED_FRONT_MOUNT_STATIC > REL
 
 
 def test_static_force_is_the_same_for_both_engines(thesis_results):
     """Tables 6 and 8 print the same 1161.1 kN: same fan and speed, m eps omega^2 (eq. 109)."""
-    # hand calculation, MODEL_NOTES.md: m = 98.6040 + 16 x 5.7889 = 191.2264 kg,
+    # hand calculation from the A.3 listing: m = 98.6040 + 16 x 5.7889 = 191.2264 kg,
     # eps = (1.77/2 + (0.42 - 1) 0.616) 2 x 5.7889 / (191.2264 + 2 x 5.7889) = 0.0301268 m,
     # omega = 448.9336 rad/s
     m = 98.6040 + 16 * 5.7889

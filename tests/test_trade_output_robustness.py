@@ -14,11 +14,13 @@ import sys
 import openpyxl
 import pytest
 
-WHATIF = ["whatif", "architectures/nsa_1hpt.toml", "-c", "constraints/baseline.toml",
-          "--vary", "limits.mount_rear_N=70e3:80e3:2"]
-TRADE_ONE = ["trade", "architectures/nsa_1hpt.toml", "-c", "constraints/baseline.toml"]
-TRADE_TWO = ["trade", "architectures/nsa_1hpt.toml", "architectures/nsa_2hpt.toml", "-c",
-             "constraints/baseline.toml"]
+# Model-agnostic checks, run on the fast reduced model with its constraint set.
+BASE = "tests/data/reduced_sets/baseline.toml"
+WHATIF = ["whatif", "architectures/nsa_1hpt.toml", "-c", BASE,
+          "--vary", "limits.mount_rear_N=70e3:80e3:2", "--model", "reduced"]
+TRADE_ONE = ["trade", "architectures/nsa_1hpt.toml", "-c", BASE, "--model", "reduced"]
+TRADE_TWO = ["trade", "architectures/nsa_1hpt.toml", "architectures/nsa_2hpt.toml", "-c", BASE,
+             "--model", "reduced"]
 
 
 

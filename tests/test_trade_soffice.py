@@ -29,12 +29,15 @@ def _soffice():
 
 
 def test_trade_workbook_converts_to_pdf(repo_root, tmp_path):
+    """The default workbook (FE model on constraints/*.toml, with the reduced-model comparison)."""
     exe = _soffice()
     book = tmp_path / "trade_study.xlsx"
     err = io.StringIO()
     with contextlib.chdir(repo_root), contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(err):
         rc = cli.main(["trade", "-o", str(book)])
-    assert rc == 0, err.getvalue()
+    # exit 3: under FE one shipped case (NSA-2HPT x windmill_below) is infeasible; the workbook is whole
+    assert rc == 3, err.getvalue()
+    assert book.is_file()
 
     outdir = tmp_path / "pdf"
     outdir.mkdir()
@@ -53,5 +56,6 @@ def test_trade_workbook_converts_to_pdf(repo_root, tmp_path):
         info = subprocess.run([pdfinfo, str(pdf)], capture_output=True, text=True, timeout=60)
         assert info.returncode == 0, info.stderr
         pages = int(re.search(r"^Pages:\s+(\d+)", info.stdout, re.M).group(1))
-        # one sheet at least one page each: Summary, Constraints, Design, Campbell, Response, Inputs
-        assert pages >= 6, info.stdout
+        # one sheet at least one page each: Summary, Constraints, Design, Campbell, Response,
+        # Reduced vs FE, Inputs
+        assert pages >= 7, info.stdout

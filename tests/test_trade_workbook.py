@@ -1,4 +1,9 @@
-"""`sizer trade`: the default study, its Excel workbook and its --json contract.
+"""`sizer trade`: the study's Excel workbook and its --json contract.
+
+The numbers are the reduced (thesis) model's: the module runs the study of the two shipped
+layouts under the three reduced-model constraint sets (tests/data/reduced_sets, the
+constraint files these checks were written against) with `--model reduced`. The
+no-argument form (the FE model on constraints/*.toml) is checked at the end.
 
 References used here:
 * the workbook must reproduce the `--json` numbers of the same run once the display
@@ -29,7 +34,15 @@ import pytest
 from sizer import cli
 
 SHEETS = ["Summary", "Constraints", "Design", "Campbell", "Response", "Inputs"]
-N_CASES = 6  # 2 shipped layouts x 3 shipped constraint sets
+FE_SHEETS = ["Summary", "Constraints", "Design", "Campbell", "Response", "Reduced vs FE", "Inputs"]
+N_CASES = 6  # 2 shipped layouts x 3 constraint sets
+
+LAYOUT_FILES = ["architectures/nsa_1hpt.toml", "architectures/nsa_2hpt.toml"]
+REDUCED_SETS = "tests/data/reduced_sets"
+SET_NAMES = ("baseline", "min_shaft_mass", "windmill_below")
+#: the reduced-model study: both layouts x the three reduced-model sets
+REDUCED_TRADE = ["trade", *LAYOUT_FILES, *(a for n in SET_NAMES for a in ("-c", f"{REDUCED_SETS}/{n}.toml")),
+                 "--model", "reduced"]
 GREEN = "C6EFCE"
 
 #: display unit -> factor to SI (independent of sizer.units.DISPLAY)
@@ -50,9 +63,9 @@ def run_cli(argv, cwd):
 
 @pytest.fixture(scope="module")
 def trade_run(repo_root, tmp_path_factory):
-    """The default study (inputs from the repo root), written to a temp workbook, with --json."""
+    """The reduced-model study (inputs from the repo root), written to a temp workbook, with --json."""
     path = tmp_path_factory.mktemp("trade") / "trade_study.xlsx"
-    rc, out, err = run_cli(["trade", "-o", str(path), "--json"], repo_root)
+    rc, out, err = run_cli(REDUCED_TRADE + ["-o", str(path), "--json"], repo_root)
     assert rc == 0, err
     return {"path": path, "json": json.loads(out), "stderr": err}
 
@@ -92,9 +105,10 @@ def _row(rows, group_prefix, label, unit):
 
 
 # --------------------------------------------------------------------------- 1. structure
-def test_default_run_sheets_and_cases(wb, cases, trade_run):
+def test_reduced_run_sheets_and_cases(wb, cases, trade_run):
     assert wb.sheetnames == SHEETS
-    assert set(trade_run["json"]) == {"cases"}
+    assert set(trade_run["json"]) == {"model", "cases"}
+    assert trade_run["json"]["model"] == "reduced"
     assert len(cases) == N_CASES
     pairs = {(c["architecture"], c["constraint_set"]) for c in cases}
     assert pairs == {(a, s) for a in ("NSA-1HPT", "NSA-2HPT")
@@ -151,7 +165,7 @@ def test_inputs_sheet_keys_hashes_version_solver(wb, repo_root):
 
     # SHA-256 of every input file, computed independently
     files = [repo_root / "architectures" / "nsa_1hpt.toml", repo_root / "architectures" / "nsa_2hpt.toml"]
-    files += sorted((repo_root / "constraints").glob("*.toml"))
+    files += sorted((repo_root / REDUCED_SETS).glob("*.toml"))
     assert len(files) == 5
     for f in files:
         digest = _sha256(f)
@@ -318,8 +332,9 @@ def _same_keys(a, b, path="") -> None:
 def test_trade_json_cases_equal_sizer_size(cases, repo_root):
     files = {"NSA-1HPT": "architectures/nsa_1hpt.toml", "NSA-2HPT": "architectures/nsa_2hpt.toml"}
     for c in cases:
-        rc, out, err = run_cli(["size", files[c["architecture"]], "-c", f"constraints/{c['constraint_set']}.toml",
-                                "--json"], repo_root)
+        rc, out, err = run_cli(["size", files[c["architecture"]], "-c",
+                                f"{REDUCED_SETS}/{c['constraint_set']}.toml", "--model", "reduced", "--json"],
+                               repo_root)
         assert rc == 0, err
         s = json.loads(out)
         _same_keys(c, s)
@@ -332,7 +347,11 @@ def test_trade_json_cases_equal_sizer_size(cases, repo_root):
 
 # --------------------------------------------------------------------------- the no-argument form
 def test_no_argument_form_writes_default_workbook(repo_root):
-    """`sizer trade` with no arguments, from the repository root: real exit code, no traceback."""
+    """`sizer trade` with no arguments, from the repository root: real exit code, no traceback.
+
+    The default is the FE model on constraints/*.toml, where NSA-2HPT x windmill_below is
+    infeasible: the run still writes the whole workbook and exits 3 (some case infeasible).
+    """
     target = repo_root / "outputs" / "trade_study.xlsx"
     def stamp():
         st = target.stat()
@@ -341,11 +360,18 @@ def test_no_argument_form_writes_default_workbook(repo_root):
     before = stamp() if target.exists() else None
     proc = subprocess.run([sys.executable, "-m", "sizer.cli", "trade"], cwd=repo_root, capture_output=True,
                           text=True, timeout=120)
-    assert proc.returncode == 0, proc.stderr
+    assert proc.returncode == 3, proc.stderr
     assert "Traceback" not in proc.stderr
     assert target.is_file()
     assert stamp() != before          # written (replaced) by this run
     assert "outputs/trade_study.xlsx" in proc.stdout
     book = openpyxl.load_workbook(target)
-    assert book.sheetnames == SHEETS
-    assert book["Summary"].max_column == 2 + N_CASES
+    assert book.sheetnames == FE_SHEETS
+    assert book["Summary"].max_column == 2 + N_CASES        # the infeasible case keeps its column
+    ws = book["Summary"]
+    rows = {ws.cell(row=r, column=1).value: [ws.cell(row=r, column=c).value for c in range(3, 3 + N_CASES)]
+            for r in range(1, ws.max_row + 1) if ws.cell(row=r, column=1).value in ("constraint set", "layout",
+                                                                                     "status")}
+    infeasible = [(s, a) for s, a, st in zip(rows["constraint set"], rows["layout"], rows["status"])
+                  if st != "optimal"]
+    assert infeasible == [("windmill_below", "NSA-2HPT")], rows

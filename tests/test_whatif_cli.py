@@ -16,7 +16,13 @@ import pytest
 
 from sizer import cli
 
-ARGS = ["whatif", "architectures/nsa_2hpt.toml", "-c", "constraints/baseline.toml"]
+# Model-agnostic checks, run on the fast reduced model with its constraint set.
+REDUCED_SETS = "tests/data/reduced_sets"
+ARGS = ["whatif", "architectures/nsa_2hpt.toml", "-c", f"{REDUCED_SETS}/baseline.toml", "--model", "reduced"]
+#: both shipped layouts x the three reduced-model sets: six cases
+TRADE_SIX = ["trade", "architectures/nsa_1hpt.toml", "architectures/nsa_2hpt.toml",
+             *(a for n in ("baseline", "min_shaft_mass", "windmill_below") for a in ("-c", f"{REDUCED_SETS}/{n}.toml")),
+             "--model", "reduced"]
 
 
 
@@ -163,7 +169,7 @@ def test_trade_progress_on_stderr_only(in_repo, capsys, monkeypatch, tmp_path, r
         self._time = lambda: 0.4 * next(ticks)
 
     monkeypatch.setattr(cli.Progress, "__init__", init)
-    rc, out, err = run_main(["trade", "-o", str(tmp_path / "t.xlsx"), "--json"])
+    rc, out, err = run_main(TRADE_SIX + ["-o", str(tmp_path / "t.xlsx"), "--json"])
     assert rc == 0, err
     assert len(json.loads(out)["cases"]) == 6
     assert "\r" not in out and "trade study [" in err and "6/6" in err

@@ -8,6 +8,9 @@ References:
   must match the central difference of the swept optimum, (f[i+1]-f[i-1])/(x[i+1]-x[i-1]);
 * each sweep point must equal an independent cold `sizer size --set KEY=VALUE` of it;
 * --workers 2 splits the points between processes and must not change any result.
+
+Every sweep and re-solve runs the reduced (thesis) model (`--model reduced`) on the
+constraint set these numbers were written against, tests/data/reduced_sets/baseline.toml.
 """
 
 from __future__ import annotations
@@ -26,7 +29,8 @@ from sizer import cli
 
 L1 = "architectures/nsa_1hpt.toml"
 L2 = "architectures/nsa_2hpt.toml"
-BASE = "constraints/baseline.toml"
+BASE = "tests/data/reduced_sets/baseline.toml"
+MODEL = ["--model", "reduced"]
 
 
 def run_cli(argv, cwd):
@@ -40,16 +44,18 @@ def run_cli(argv, cwd):
 
 
 def whatif_json(repo_root, layout, varies, extra=()):
-    argv = ["whatif", layout, "-c", BASE]
+    argv = ["whatif", layout, "-c", BASE, *MODEL]
     for v in varies:
         argv += ["--vary", v]
     rc, out, err = run_cli(argv + list(extra) + ["--json"], repo_root)
     assert rc == 0, err
-    return json.loads(out)
+    data = json.loads(out)
+    assert data["model"] == "reduced"
+    return data
 
 
 def size_objective(repo_root, layout, sets):
-    argv = ["size", layout, "-c", BASE]
+    argv = ["size", layout, "-c", BASE, *MODEL]
     for k, v in sets.items():
         argv += ["--set", f"{k}={v!r}"]
     rc, out, err = run_cli(argv + ["--json"], repo_root)
@@ -136,9 +142,10 @@ def test_rear_mount_limit_1hpt_across_active_inactive_and_infeasible(repo_root):
 def grid(repo_root, tmp_path_factory):
     path = tmp_path_factory.mktemp("grid") / "whatif_grid.xlsx"
     k0, k1 = "strength.shaft_a_allowable_stress_Pa", "limits.bearing_rear_deflection_m"
-    rc, out, err = run_cli(["whatif", L2, "-c", BASE, "--vary", f"{k0}=0.3e9:1.6e9:3",
+    rc, out, err = run_cli(["whatif", L2, "-c", BASE, *MODEL, "--vary", f"{k0}=0.3e9:1.6e9:3",
                             "--vary", f"{k1}=2.5e-3:4.5e-3:2", "-o", str(path), "--json"], repo_root)
     assert rc == 0, err
+    assert json.loads(out)["model"] == "reduced"
     return {"keys": (k0, k1), "values": (np.linspace(0.3e9, 1.6e9, 3), np.linspace(2.5e-3, 4.5e-3, 2)),
             "json": json.loads(out), "raw": out, "path": path}
 
@@ -220,7 +227,7 @@ def _whatif_sheet(ws, first_key):
 def test_infeasible_points_kept_and_marked(repo_root, tmp_path):
     key = "strength.shaft_a_allowable_stress_Pa"
     book = tmp_path / "whatif.xlsx"
-    proc = subprocess.run([sys.executable, "-m", "sizer.cli", "whatif", L2, "-c", BASE, "--vary",
+    proc = subprocess.run([sys.executable, "-m", "sizer.cli", "whatif", L2, "-c", BASE, *MODEL, "--vary",
                            f"{key}=0.3e9:1.6e9:4", "-o", str(book), "--json"],
                           cwd=repo_root, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr

@@ -250,7 +250,7 @@ def analyze(architecture: Architecture, convention: str = "corrected") -> Analys
     Parameters
     ----------
     architecture : a validated layout (:func:`sizer.load_architecture`)
-    convention : "corrected" (default, MODEL_NOTES.md physics) or "thesis" (the listings)
+    convention : "corrected" (default, the physics of section 2) or "thesis" (the listings)
     """
     return analyze_parameters(architecture.parameters, architecture.name, convention)
 

@@ -7,7 +7,7 @@ where the analysis (floats) and the NLP (CasADi symbols) get their numbers.
 
 Conventions
 -----------
-``corrected`` (default): MODEL_NOTES.md's reading of section 2: tilt from eq.
+``corrected`` (default): the physics of section 2 of the thesis: tilt from eq.
 120 with k2, response at the exact operating speed, every quantity signed (the
 undamped synchronous loads are in phase or antiphase with the unbalance).
 
@@ -95,7 +95,7 @@ def evaluate(p: RotorParameters, convention: str = "corrected") -> dict:
                                           p.shaft_a_outer_radius_m, p.shaft_b_density_kg_per_m3,
                                           p.shaft_b_inner_radius_m, p.shaft_b_outer_radius_m),
     }
-    # Both cases use the same M_gyro and F_SB, as the thesis does (MODEL_NOTES.md).
+    # Both cases use the same M_gyro and F_SB, as the thesis's listings do.
     for case, force in (("static", f_static), ("dynamic", f_dynamic)):
         front_b, rear_b = loads.bearing_loads(force, m_gyro, f_sb, p.span_m, p.overhang_m)
         front_m, rear_m = loads.mount_loads(force, m_gyro, f_sb, p.mounts)

@@ -47,10 +47,10 @@ def write_reduced_campbell(wb, cases, points=121):
     for k, case in enumerate(cases):
         a = case_analysis(case)
         diagram = a.campbell(points=points)
-        which = which(case)
+        state = which(case)
         lam = np.abs(diagram.whirl_rad_s)
         w = diagram.speeds_rad_s
-        r1 = data_block(ws, row0, col, f"{case.architecture} | {case.constraint_set} ({which})",
+        r1 = data_block(ws, row0, col, f"{case.architecture} | {case.constraint_set} ({state})",
                          ["spin speed [rad/s]", "forward upper [rad/s]", "forward lower [rad/s]",
                           "backward lower [rad/s]", "backward upper [rad/s]", "1x line [rad/s]"],
                          np.column_stack([w, lam, w]), "0.00")
@@ -72,7 +72,7 @@ def write_reduced_campbell(wb, cases, points=121):
         ws.cell(row=mrow + 6, column=col + 1, value=back)
 
         chart = ScatterChart()
-        chart.title = f"Campbell: {case.architecture}, {case.constraint_set} ({which})"
+        chart.title = f"Campbell: {case.architecture}, {case.constraint_set} ({state})"
         chart.style = 13
         chart.height, chart.width = 12.5, 19
         axis_titles(chart, "spin speed [rad/s]", "|lambda| [rad/s]")
@@ -112,10 +112,10 @@ def write_reduced_response(wb, cases, points=240):
     for k, case in enumerate(cases):
         a = case_analysis(case)
         curve = a.unbalance_response(points=points)
-        which = which(case)
+        state = which(case)
         data = np.column_stack([curve.speeds_rad_s, np.abs(curve.displacement_m) * 1e3, np.abs(curve.tilt_rad) * 1e3,
                                 np.abs(curve.dynamic_force_N) / 1e3])
-        r1 = data_block(ws, row0, col, f"{case.architecture} | {case.constraint_set} ({which})",
+        r1 = data_block(ws, row0, col, f"{case.architecture} | {case.constraint_set} ({state})",
                          ["spin speed [rad/s]", "|r0| [mm]", "|phi0| [mrad]", "|F_dyn| [kN]"], data, "0.000")
         mrow = r1 + 2
         finite = data[:, 3][np.isfinite(data[:, 3]) & (data[:, 3] > 0)]
@@ -131,7 +131,7 @@ def write_reduced_response(wb, cases, points=240):
             ws.cell(row=mrow + 4 + m, column=col, value=a.operating_speed_rad_s)
             ws.cell(row=mrow + 4 + m, column=col + 1, value=y)
         chart = ScatterChart()
-        chart.title = f"Unbalance response: {case.architecture}, {case.constraint_set} ({which})"
+        chart.title = f"Unbalance response: {case.architecture}, {case.constraint_set} ({state})"
         chart.style = 13
         chart.height, chart.width = 12.5, 19
         axis_titles(chart, "spin speed [rad/s]", "amplitude (log)")
