@@ -1,0 +1,162 @@
+"""Trade and what-if studies on the FE model.
+
+References:
+* the envelope theorem on a what-if sweep: the optimum is non-increasing in a relaxed upper
+  limit and its slope is the reported multiplier (central differences, 2 %); each point equals
+  an independent cold `sizer size --set` of it;
+* the FE trade's --json against its workbook (display units undone, rel 1e-9), and the
+  reduced model's answer re-checked on the FE rotor against a separate FE analysis of that
+  design.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import openpyxl
+import pytest
+
+from sizer import load_architecture
+from sizer.analysis import analyze_fe
+from sizer.design import apply_design
+
+KEY = "limits.bearing_front_deflection_m"
+TO_SI = {"kN": 1e3, "mm": 1e-3, "kg": 1.0, "MPa": 1e6, "-": 1.0, "rad/s": 1.0, "mrad": 1e-3, "MN/m": 1e6}
+
+
+@pytest.fixture(scope="module")
+def sweep(repo_root):
+    from sizer.cli import main
+    import contextlib
+    import io
+
+    out = io.StringIO()
+    with contextlib.chdir(repo_root), contextlib.redirect_stdout(out):
+        rc = main(["whatif", "architectures/nsa_2hpt.toml", "-c", "constraints/baseline.toml",
+                   "--vary", f"{KEY}=4.0e-3:5.0e-3:11", "--json"])
+    assert rc == 0
+    return json.loads(out.getvalue())
+
+
+def test_fe_sweep_is_monotone_and_its_slope_is_the_multiplier(sweep):
+    assert sweep["model"] == "fe"
+    pts = sweep["points"]
+    assert all(p["status"] == "optimal" for p in pts)
+    x = [p["values"][KEY] for p in pts]
+    f = [p["objective"]["value"] for p in pts]
+    assert all(b <= a * (1 + 1e-9) for a, b in zip(f, f[1:]))
+    checked = 0
+    for i in range(1, len(pts) - 1):
+        rows = [next(c for c in p["constraints"] if c["limit_key"] == KEY) for p in pts[i - 1:i + 2]]
+        if not all(r["active"] for r in rows):
+            continue
+        slope = (f[i + 1] - f[i - 1]) / (x[i + 1] - x[i - 1])
+        assert rows[1]["multiplier"] < 0 and slope < 0
+        assert rows[1]["multiplier"] == pytest.approx(slope, rel=0.02)
+        checked += 1
+    assert checked >= 8
+
+
+@pytest.mark.parametrize("i", [0, 10])
+def test_fe_sweep_points_equal_cold_solves(sweep, run_main, in_repo, i):
+    value = sweep["points"][i]["values"][KEY]
+    rc, out, err = run_main(["size", "architectures/nsa_2hpt.toml", "-c", "constraints/baseline.toml",
+                             "--set", f"{KEY}={value!r}", "--json"])
+    assert rc == 0, err
+    assert json.loads(out)["objective"]["value"] == pytest.approx(sweep["points"][i]["objective"]["value"], rel=1e-6)
+
+
+@pytest.fixture(scope="module")
+def fe_trade(repo_root, tmp_path_factory):
+    """A two-case FE trade (both NSA layouts under baseline), workbook and --json."""
+    from sizer.cli import main
+    import contextlib
+    import io
+
+    path = tmp_path_factory.mktemp("fe_trade") / "fe.xlsx"
+    out = io.StringIO()
+    with contextlib.chdir(repo_root), contextlib.redirect_stdout(out):
+        rc = main(["trade", "architectures/nsa_1hpt.toml", "architectures/nsa_2hpt.toml", "-c",
+                   "constraints/baseline.toml", "-o", str(path), "--json"])
+    assert rc in (0, 3)
+    return {"json": json.loads(out.getvalue()), "wb": openpyxl.load_workbook(path)}
+
+
+def test_fe_trade_json_and_reduced_comparison(fe_trade, repo_root):
+    data = fe_trade["json"]
+    assert data["model"] == "fe"
+    assert [(c["architecture"], c["status"]) for c in data["cases"]] == [("NSA-1HPT", "optimal"),
+                                                                          ("NSA-2HPT", "optimal")]
+    assert all(c["verification"]["passed"] for c in data["cases"])
+    reduced = {r["architecture"]: r for r in data["reduced"]}
+    assert set(reduced) == {"NSA-1HPT", "NSA-2HPT"}
+    r1 = reduced["NSA-1HPT"]
+    assert r1["status"] == "optimal"
+    check = r1["checked_on_fe"]
+    # re-check it here: the reduced design analysed by the FE rotor
+    arch = load_architecture(repo_root / "architectures" / "nsa_1hpt.toml")
+    design = dict(arch.design("fe"), **{k: v for k, v in r1["design"].items() if k in arch.design("fe")})
+    fe = analyze_fe(arch, rotor=apply_design(arch.rotor, arch.variables("fe"), design))
+    rows = {c["name"]: c for c in check["constraints"]}
+    assert rows["bearing_front_deflection_m (dynamic)"]["value"] == pytest.approx(fe.bearings["front"].deflection_m,
+                                                                                  rel=1e-9)
+    assert rows["fan_orbit_m"]["value"] == pytest.approx(fe.orbit_m, rel=1e-9)
+    assert check["objective_on_fe"] == pytest.approx(fe.peak_mount_load_N, rel=1e-9)
+    # the reduced model's optimum misses the FE front-bearing orbit limit
+    assert "bearing_front_deflection_m (dynamic)" in check["missed"]
+    assert check["worst_margin_percent"] < -20
+
+
+def test_fe_workbook_matches_json(fe_trade):
+    wb, data = fe_trade["wb"], fe_trade["json"]
+    assert wb.sheetnames == ["Summary", "Constraints", "Design", "Campbell", "Response", "Reduced vs FE", "Inputs"]
+    ws = wb["Summary"]
+    labels = {ws.cell(row=r, column=1).value: r for r in range(1, ws.max_row + 1)}
+    r = labels["objective at the optimum"]
+    for j, case in enumerate(data["cases"]):
+        assert ws.cell(row=r, column=3 + j).value * 1e3 == pytest.approx(case["objective"]["value"], rel=1e-9)
+    assert [ws.cell(row=labels["passed"], column=3 + j).value for j in range(2)] == ["yes", "yes"]
+    # every binding limit is listed with its value next to its limit
+    text = ws.cell(row=labels["binding limits at the optimum (value / limit)"], column=4).value
+    active = [c for c in data["cases"][1]["constraints"] if c["active"] and c["physical"]]
+    assert text.count("\n") + 1 == len(active)
+    for c in active:
+        assert c["name"] in text
+    # Constraints sheet: values in display units equal the JSON
+    cs = wb["Constraints"]
+    header = [cs.cell(row=4, column=j).value for j in range(1, cs.max_column + 1)]
+    col = {h: j + 1 for j, h in enumerate(header)}
+    seen = 0
+    for row in range(5, cs.max_row + 1):
+        layout, name = cs.cell(row=row, column=col["layout"]).value, cs.cell(row=row, column=col["constraint"]).value
+        if layout is None:
+            continue
+        case = next(c for c in data["cases"] if c["architecture"] == layout)
+        ref = next(c for c in case["constraints"] if c["name"] == name)
+        unit = cs.cell(row=row, column=col["unit"]).value
+        assert cs.cell(row=row, column=col["value"]).value * TO_SI[unit] == pytest.approx(ref["value"], rel=1e-9)
+        seen += 1
+    assert seen == sum(len(c["constraints"]) for c in data["cases"])
+    # Campbell data: the forward criticals listed under each chart are the FE analysis's
+    cam = wb["Campbell"]
+    marks = sorted((c.column, c.row) for row in cam.iter_rows() for c in row if c.value == "critical speed [rad/s]")
+    assert len(marks) == 2           # one block per case, side by side
+    col0, row0 = marks[0]
+    crit = [cam.cell(row=row0 + 1 + k, column=col0).value for k in range(len(data["cases"][0]["metrics"]
+                                                                            ["critical_speeds"]))]
+    expected = sorted([c["speed_rad_s"] for c in data["cases"][0]["metrics"]["critical_speeds"]],
+                      key=lambda s: s)
+    fwd = [c["speed_rad_s"] for c in data["cases"][0]["metrics"]["critical_speeds"] if c["whirl"] == "forward"]
+    bwd = [c["speed_rad_s"] for c in data["cases"][0]["metrics"]["critical_speeds"] if c["whirl"] == "backward"]
+    assert crit == pytest.approx(fwd + bwd, rel=1e-12)
+    assert sorted(crit) == pytest.approx(expected, rel=1e-12)
+    # Reduced vs FE: the FE value of the reduced design's front orbit
+    rv = wb["Reduced vs FE"]
+    rows = [[rv.cell(row=r, column=j).value for j in range(1, 9)] for r in range(5, rv.max_row + 1)]
+    hit = [r for r in rows if r[0] == "NSA-1HPT" and r[2] == "bearing_front_deflection_m (dynamic)"]
+    assert len(hit) == 1
+    red = next(r for r in data["reduced"] if r["architecture"] == "NSA-1HPT")
+    ref = next(c for c in red["checked_on_fe"]["constraints"] if c["name"] == "bearing_front_deflection_m (dynamic)")
+    assert hit[0][6] * 1e-3 == pytest.approx(ref["value"], rel=1e-9)
+    assert hit[0][7] < 0 and np.isclose(hit[0][7], ref["margin_percent"])
