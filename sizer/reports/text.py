@@ -152,6 +152,14 @@ def _design_value(name, value):
     return f"{value * _design_unit(name)[1]:,.2f}"
 
 
+#: what each objective is on the FE rotor
+FE_OBJECTIVES = {
+    "peak_mount_load": "largest |static| + |rotating| load of the front or rear engine mount, casing free body",
+    "peak_bearing_load": "largest bearing force amplitude |k + i w c| |x|",
+    "shaft_mass": "mass of every LP-shaft segment",
+}
+
+
 def sizing_report(result) -> str:
     """The ``sizer size`` table: status, objective, design variables, constraints."""
     from ..constraints import OBJECTIVES
@@ -187,7 +195,7 @@ def sizing_report(result) -> str:
                      f"{100 * v['mesh_refinement_error']:.2g} % of a limit; tracked modes: {mode_text}")
     unit_shown = _shown(1.0, r.objective_unit)[1]
     before = _fmt(r.baseline_objective, r.objective_unit)
-    desc = OBJECTIVES[r.objective_name][2]
+    desc = (FE_OBJECTIVES if r.model == "fe" else {k: v[2] for k, v in OBJECTIVES.items()})[r.objective_name]
     if r.optimal:
         change = 100.0 * (r.objective_value - r.baseline_objective) / r.baseline_objective
         lines.append(f"Objective: minimise {r.objective_name} ({desc})")
