@@ -40,6 +40,10 @@ ROTOR_SCHEMA = {
                                 description="LP-shaft torque at the FBO speed (shaft strength only)"),
     "idle_speed_rad_s": Field(unit="rad/s", required=False, positive=True,
                               description="ground-idle N1: the low end of the normal operating range"),
+    "windmill_band_rad_s": Field(kind="float_pair", unit="rad/s", positive=True, required=False,
+                                 description="speeds the damaged fan windmills at after the shutdown [lo, hi]"),
+    "windmill_speed_rad_s": Field(unit="rad/s", required=False, positive=True,
+                                  description="the windmill speed the run-down ends at (transient)"),
 }
 
 #: Poisson's ratio when a layout gives none: steels and titanium alloys are 0.29-0.33.
@@ -126,6 +130,8 @@ EXPLICIT_ROTOR_SCHEMA = {
     "operating_speed_rad_s": ROTOR_SCHEMA["operating_speed_rad_s"],
     "lp_shaft_torque_Nm": ROTOR_SCHEMA["lp_shaft_torque_Nm"],
     "idle_speed_rad_s": ROTOR_SCHEMA["idle_speed_rad_s"],
+    "windmill_band_rad_s": ROTOR_SCHEMA["windmill_band_rad_s"],
+    "windmill_speed_rad_s": ROTOR_SCHEMA["windmill_speed_rad_s"],
     "fan_at": Field(kind="str", description='station of the fan disk: "<segment>.start" or "<segment>.end"'),
     "element": MESH_SCHEMA["element"],
     "segment": TableList(SEGMENT_SCHEMA, description="shaft segments, aft to fore", min_items=1),
@@ -294,6 +300,15 @@ class Architecture:
     @property
     def idle_speed_rad_s(self) -> float | None:
         return self.data["rotor"].get("idle_speed_rad_s")
+
+    @property
+    def windmill_band_rad_s(self) -> tuple | None:
+        band = self.data["rotor"].get("windmill_band_rad_s")
+        return tuple(band) if band else None
+
+    @property
+    def windmill_speed_rad_s(self) -> float | None:
+        return self.data["rotor"].get("windmill_speed_rad_s")
 
     def variables(self, model: str = "fe") -> tuple:
         """The design variables of this layout (``reduced``: the seven of the thesis model)."""

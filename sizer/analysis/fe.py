@@ -86,6 +86,65 @@ class CriticalSpeedResult:
 
 
 @dataclass(frozen=True)
+class DampedCritical:
+    """A synchronous critical speed with the bearing dampers: where a damped whirl frequency
+    equals the spin, its damping ratio and log decrement (None when the mode is overdamped)."""
+
+    whirl: str
+    index: int
+    undamped_speed_rad_s: float
+    speed_rad_s: float | None
+    damping_ratio: float | None
+
+    @property
+    def log_decrement(self) -> float | None:
+        z = self.damping_ratio
+        return None if z is None else float(2 * np.pi * z / np.sqrt(max(1e-12, 1 - z * z)))
+
+    def to_dict(self) -> dict:
+        return {"whirl": self.whirl, "index": self.index, "undamped_speed_rad_s": self.undamped_speed_rad_s,
+                "speed_rad_s": self.speed_rad_s, "damping_ratio": self.damping_ratio,
+                "log_decrement": self.log_decrement}
+
+
+@dataclass(frozen=True)
+class CrossedCritical:
+    """A forward critical the rotor runs through between redline and the windmill speed.
+
+    amplification_factor : API 684 half-power AF of the damped fan-orbit response (None:
+        undamped, or no half-power points: heavily damped)
+    required_margin, actual_margin : API 684's separation margin for that AF and the
+        critical's distance from the windmill band, fractions of the band edge on its side
+    """
+
+    index: int
+    speed_rad_s: float
+    damping_ratio: float | None
+    amplification_factor: float | None
+    peak_speed_rad_s: float
+    side: str
+    required_margin: float
+    actual_margin: float | None
+
+    def to_dict(self) -> dict:
+        return {k: getattr(self, k) for k in ("index", "speed_rad_s", "damping_ratio", "amplification_factor",
+                                                "peak_speed_rad_s", "side", "required_margin", "actual_margin")}
+
+
+@dataclass(frozen=True)
+class WindmillLoads:
+    """The damped response over the windmill band: each maximum and the speed it occurs at."""
+
+    band_rad_s: tuple
+    speeds_rad_s: np.ndarray = field(repr=False)
+    maxima: dict = field(default_factory=dict)      # name -> (value SI, speed rad/s)
+
+    def to_dict(self) -> dict:
+        return {"band_rad_s": list(self.band_rad_s), "points": int(self.speeds_rad_s.size),
+                **{k: {"value": v, "speed_rad_s": w} for k, (v, w) in self.maxima.items()}}
+
+
+@dataclass(frozen=True)
 class StationProfile:
     """Internal loads along the shaft at every element end (z repeats at shared nodes)."""
 
@@ -121,6 +180,10 @@ class FEAnalysisResult:
     profile: StationProfile = field(repr=False)
     node_z_m: np.ndarray = field(repr=False)
     response_vector: np.ndarray = field(repr=False)
+    damped_criticals: list = field(default_factory=list)
+    crossed_criticals: list = field(default_factory=list)
+    windmill: WindmillLoads | None = None
+    intact_critical_speeds: list = field(default_factory=list)
 
     model = "fe"
 
@@ -182,6 +245,10 @@ class FEAnalysisResult:
             "stress": {n: {"max_bending_moment_Nm": s.max_bending_moment_Nm, "max_shear_N": s.max_shear_N,
                            "max_von_mises_Pa": s.max_von_mises_Pa, "at_m": s.at_m, "torque_Nm": s.torque_Nm}
                        for n, s in self.stress.items()},
+            "damped_critical_speeds": [d.to_dict() for d in self.damped_criticals],
+            "crossed_critical_speeds": [c.to_dict() for c in self.crossed_criticals],
+            "windmill": self.windmill.to_dict() if self.windmill is not None else None,
+            "intact_critical_speeds": [c.to_dict() for c in self.intact_critical_speeds],
         }
 
     def to_series(self):
@@ -339,7 +406,8 @@ def steady_outputs(rotor: RotorModel, mats, omega, q):
 
 
 def analyze_fe(architecture, rotor: RotorModel | None = None, ceiling_rad_s: float | None = None,
-               speed_rad_s: float | None = None) -> FEAnalysisResult:
+               speed_rad_s: float | None = None, windmill_band_rad_s=None, windmill_speed_rad_s=None,
+               extras: bool = True) -> FEAnalysisResult:
     """Analyse a layout (or ``rotor``, e.g. a sized one) on the FE model at its FBO speed.
 
     Parameters
@@ -348,6 +416,12 @@ def analyze_fe(architecture, rotor: RotorModel | None = None, ceiling_rad_s: flo
     rotor : the FE rotor to analyse [SI]; default ``architecture.rotor``
     ceiling_rad_s : highest critical speed searched (default 2 x the FBO speed) [rad/s]
     speed_rad_s : response speed (default the FBO speed) [rad/s]
+    windmill_band_rad_s : (lo, hi) for the windmilling loads [rad/s]; default the layout's
+        ``rotor.windmill_band_rad_s``
+    windmill_speed_rad_s : where the run-down ends; the forward criticals between it and redline
+        are the crossed ones [rad/s]; default the layout's ``rotor.windmill_speed_rad_s`` (else 0)
+    extras : the damped criticals, crossings, windmill loads and intact criticals (the sizing's
+        inner checks switch them off for speed)
     """
     rotor = rotor or architecture.rotor
     name = architecture.name if hasattr(architecture, "name") else str(architecture)
@@ -361,6 +435,21 @@ def analyze_fe(architecture, rotor: RotorModel | None = None, ceiling_rad_s: flo
     bearings, mounts, stress, profile = steady_outputs(rotor, mats, omega, q)
     fan = rotor.fan
     f = mats.fan_dof
+    damped, crossed, windmill, intact = [], [], None, []
+    if extras:
+        band = windmill_band_rad_s if windmill_band_rad_s is not None else getattr(architecture,
+                                                                                  "windmill_band_rad_s", None)
+        w_end = windmill_speed_rad_s if windmill_speed_rad_s is not None else (
+            getattr(architecture, "windmill_speed_rad_s", None) or 0.0)
+        damped = damped_criticals(mats, criticals)
+        crossed = crossed_criticals(rotor, mats, criticals, damped, omega, w_end, band)
+        if band is not None:
+            windmill = windmill_loads(rotor, mats, band)
+        stiff = {b.name: b.intact_stiffness_N_per_m for b in rotor.bearings if b.intact_stiffness_N_per_m is not None}
+        if stiff:
+            mi = assemble(rotor, bearing_stiffness=stiff)
+            intact = [CriticalSpeedResult(c.speed_rad_s, c.whirl, c.index, c.speed_rad_s / omega, c.mode)
+                      for c in fe_modes.critical_speeds(mi.K, mi.M, mi.P, mi.fan_dof, ceiling)]
     return FEAnalysisResult(
         architecture=name, rotor=rotor, operating_speed_rad_s=omega, ceiling_rad_s=ceiling, critical_speeds=criticals,
         fan_mass_kg=float(fan.mass_kg), fan_polar_inertia_kg_m2=float(fan.polar_inertia_kg_m2),
@@ -368,8 +457,69 @@ def analyze_fe(architecture, rotor: RotorModel | None = None, ceiling_rad_s: flo
         shaft_mass_kg=float(rotor.shaft_mass_kg()), unbalance_force_N=float(fe_response.unbalance_force_N(rotor, omega)),
         displacement_m=float(q[f].real), tilt_rad=float(q[f + 1].real), orbit_m=float(abs(q[f])),
         tilt_amplitude_rad=float(abs(q[f + 1])), bearings=bearings, mounts=mounts, stress=stress, profile=profile,
-        node_z_m=rotor.node_z(), response_vector=q,
+        node_z_m=rotor.node_z(), response_vector=q, damped_criticals=damped, crossed_criticals=crossed,
+        windmill=windmill, intact_critical_speeds=intact,
     )
+
+
+def damped_criticals(mats, criticals) -> list:
+    """Each synchronous critical with the dampers (undamped rotor: the same speed, zeta = 0)."""
+    if not np.any(np.asarray(mats.C) != 0):
+        return [DampedCritical(c.whirl, c.index, c.speed_rad_s, c.speed_rad_s, 0.0) for c in criticals]
+    out = []
+    for c in criticals:
+        speed, zeta = fe_modes.damped_synchronous_mode(mats.K, mats.M, mats.P, mats.C, c.speed_rad_s, c.whirl)
+        out.append(DampedCritical(c.whirl, c.index, c.speed_rad_s, speed, zeta))
+    return out
+
+
+def crossed_criticals(rotor, mats, criticals, damped, redline, windmill_speed, band) -> list:
+    """The forward criticals between the windmill speed and redline: their damping, API 684
+    amplification factor (half-power points of the damped fan orbit) and separation margins
+    from the windmill band (required by API 684 for that AF, and actual)."""
+    out = []
+    by = {(d.whirl, d.index): d for d in damped}
+    for c in criticals:
+        if c.whirl != "forward" or not (windmill_speed < c.speed_rad_s < redline):
+            continue
+        d = by.get(("forward", c.index))
+        zeta = d.damping_ratio if d is not None else None
+        peak_speed, af = c.speed_rad_s, None
+        if zeta:
+            centre = d.speed_rad_s or c.speed_rad_s
+            speeds = np.linspace(0.6 * centre, 1.4 * centre, 801)
+            orbit = np.array([abs(fe_response.solve_response(rotor, mats, w)[mats.fan_dof]) for w in speeds])
+            af, peak_speed, _, _ = fe_modes.half_power_amplification(speeds, orbit)
+        if band is not None:
+            lo, hi = band
+            side = "below" if c.speed_rad_s < 0.5 * (lo + hi) else "above"
+            actual = (lo - c.speed_rad_s) / lo if side == "below" else (c.speed_rad_s - hi) / hi
+        else:
+            side, actual = "below", None
+        required = fe_modes.api684_required_margin(af if zeta else float("inf"), above=side == "above")
+        out.append(CrossedCritical(c.index, c.speed_rad_s, zeta, af, peak_speed, side, required, actual))
+    return out
+
+
+def windmill_loads(rotor, mats, band, points: int = 61) -> WindmillLoads:
+    """Maxima of the damped response over the windmill band on a grid of ``points`` speeds."""
+    speeds = np.linspace(band[0], band[1], points)
+    curve = response_curve(rotor, "", speeds)
+    maxima = {}
+
+    def keep(name, values):
+        k = int(np.argmax(values))
+        maxima[name] = (float(values[k]), float(speeds[k]))
+
+    keep("fan_orbit_m", curve.orbit_m)
+    keep("fan_tilt_rad", curve.tilt_rad)
+    for name, v in curve.bearing_force_N.items():
+        keep(f"bearing_{name}_N", v)
+    for name, v in curve.bearing_deflection_m.items():
+        keep(f"bearing_{name}_deflection_m", v)
+    for name, v in curve.mount_peak_N.items():
+        keep(f"mount_{name}_N", v)
+    return WindmillLoads(tuple(band), speeds, maxima)
 
 
 def campbell_diagram(rotor: RotorModel, name: str, max_speed_rad_s: float, ceiling_rad_s: float, points: int = 121,

@@ -153,3 +153,82 @@ def whirl_modes(K, M, P, C, spin_rad_s, max_frequency_rad_s=None, basis=None) ->
     freq, zeta = freq[keep], zeta[keep]
     order = np.lexsort((np.abs(freq), freq < 0))
     return ModeSet(float(spin_rad_s), freq[order], zeta[order])
+
+
+def damped_mode_near(K, M, P, C, spin_rad_s, phi):
+    """The damped forward whirl mode at ``spin_rad_s`` most like the undamped shape ``phi``
+    (largest MAC of the displacement part): (eigenvalue lambda = sigma + i omega_d, complex
+    displacement shape psi), from (lambda^2 M + lambda (C - i Omega P) + K) psi = 0."""
+    K, M, P, C = (np.asarray(a, dtype=float) for a in (K, M, P, C))
+    n = K.shape[0]
+    Minv = np.linalg.inv(M)
+    A = np.zeros((2 * n, 2 * n), dtype=complex)
+    A[:n, n:] = np.eye(n)
+    A[n:, :n] = -Minv @ K
+    A[n:, n:] = -Minv @ (C - 1j * spin_rad_s * P)
+    s, vecs = np.linalg.eig(A)
+    forward = np.where(s.imag > 0)[0]
+    phi = np.asarray(phi, dtype=float)
+
+    def mac_c(v):
+        return abs(np.vdot(phi, v)) ** 2 / (np.vdot(phi, phi).real * np.vdot(v, v).real)
+
+    j = max(forward, key=lambda k: mac_c(vecs[:n, k]))
+    return complex(s[j]), vecs[:n, j]
+
+
+def damped_synchronous_mode(K, M, P, C, undamped_speed_rad_s, whirl="forward", basis=None, tol=1e-10,
+                            max_iter=50):
+    """The damped synchronous critical near an undamped one: the spin Omega at which a damped
+    whirl frequency of the chosen direction equals Omega (fixed-point iteration from the undamped
+    critical speed). Returns (speed [rad/s], damping ratio [-]) or (None, None) when no damped
+    mode of that direction stays near it (overdamped)."""
+    sign = 1.0 if whirl == "forward" else -1.0
+    omega = float(undamped_speed_rad_s)
+    zeta = None
+    for _ in range(max_iter):
+        ms = whirl_modes(K, M, P, C, omega, 4.0 * omega, basis)
+        freq = sign * ms.frequency_rad_s
+        candidates = np.where(freq > 0)[0]
+        if candidates.size == 0:
+            return None, None
+        j = candidates[np.argmin(np.abs(freq[candidates] - omega))]
+        new, zeta = float(freq[j]), float(ms.damping_ratio[j])
+        if abs(new - omega) <= tol * omega:
+            return new, zeta
+        omega = new
+    return omega, zeta
+
+
+def half_power_amplification(speeds, amplitude):
+    """API 684's amplification factor from a response curve: N_c / (N_2 - N_1), with N_1 and
+    N_2 the speeds either side of the peak N_c where the amplitude is peak / sqrt(2)
+    (linear interpolation). Returns (AF, N_c, N_1, N_2), or (None, N_c, None, None) when the
+    curve does not fall to half power on both sides within the speeds given."""
+    speeds, amplitude = np.asarray(speeds, float), np.asarray(amplitude, float)
+    k = int(np.argmax(amplitude))
+    peak = amplitude[k]
+    level = peak / np.sqrt(2.0)
+
+    def crossing(indices):
+        for i, j in zip(indices[:-1], indices[1:]):
+            if amplitude[j] <= level <= amplitude[i]:
+                f = (amplitude[i] - level) / (amplitude[i] - amplitude[j])
+                return speeds[i] + f * (speeds[j] - speeds[i])
+        return None
+
+    n1 = crossing(list(range(k, -1, -1)))
+    n2 = crossing(list(range(k, len(speeds))))
+    if n1 is None or n2 is None or n2 <= n1:
+        return None, float(speeds[k]), None, None
+    return float(speeds[k] / (n2 - n1)), float(speeds[k]), float(n1), float(n2)
+
+
+def api684_required_margin(amplification, above=False):
+    """Separation margin API 684 (API 617 8th ed., 4.8.2) asks of a critical with this
+    amplification factor, as a fraction: none below AF 2.5; 0.17 (1 - 1/(AF - 1.5)) for a
+    critical below the operating range, 0.10 + 0.17 (1 - 1/(AF - 1.5)) above it (at most 0.26)."""
+    if amplification is None or amplification < 2.5:
+        return 0.0
+    sm = 0.17 * (1.0 - 1.0 / (amplification - 1.5))
+    return min(0.10 + sm, 0.26) if above else sm
