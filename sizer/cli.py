@@ -247,6 +247,80 @@ def _cmd_whatif(args) -> int:
     return EXIT_OK
 
 
+def load_design(path, architecture) -> dict:
+    """The design of a ``sizer size --json`` result file (InputError naming the file otherwise)."""
+    p = Path(path)
+    try:
+        data = json.loads(p.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise InputError(p, allowed="no such file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(p, allowed=f"cannot be read ({exc})") from None
+    except json.JSONDecodeError as exc:
+        raise InputError(p, allowed=f"not JSON ({exc.msg}, line {exc.lineno}); expected the output of "
+                         "sizer size --json") from None
+    design = data.get("design") if isinstance(data, dict) else None
+    if not isinstance(design, dict):
+        status = data.get("status") if isinstance(data, dict) else None
+        raise InputError(p, "design", allowed="missing" + (f" (the sizing's status is {status!r})" if status else "")
+                         + "; expected the output of sizer size --json with an optimal design", has_value=False)
+    names = {v.name for v in architecture.variables("fe")}
+    unknown = [k for k in design if k not in names and not k.endswith("_inner_radius_m")]
+    if unknown:
+        raise InputError(p, f"design.{unknown[0]}", allowed=f"not a design variable of {architecture.name}; its "
+                         f"variables are: {', '.join(sorted(names))}", has_value=False)
+    for k, v in design.items():
+        if not isinstance(v, (int, float)) or isinstance(v, bool) or not v == v or v in (float("inf"), float("-inf")):
+            raise InputError(p, f"design.{k}", v, "a finite number (SI)")
+    return {k: float(v) for k, v in design.items() if k in names}
+
+
+def _cmd_transient(args) -> int:
+    from .architecture import load_architecture
+    from .constraints import load_constraints
+    from .design import apply_design
+    from .reports.text import transient_report
+    from .transient import event_from_constraints, simulate
+
+    out = _check_output(args.output) if args.output else None
+    cons_over, arch_over = _split_overrides(args.set)
+    arch = load_architecture(args.architecture, arch_over)
+    cons = load_constraints(args.constraints, cons_over) if args.constraints else None
+    if cons is None and cons_over:
+        raise InputError("--set", next(iter(cons_over)), allowed="a constraint-file key needs -c CONS.toml",
+                         has_value=False)
+    rotor = arch.rotor
+    if args.design:
+        rotor = apply_design(rotor, arch.variables("fe"), load_design(args.design, arch))
+    if args.duration is not None and not 0 < args.duration <= 600:
+        raise InputError("--duration", "duration", args.duration, "seconds, > 0 and <= 600")
+    event = event_from_constraints(arch, cons, constant_speed=args.constant_speed, duration_s=args.duration)
+    result = simulate(arch, rotor=rotor, event=event, check_convergence=not args.no_check)
+    if args.plots:
+        from .reports._atomic import check_output_path
+
+        folder = Path(args.plots)
+        if folder.exists() and not folder.is_dir():
+            raise InputError(folder, allowed="--plots needs a folder, and this is a file")
+        png = check_output_path(folder / f"{Path(args.architecture).stem}_transient.png", "plot")
+        result.plot(png)
+        if not args.json:
+            print(f"plots: {png}", file=sys.stderr)
+    if out is not None:
+        from .reports.excel.transient import write_transient_workbook
+        from .studies.trade import provenance
+
+        write_transient_workbook(result, out, arch, cons, provenance([arch], [cons] if cons else []))
+    if args.json:
+        print_json(result.to_dict())
+    else:
+        print(transient_report(result))
+        if out is not None:
+            print(f"\nWorkbook: {out}")
+    exceeded = [k for k, v in event.limits.items() if k in result.peaks and result.peaks[k]["value"] > v * (1 + 1e-9)]
+    return EXIT_INFEASIBLE if exceeded else EXIT_OK
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="sizer", description="Fan blade-off sizing of turbofan LP-rotor architectures.")
     from . import __version__
@@ -315,6 +389,23 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=int, default=1, metavar="N", help="processes to run the points in")
     p.add_argument("--json", action="store_true", help='print {"varied": [...], "points": [...]}')
     p.set_defaults(func=_cmd_whatif)
+
+    p = sub.add_parser("transient", help="simulate the blade-off event: release, fuse, run-down, windmilling",
+                       description="Exit codes: 0 done, 2 bad input, 3 a [transient.limits] peak exceeded.")
+    p.add_argument("architecture", help="layout file")
+    p.add_argument("-c", "--constraints", help="constraint file: its [transient] table sets the event and limits")
+    p.add_argument("--design", metavar="RESULT.json", help="the design of a sizer size --json result")
+    p.add_argument("--duration", type=float, metavar="S", help="simulated seconds (default 15, or the set's)")
+    p.add_argument("--constant-speed", action="store_true",
+                   help="stay at redline with the fuse already broken (the sudden-release case)")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a key, as for sizer size")
+    p.add_argument("--no-check", action="store_true", help="skip the convergence re-run (twice the modes, half "
+                                                            "the step)")
+    p.add_argument("--json", action="store_true", help="peaks, steady_redline, crossing peaks and a decimated "
+                                                       "history as JSON")
+    p.add_argument("--plots", metavar="DIR", help="write <layout>_transient.png here")
+    p.add_argument("-o", "--output", metavar="OUT.xlsx", help="also write a workbook (Transient, Inputs)")
+    p.set_defaults(func=_cmd_transient)
     return parser
 
 

@@ -254,3 +254,45 @@ def plot_bending_moment(result, path=None):
     ax2.set_xlabel("z along the shaft [m] (dashed: bearings; dotted: each segment's maximum)")
     ax1.set_title(f"Internal loads at the FBO speed, {result.architecture} (FE rotor)")
     return _save(fig, path)
+
+
+def plot_transient(result, path=None):
+    """The blade-off event: loads and speed against time, the fan-centre orbit, and the loads
+    against speed with the forward critical speeds marked."""
+    h = {k: np.asarray(v) for k, v in result.history.items()}
+    fig = plt.figure(figsize=(13, 9), constrained_layout=True)
+    grid = fig.add_gridspec(2, 2)
+    ax_t = fig.add_subplot(grid[0, :])
+    ax_o = fig.add_subplot(grid[1, 0])
+    ax_w = fig.add_subplot(grid[1, 1])
+    t = h["t_s"]
+    for key in sorted(k for k in h if (k.startswith("bearing_") and k.endswith("_N")) or k.startswith("mount_")):
+        ax_t.plot(t, h[key] / 1e3, lw=0.8, label=key)
+        ax_w.plot(h["speed_rad_s"], h[key] / 1e3, lw=0.6, label=key)
+    ax_t.set_xlabel("time after the release [s]")
+    ax_t.set_ylabel("load amplitude [kN]")
+    ax_t.set_yscale("log")
+    ax_t.grid(True, which="both", alpha=0.3)
+    if result.fuse_break_time_s is not None:
+        ax_t.axvline(result.fuse_break_time_s, color="k", ls=":", lw=1,
+                     label=f"fuse breaks ({result.fuse_break_time_s * 1e3:.2f} ms)")
+    ax_t.legend(loc="upper right", fontsize=8, ncol=3)
+    twin = ax_t.twinx()
+    twin.plot(t, h["speed_rad_s"], color="tab:green", lw=1.5)
+    twin.set_ylabel("speed [rad/s]", color="tab:green")
+    ax_t.set_title(f"Blade-off transient, {result.architecture}")
+    ax_o.plot(h["fan_x_m"] * 1e3, h["fan_y_m"] * 1e3, lw=0.5, color="tab:blue")
+    ax_o.set_aspect("equal")
+    ax_o.set_xlabel("fan centre x [mm]")
+    ax_o.set_ylabel("fan centre y [mm]")
+    ax_o.set_title("fan-centre orbit")
+    ax_o.grid(True, alpha=0.3)
+    for i, wc in enumerate(result.critical_speeds_rad_s):
+        ax_w.axvline(wc, color="tab:red", ls="--", lw=1, label="forward critical speed" if i == 0 else None)
+    ax_w.set_xlabel("speed [rad/s] (the run-down goes right to left)")
+    ax_w.set_ylabel("load amplitude [kN]")
+    ax_w.set_yscale("log")
+    ax_w.grid(True, which="both", alpha=0.3)
+    ax_w.legend(loc="upper left", fontsize=8)
+    ax_w.set_title("loads against speed")
+    return _save(fig, path)

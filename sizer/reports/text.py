@@ -313,3 +313,57 @@ def whatif_report(study, path) -> str:
         lines.append("")
         lines.append(f"Workbook: {path}")
     return "\n".join(lines)
+
+
+def transient_report(result) -> str:
+    """The ``sizer transient`` table: the event, its peaks, the crossing and the steady state."""
+    r = result
+    ev = r.event
+    prof = ev.profile
+    if prof.kind == "constant":
+        what = f"constant speed {prof.initial_rad_s:.2f} rad/s"
+    elif prof.kind == "exponential":
+        what = (f"run-down {prof.initial_rad_s:.1f} -> {prof.final_rad_s:.1f} rad/s, exponential, "
+                f"tau = {prof.time_constant_s:g} s")
+    else:
+        what = f"run-down from a table, {prof.initial_rad_s:.1f} -> {prof.final_rad_s:.1f} rad/s"
+    lines = [f"{r.architecture}: blade-off transient, {ev.duration_s:g} s ({what})", ""]
+    release = "a step at t = 0" if ev.release_time_s <= 0 else f"over {ev.release_time_s * 1e3:g} ms"
+    lines.append(f"  release                                  {release}")
+    fuse = r.fuse_state + (f" at t = {r.fuse_break_time_s * 1e3:.3f} ms" if r.fuse_break_time_s is not None else "")
+    lines.append(f"  front-bearing fuse                       {fuse}")
+    step = f", step {r.step_s * 1e3:.2f} ms" if getattr(r, "step_s", None) else ""
+    lines.append(f"  model                                    {r.modes} dynamic modes up to {r.cutoff_rad_s:,.0f} rad/s "
+                 f"+ quasi-static correction; {getattr(r, 'integrator', 'exponential')} integrator{step}")
+    if r.convergence:
+        c = r.convergence
+        lines.append(f"  convergence                              peaks move {100 * c['max_relative_change_of_peaks']:.3g} % "
+                     f"with {c['modes']} modes and half the step")
+    lines.append(f"  wall time                                {r.wall_time_s:.2f} s")
+    lines.append("")
+    lines.append(f"  {'peak':<30} {'value':>12} {'unit':>5} {'at t [s]':>10} {'speed [rad/s]':>14} "
+                 f"{'steady at redline':>18} {'ratio':>7}")
+    for key, pk in r.peaks.items():
+        unit, f = ("mm", 1e3) if key.endswith("_m") else ("kN", 1e-3)
+        steady = r.steady_redline.get(key)
+        ratio = f"{pk['value'] / steady:.2f}" if steady else "-"
+        lines.append(f"  {key:<30} {pk['value'] * f:>12,.2f} {unit:>5} {pk['time_s']:>10.4f} {pk['speed_rad_s']:>14.1f} "
+                     f"{steady * f if steady else float('nan'):>18,.2f} {ratio:>7}")
+    for cross in r.crossing_peaks:
+        lo, hi = cross["window_rad_s"]
+        lines.append("")
+        lines.append(f"  crossing the forward critical at {cross['critical_rad_s']:.1f} rad/s (speeds {lo:.0f}-{hi:.0f} rad/s):")
+        for key, pk in cross["peaks"].items():
+            unit, f = ("mm", 1e3) if key.endswith("_m") else ("kN", 1e-3)
+            lines.append(f"  {key:<30} {pk['value'] * f:>12,.2f} {unit:>5} {pk['time_s']:>10.4f} {pk['speed_rad_s']:>14.1f}")
+    if r.event.limits:
+        lines.append("")
+        lines.append("  transient limits:")
+        for key, limit in r.event.limits.items():
+            pk = r.peaks.get(key)
+            if pk is None:
+                continue
+            unit, f = ("mm", 1e3) if key.endswith("_m") else ("kN", 1e-3)
+            ok = "ok" if pk["value"] <= limit * (1 + 1e-9) else "EXCEEDED"
+            lines.append(f"  {key:<30} {pk['value'] * f:>12,.2f} <= {limit * f:,.2f} {unit}  {ok}")
+    return "\n".join(lines)

@@ -38,6 +38,7 @@ def write_inputs(wb, architectures, constraint_sets, provenance):
     r += 1
     for arch in architectures:
         for key, value, unit in arch.inputs_table():
+            value = str(value) if isinstance(value, (list, tuple)) else value
             for j, v in enumerate((arch.source, arch.name, key, value, unit)):
                 ws.cell(row=r, column=1 + j, value=v)
             r += 1

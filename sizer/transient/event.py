@@ -1,0 +1,166 @@
+"""What happens at a blade-off, in time: the speed profile and the event's parameters.
+
+1. balanced running at redline (the rotor centred, at rest in its whirl coordinates);
+2. at t = 0 the blade leaves: the unbalance m eps rises from 0 to its full value, in a step or
+   over ``release_time_s`` (a smooth ramp);
+3. the front-bearing fuse breaks when its load passes the layout's fuse rating: the support
+   stiffness drops from the intact to the post-fuse value;
+4. the speed runs down from redline to the windmill speed: an exponential with a time
+   constant, Omega(t) = Omega_w + (Omega_0 - Omega_w) exp(-t / tau), or a table (t, Omega);
+5. windmilling goes on at the windmill speed.
+
+The constraint file's ``[transient]`` table sets these; without one, the defaults below.
+"""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+
+#: run-down time constant when nothing is given: the fan of a high-bypass engine loses most of
+#: its speed within 10-15 s of the shutdown that follows the release (CS-E 810's 15 s);
+#: tau = 3 s takes it 95 % of the way in 9 s
+DEFAULT_TIME_CONSTANT_S = 3.0
+#: the windmill speed as a fraction of redline when neither the set nor the layout gives one:
+#: about 25 % N1 (Walsh & Fletcher: 20 % at Mach 0.4, 33 % at Mach 0.8)
+DEFAULT_WINDMILL_FRACTION = 0.25
+DEFAULT_DURATION_S = 15.0
+
+
+@dataclass(frozen=True)
+class SpeedProfile:
+    """Spin speed against time: an exponential run-down or a table (linear between points).
+
+    kind : "constant" | "exponential" | "table"
+    """
+
+    kind: str
+    initial_rad_s: float
+    final_rad_s: float
+    time_constant_s: float = DEFAULT_TIME_CONSTANT_S
+    table_t_s: tuple = ()
+    table_speed_rad_s: tuple = ()
+
+    def speed(self, t):
+        t = np.asarray(t, dtype=float)
+        if self.kind == "constant":
+            return np.full_like(t, self.initial_rad_s)
+        if self.kind == "exponential":
+            return self.final_rad_s + (self.initial_rad_s - self.final_rad_s) * np.exp(-t / self.time_constant_s)
+        return np.interp(t, self.table_t_s, self.table_speed_rad_s)
+
+    def acceleration(self, t):
+        t = np.asarray(t, dtype=float)
+        if self.kind == "constant":
+            return np.zeros_like(t)
+        if self.kind == "exponential":
+            return -(self.initial_rad_s - self.final_rad_s) / self.time_constant_s * np.exp(-t / self.time_constant_s)
+        slopes = np.diff(self.table_speed_rad_s) / np.diff(self.table_t_s)
+        idx = np.clip(np.searchsorted(self.table_t_s, t, side="right") - 1, 0, len(slopes) - 1)
+        out = slopes[idx]
+        return np.where(t >= self.table_t_s[-1], 0.0, out)
+
+    def theta(self, t):
+        """Rotor angle theta(t) = integral of Omega from 0 [rad] (exact for each kind)."""
+        t = np.asarray(t, dtype=float)
+        if self.kind == "constant":
+            return self.initial_rad_s * t
+        if self.kind == "exponential":
+            w0, wf, tau = self.initial_rad_s, self.final_rad_s, self.time_constant_s
+            return wf * t + (w0 - wf) * tau * (1 - np.exp(-t / tau))
+        tt, ww = np.asarray(self.table_t_s), np.asarray(self.table_speed_rad_s)
+        cum = np.concatenate([[0.0], np.cumsum(0.5 * (ww[1:] + ww[:-1]) * np.diff(tt))])
+        k = np.clip(np.searchsorted(tt, t, side="right") - 1, 0, len(tt) - 1)
+        dt = t - tt[k]
+        slope = np.where(k < len(tt) - 1, (ww[np.minimum(k + 1, len(tt) - 1)] - ww[k]) /
+                         np.where(k < len(tt) - 1, tt[np.minimum(k + 1, len(tt) - 1)] - tt[k], 1.0), 0.0)
+        return cum[k] + ww[k] * dt + 0.5 * slope * dt**2
+
+    def casadi(self, t, theta_state=None):
+        """(Omega, dOmega/dt, theta) as CasADi expressions of time t (the table form takes
+        theta from the ODE state ``theta_state``)."""
+        import casadi as ca
+
+        if self.kind == "constant":
+            return self.initial_rad_s + 0 * t, 0 * t, self.initial_rad_s * t
+        if self.kind == "exponential":
+            w0, wf, tau = self.initial_rad_s, self.final_rad_s, self.time_constant_s
+            e = ca.exp(-t / tau)
+            return wf + (w0 - wf) * e, -(w0 - wf) / tau * e, wf * t + (w0 - wf) * tau * (1 - e)
+        tt = list(self.table_t_s) + [self.table_t_s[-1] + 1e6]
+        ww = list(self.table_speed_rad_s) + [self.table_speed_rad_s[-1]]
+        omega = ca.interpolant("omega_table", "linear", [tt], ww)(t)
+        slopes = list(np.diff(ww) / np.diff(tt)) + [0.0]
+        # the slope is piecewise constant: a zero-order hold on the table's intervals
+        mids = [tt[0]] + [0.5 * (a + b) for a, b in zip(tt[:-1], tt[1:])]
+        hold = ca.interpolant("domega_table", "linear", [mids + [mids[-1] + 1.0]], slopes + [0.0])
+        return omega, hold(t), theta_state
+
+
+@dataclass(frozen=True)
+class TransientEvent:
+    """The parameters of one simulated blade-off event (SI)."""
+
+    profile: SpeedProfile
+    duration_s: float = DEFAULT_DURATION_S
+    release_time_s: float = 0.0
+    fuse: bool = True            # start intact and break at the fuse load (if the layout gives both)
+    limits: dict = field(default_factory=dict)   # [transient.limits]: peak limits by key
+
+    @property
+    def constant_speed(self) -> bool:
+        return self.profile.kind == "constant"
+
+
+TRANSIENT_KEYS = ("windmill_speed_rad_s", "rundown_time_constant_s", "speed_table", "release_time_s", "duration_s")
+
+
+def _read_table(source, path: Path):
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise InputError(source, "transient.speed_table", str(path), f"cannot be read ({exc.strerror})") from None
+    rows = []
+    for k, row in enumerate(csv.reader(text.splitlines())):
+        if not row or row[0].strip().startswith("#"):
+            continue
+        try:
+            rows.append((float(row[0]), float(row[1])))
+        except (ValueError, IndexError):
+            if k == 0:      # a header line
+                continue
+            raise InputError(source, "transient.speed_table", str(path),
+                             f"line {k + 1}: expected two numbers 'time_s, speed_rad_s'") from None
+    t = np.array([r[0] for r in rows])
+    w = np.array([r[1] for r in rows])
+    if len(rows) < 2 or np.any(np.diff(t) <= 0) or t[0] != 0.0 or np.any(w <= 0) or not np.all(np.isfinite(w)):
+        raise InputError(source, "transient.speed_table", str(path), "at least two rows of time_s, speed_rad_s; "
+                         "times increasing from 0, speeds > 0")
+    return tuple(t), tuple(w)
+
+
+def event_from_constraints(architecture, constraints=None, constant_speed: bool = False,
+                           duration_s: float | None = None) -> TransientEvent:
+    """The event for a layout from a constraint set's ``[transient]`` (or the defaults)."""
+    redline = float(architecture.rotor.operating_speed_rad_s)
+    data = dict(constraints.data.get("transient", {})) if constraints is not None else {}
+    limits = dict(data.pop("limits", {}))
+    windmill = data.get("windmill_speed_rad_s") or getattr(architecture, "windmill_speed_rad_s", None) \
+        or DEFAULT_WINDMILL_FRACTION * redline
+    duration = float(duration_s if duration_s is not None else data.get("duration_s", DEFAULT_DURATION_S))
+    if constant_speed:
+        profile = SpeedProfile("constant", redline, redline)
+        return TransientEvent(profile, duration, float(data.get("release_time_s", 0.0)), fuse=False, limits=limits)
+    if "speed_table" in data:
+        base = Path(constraints.source.split(" (with --set")[0]).parent if constraints is not None else Path(".")
+        t, w = _read_table(constraints.source, base / data["speed_table"])
+        profile = SpeedProfile("table", w[0], w[-1], table_t_s=t, table_speed_rad_s=w)
+    else:
+        tau = float(data.get("rundown_time_constant_s", DEFAULT_TIME_CONSTANT_S))
+        profile = SpeedProfile("exponential", redline, float(windmill), tau)
+    return TransientEvent(profile, duration, float(data.get("release_time_s", 0.0)), fuse=True, limits=limits)
