@@ -55,6 +55,12 @@ LIMITS = {
     "fan_tilt_rad": ("rad", "|phi0| at the FBO speed, eq. 120: blade-tip rub from tilt"),
 }
 
+#: [limits.windmill] fixed keys (the bearing and mount keys follow LIMIT_PATTERNS)
+WINDMILL_LIMITS = {
+    "fan_orbit_m": ("m", "largest fan orbit over the windmill band"),
+    "fan_tilt_rad": ("rad", "largest fan tilt over the windmill band"),
+}
+
 STRENGTH = {
     "shaft_a_allowable_stress_Pa": ("Pa", "allowable von Mises stress of part A at the front bearing"),
     "shaft_b_allowable_stress_Pa": ("Pa", "allowable von Mises stress of part B at the front bearing"),
@@ -119,8 +125,14 @@ SCHEMA = {
     "objective": Table({"minimize": Field(kind="str", choices=tuple(OBJECTIVES))}),
     "load_cases": Table({k: Field(kind="str", choices=LOAD_CASE_CHOICES, required=False, default=v)
                          for k, v in LOAD_CASE_DEFAULTS.items()}, required=False),
-    "limits": PatternTable({k: Field(unit=u, description=d, positive=True, required=False)
-                            for k, (u, d) in LIMITS.items()},
+    "limits": PatternTable({**{k: Field(unit=u, description=d, positive=True, required=False)
+                               for k, (u, d) in LIMITS.items()},
+                            "windmill": PatternTable(
+                                {k: Field(unit=u, description=d, positive=True, required=False)
+                                 for k, (u, d) in WINDMILL_LIMITS.items()},
+                                tuple((rx, Field(unit=u, positive=True, description=m), ex)
+                                      for rx, u, m, ex in LIMIT_PATTERNS), required=False,
+                                description="the largest damped response over the windmill band (FE)")},
                            tuple((rx, Field(unit=u, positive=True, description=m), ex)
                                  for rx, u, m, ex in LIMIT_PATTERNS), required=False),
     "critical_speed": Table({
@@ -138,6 +150,29 @@ SCHEMA = {
         "intact_margin": Field(unit="-", nonnegative=True, maximum=1.0, exclusive_maximum=True, required=False,
                                description="FE, intact front support: no critical within this fraction of the "
                                            "idle-to-redline range"),
+        "min_damping_ratio": Field(unit="-", positive=True, maximum=1.0, exclusive_maximum=True, required=False,
+                                   description="FE: damping ratio of every forward critical crossed between "
+                                               "redline and the windmill band, at least"),
+        "api684_margin": Field(kind="bool", required=False,
+                               description="FE: the windmill separation at least API 684's margin for each "
+                                           "crossed critical's amplification factor"),
+    }, required=False),
+    "transient": Table({
+        "windmill_speed_rad_s": Field(unit="rad/s", positive=True, required=False,
+                                      description="speed the run-down ends at (default: the layout's)"),
+        "rundown_time_constant_s": Field(unit="s", positive=True, required=False,
+                                         description="exponential run-down time constant tau"),
+        "speed_table": Field(kind="str", required=False,
+                             description="CSV file (time_s, speed_rad_s) of the run-down, relative to this file"),
+        "release_time_s": Field(unit="s", nonnegative=True, required=False,
+                                description="time over which the unbalance builds up (0: a step)"),
+        "duration_s": Field(unit="s", positive=True, maximum=600.0, required=False,
+                            description="simulated time from the release"),
+        "limits": PatternTable({"fan_orbit_m": Field(unit="m", positive=True, required=False,
+                                                     description="peak fan orbit in the event")},
+                               tuple((rx, Field(unit=u, positive=True, description=m), ex)
+                                     for rx, u, m, ex in LIMIT_PATTERNS), required=False,
+                               description="peak loads of the simulated event (FE sizing)"),
     }, required=False),
     "strength": PatternTable(
         {**{k: Field(unit=u, description=d, positive=True, required=False) for k, (u, d) in STRENGTH.items()},
@@ -195,7 +230,21 @@ class ConstraintSet:
 
     @property
     def limits(self) -> dict:
-        return dict(self.data.get("limits", {}))
+        """Upper limits at the FBO speed (the [limits.windmill] sub-table excluded)."""
+        return {k: v for k, v in self.data.get("limits", {}).items() if k != "windmill"}
+
+    @property
+    def windmill_limits(self) -> dict:
+        """[limits.windmill]: the largest damped response over the windmill band."""
+        return dict(self.data.get("limits", {}).get("windmill", {}))
+
+    @property
+    def transient(self) -> dict:
+        return dict(self.data.get("transient", {}))
+
+    @property
+    def transient_limits(self) -> dict:
+        return dict(self.data.get("transient", {}).get("limits", {}))
 
     @property
     def critical_speed(self) -> dict:

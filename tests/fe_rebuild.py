@@ -183,31 +183,33 @@ class Rebuild:
     # ----------------------------------------------------------------------------- criticals
     def forward_criticals(self, top, points=1500):
         """Forward synchronous critical speeds below ``top``: the poles of the undamped unbalance
-        response, found by a scan of the in-phase fan displacement and bisection on its sign."""
+        response, found by a scan of the in-phase displacement at the fan and at both bearings
+        and bisection on its sign (three places, so a zero of one next to a pole hides nothing)."""
         saved = self.C2
         self.C2 = np.zeros_like(self.C2)
-        fan = 2 * self.fan_node
-
-        def a_fan(w):
-            return self.response(w)[0][fan]
-
+        dofs = [2 * self.fan_node, 0, 2 * self.front_node]
         ws = np.linspace(top / points, top, points)
-        vals = np.array([a_fan(w) for w in ws])
+        vals = np.array([self.response(w)[0][dofs] for w in ws])
         found = []
-        for i in range(points - 1):
-            if np.sign(vals[i]) == np.sign(vals[i + 1]):
-                continue
-            lo, hi, f_lo = ws[i], ws[i + 1], vals[i]
-            for _ in range(60):
-                mid = 0.5 * (lo + hi)
-                fm = a_fan(mid)
-                if np.sign(fm) == np.sign(f_lo):
-                    lo, f_lo = mid, fm
-                else:
-                    hi = mid
-            w = 0.5 * (lo + hi)
-            # a pole, not a zero crossing: the response there dwarfs the response at the scan points
-            if abs(a_fan(w)) > 1e3 * max(abs(vals[i]), abs(vals[i + 1])):
-                found.append(w)
+        for k, dof in enumerate(dofs):
+            def a_at(w, dof=dof):
+                return self.response(w)[0][dof]
+
+            for i in range(points - 1):
+                if np.sign(vals[i, k]) == np.sign(vals[i + 1, k]):
+                    continue
+                lo, hi, f_lo = ws[i], ws[i + 1], vals[i, k]
+                for _ in range(60):
+                    mid = 0.5 * (lo + hi)
+                    fm = a_at(mid)
+                    if np.sign(fm) == np.sign(f_lo):
+                        lo, f_lo = mid, fm
+                    else:
+                        hi = mid
+                w = 0.5 * (lo + hi)
+                # a pole, not a zero crossing: the response there dwarfs the response at the scan points
+                if abs(a_at(w)) > 1e3 * max(abs(vals[i, k]), abs(vals[i + 1, k])):
+                    if not any(abs(w - f) <= 1e-6 * f for f in found):
+                        found.append(w)
         self.C2 = saved
-        return found
+        return sorted(found)

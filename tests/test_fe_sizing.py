@@ -143,13 +143,13 @@ def test_multiplier_is_the_finite_difference(shipped, engine, cset, key):
     (row,) = [c for c in res.constraints if c.limit_key == key]
     assert row.active and row.multiplier != 0.0
     section, name = key.split(".")
-    h = 2e-3 * row.limit
+    h = 5e-4 * row.limit      # small enough that the active set stays the same
     values = []
     for sign in (-1, 1):
         data = copy.deepcopy(dict(cons.data))
         data[section] = dict(data[section], **{name: row.limit + sign * h})
         moved = constraints_from_dict(data, source="fd", default_name=cons.name)
-        r = size(arch, moved, starts=1, warm_start=None)
+        r = size(arch, moved, starts=1, warm_start=res)     # the same local optimum, moved
         assert r.optimal
         values.append(r.objective_value)
     slope = (values[1] - values[0]) / (2 * h)
@@ -196,7 +196,8 @@ def test_wrong_mode_is_caught(repo_root, nsa_architectures):
 
 def test_wrong_mode_start_is_retracked(repo_root, nsa_architectures):
     """Started with the wrong mode, the driver re-seeds the modes from a dense solve and ends
-    with a verified optimum equal to the one from a right start."""
+    with a verified optimum no worse than the one from a right start (the windmill rows give
+    this set two local optima, 163.5 and 169.7 kN; the re-seeded path may reach either)."""
     arch = nsa_architectures["NSA-1HPT"]
     cons = load_constraints(repo_root / "constraints" / "windmill_below.toml")
     params, nlp = _branch_and_nlp(arch, cons)
@@ -209,10 +210,10 @@ def test_wrong_mode_start_is_retracked(repo_root, nsa_architectures):
     x0[i_s] = state.forward[2]
     phi = state.forward_modes[:, 2] / nlp.dof_scale
     x0[sl] = phi * np.sqrt(nlp.n / np.dot(phi, phi))
-    run.attempt("cold", x0)
+    run.cold(x0)
     assert run.verified, [r[2]["failures"] for r in run.rejected]
     right = size(arch, cons, starts=1)
-    assert run.best[4] == pytest.approx(right.objective_value, rel=1e-6)
+    assert run.best[4] <= right.objective_value * (1 + 1e-6)
     if run.rejected:
         assert any(kind == "re-tracked" for kind, _ in run.attempts)
 

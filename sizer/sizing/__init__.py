@@ -25,7 +25,7 @@ class ProblemCache:
 
 
 def size(architecture, constraints, starts: int = 4, cache: ProblemCache | None = None, warm_start=None,
-         model: str = "fe") -> SizingResult:
+         model: str = "fe", transient: bool = True) -> SizingResult:
     """Size one layout against one constraint set.
 
     Parameters
@@ -36,6 +36,8 @@ def size(architecture, constraints, starts: int = 4, cache: ProblemCache | None 
     cache : reuse NLPs across calls (sweeps)
     warm_start : a previous result on the same NLP structure
     model : "fe" (default) or "reduced"
+    transient : FE: simulate the optimum through the set's blade-off event and report its peaks
+        (``SizingResult.transient``); with ``[transient.limits]`` always (they are constraints)
 
     Returns
     -------
@@ -46,7 +48,8 @@ def size(architecture, constraints, starts: int = 4, cache: ProblemCache | None 
     cache = cache or ProblemCache()
     if model == "reduced":
         return size_reduced(architecture, constraints, starts=starts, cache=cache.reduced, warm_start=warm_start)
-    return size_fe(architecture, constraints, starts=starts, cache=cache.fe, warm_start=warm_start)
+    return size_fe(architecture, constraints, starts=starts, cache=cache.fe, warm_start=warm_start,
+                   transient=transient)
 
 
 __all__ = ["ConstraintResult", "MODELS", "ProblemCache", "SizingResult", "size", "size_fe", "size_reduced"]

@@ -32,11 +32,16 @@ from ..design import apply_design
 from ..model.fe import modes as fe_modes
 from ..model.fe import response as fe_response
 from ..model.fe.rotor import MountLayout, Point, RotorModel, assemble
-from .fe_rows import (Branch, FEContext, build_rows, exclusion_bands, objective_residuals, objective_value,
+from .fe_rows import (Branch, FEContext, build_rows, crossed_criticals, exclusion_bands, objective_residuals, objective_value,
                       tracked_counts)
 from .problem import IPOPT_OPTIONS, WARM_START_OPTIONS, RawSolution
 
 #: a converging FE solve takes 20-110 iterations; one that runs past 200 is a start that failed
+#: speeds of the windmill band at which the NLP evaluates the response (the edges included); the
+#: verification checks a fine grid and moves the nearest of these where a maximum escapes
+WINDMILL_GRID = 7
+WINDMILL_CHECK_POINTS = 61
+
 FE_IPOPT_OPTIONS = dict(IPOPT_OPTIONS, **{"ipopt.tol": 1e-9, "ipopt.acceptable_tol": 1e-9,
                                           "ipopt.mu_strategy": "adaptive", "ipopt.max_iter": 200})
 #: warm starts begin near the solution: a monotone barrier from a small mu
@@ -121,6 +126,10 @@ def solve_parameters(architecture, constraints: ConstraintSet, rows) -> dict:
     out.setdefault("over_torque_factor", 1.0)
     if "max_fraction_of_redline" in crit:
         out["max_fraction_of_redline"] = float(crit["max_fraction_of_redline"])
+    if "min_damping_ratio" in crit:
+        out["min_damping_ratio"] = float(crit["min_damping_ratio"])
+    if crit.get("api684_margin"):
+        out["api684_margin"] = 0.0          # the row compares separation minus API 684's margin with 0
     band = crit.get("windmill_band_rad_s", [1.0, 1.0])
     out["windmill_low_rad_s"], out["windmill_high_rad_s"] = float(band[0]), float(band[1])
     out["windmill_separation"] = float(crit.get("windmill_separation", 0.0))
@@ -135,7 +144,40 @@ def solve_parameters(architecture, constraints: ConstraintSet, rows) -> dict:
     for i, s in enumerate(rotor.segments):
         out[f"bore_{i}"] = float(s.outer_radius_m)
         out[f"wall_scale_{i}"] = float(s.outer_radius_m - s.inner_radius_m)
+    if constraints.windmill_limits:
+        out.update({f"windmill.{k}": float(v) for k, v in constraints.windmill_limits.items()})
+        for i, w in enumerate(np.linspace(float(band[0]), float(band[1]), WINDMILL_GRID)):
+            out[f"windmill_grid_{i}"] = float(w)
+    for k, v in constraints.transient_limits.items():
+        out[f"transient.{k}"] = float(v)
+        out[f"transient_beta.{k}"] = 1.0
     return out
+
+
+#: structural loss factor of the response at a crossed critical in the transient surrogate: the
+#: response stays finite on an undamped rotor (the surrogate's factor absorbs the difference)
+CROSSING_LOSS_FACTOR = 1e-2
+
+
+def lossy_response(model, mats, omega, loss_factor) -> np.ndarray:
+    """The synchronous response with structural damping: (K (1 + i eta) - omega^2 (M - P) +
+    i omega C) q = F (numpy)."""
+    re, im = fe_response.dynamic_stiffness_parts(mats, omega)
+    rhs = np.zeros(model.dof_count, dtype=complex)
+    rhs[mats.fan_dof] = fe_response.unbalance_force_N(model, omega)
+    return np.linalg.solve(np.asarray(re, float) + 1j * (np.asarray(im, float) + loss_factor * np.asarray(mats.K,
+                                                                                                      float)), rhs)
+
+
+def lossy_residual(model, mats, omega, q_re, q_im, loss_factor):
+    """D q - F with D = K (1 + i eta) - omega^2 (M - P) + i omega C, in real and imaginary parts."""
+    r_re, r_im = fe_response.response_residual(model, mats, omega, q_re, q_im)
+    return r_re - loss_factor * (mats.K @ q_im), r_im + loss_factor * (mats.K @ q_re)
+
+
+def windmill_grid(params) -> list:
+    """The windmill speeds of the NLP, from the parameters."""
+    return [params[f"windmill_grid_{i}"] for i in range(WINDMILL_GRID) if f"windmill_grid_{i}" in params]
 
 
 # ------------------------------------------------------------------------------ numbers at a design
@@ -151,11 +193,24 @@ class DesignState:
     intact_modes: np.ndarray
     q: np.ndarray
     ctx: FEContext
+    damped_mode: tuple = None        # (lambda, psi) of the damped forward-1 mode, when the spec asks
+
+
+@dataclass(frozen=True)
+class EvalSpec:
+    """What an NLP's rows need from a dense evaluation beyond the common set."""
+
+    crossed: tuple                   # crossed criticals (1-based) of the transient surrogate
+    damped_modes: int                # 1: the damped forward-1 eigenpair
 
 
 def evaluate_design(architecture, variables, design: dict, params: dict, rotor: RotorModel | None = None,
-                    max_modes: int = 8) -> DesignState:
-    """Everything the rows need at ``design``, by dense numpy solves (no NLP variables)."""
+                    max_modes: int = 8, spec: "EvalSpec | None" = None) -> DesignState:
+    """Everything the rows need at ``design``, by dense numpy solves (no NLP variables).
+
+    spec : what an NLP's rows need beyond the common set (:attr:`FESizingNLP.eval_spec`): the
+        responses at the crossed criticals (with structural damping) and the damped forward-1
+        eigenpair"""
     base = rotor if rotor is not None else architecture.rotor
     r = apply_design(base, variables, {k: design[k] for k in (v.name for v in variables) if k in design})
     mats = assemble(r)
@@ -171,8 +226,22 @@ def evaluate_design(architecture, variables, design: dict, params: dict, rotor: 
         intact = np.sqrt(wi2[:max_modes]) / omega
         intact_modes = intact_modes[:, :max_modes]
     q = fe_response.solve_response(r, mats, omega)
-    ctx = FEContext(r, mats, omega, q.real, q.imag, list(fwd), list(intact), params, design)
-    return DesignState(r, mats, fwd, modes[:, :max_modes], intact, intact_modes, q, ctx)
+    wind = []
+    for w in windmill_grid(params):
+        qw = fe_response.solve_response(r, mats, w)
+        wind.append((w, qw.real, qw.imag))
+    cross, damped_mode, dm = [], None, None
+    if spec and spec.crossed:
+        for j in spec.crossed:
+            w = float(fwd[j - 1] * omega)
+            qc = lossy_response(r, mats, w, CROSSING_LOSS_FACTOR)
+            cross.append((w, qc.real, qc.imag))
+    if spec and spec.damped_modes:
+        lam, psi = fe_modes.damped_mode_near(mats.K, mats.M, mats.P, mats.C, float(fwd[0] * omega), modes[:, 0])
+        damped_mode, dm = (lam.real, lam.imag), (lam, psi)
+    ctx = FEContext(r, mats, omega, q.real, q.imag, list(fwd), list(intact), params, design, wind,
+                    [modes[:, j] for j in range(min(max_modes, modes.shape[1]))], cross, damped_mode)
+    return DesignState(r, mats, fwd, modes[:, :max_modes], intact, intact_modes, q, ctx, dm)
 
 
 # ------------------------------------------------------------------------------ the NLP
@@ -201,7 +270,8 @@ def structure_key(architecture, constraints: ConstraintSet, branch: Branch, damp
     scales = nlp_scales(architecture)
     return ("fe", topology_key(architecture.rotor), tuple(v.name for v in architecture.variables("fe")),
             constraints.objective, tuple(sorted(constraints.limits)), tuple(sorted(constraints.strength)),
-            tuple(sorted(constraints.critical_speed)), branch, damped,
+            tuple(sorted(constraints.critical_speed)), tuple(sorted(constraints.windmill_limits)),
+            tuple(sorted(constraints.transient_limits)), branch, damped,
             tuple(tuple(np.round(np.log2(v)).astype(int)) for v in scales.values()))
 
 
@@ -223,6 +293,7 @@ class FESizingNLP:
         self.branch = branch
         self.damped = damped
         self.objective = constraints.objective
+        self.constraints = constraints
         self.variables = architecture.variables("fe")
         self.names = [v.name for v in self.variables]
         ref = architecture.rotor
@@ -240,7 +311,7 @@ class FESizingNLP:
         self.var_scale, self.k_diag, self.dof_scale, self.q_scale = (scales[k] for k in ("var", "k_diag", "dof", "q"))
 
         # ---- symbols
-        nd = len(self.variables)
+        nd = self.nd = len(self.variables)
         x_parts = [ca.SX.sym("d", nd)]
         if self.peak:
             x_parts.append(ca.SX.sym("t", 1))
@@ -255,6 +326,23 @@ class FESizingNLP:
         q_im = ca.SX.sym("q_im", n) if damped else None
         if damped:
             x_parts.append(q_im)
+        self.n_windmill = WINDMILL_GRID if constraints.windmill_limits else 0
+        self.crossed = crossed_criticals(branch) if constraints.transient_limits else []
+        # the response at each windmill grid speed and at each crossed critical, as variables
+        # (complex: the crossing response carries structural damping)
+        extra = [(f"wm{j}", damped) for j in range(self.n_windmill)] + [(f"cr{j}", True) for j in self.crossed]
+        extra_q = []
+        for tag, cplx in extra:
+            qr_j = ca.SX.sym(f"q_{tag}_re", n)
+            qi_j = ca.SX.sym(f"q_{tag}_im", n) if cplx else None
+            x_parts += [qr_j] + ([qi_j] if cplx else [])
+            extra_q.append((qr_j, qi_j))
+        self.extra_blocks = [cplx for _, cplx in extra]
+        # the damped forward-1 eigenpair at its undamped critical speed, when a row reads its damping
+        self.n_damped = 1 if any(r.needs_damped_mode for r in self.rows) else 0
+        if self.n_damped:
+            dmode = [ca.SX.sym("sigma"), ca.SX.sym("omega_d"), ca.SX.sym("psi_re", n), ca.SX.sym("psi_im", n)]
+            x_parts += dmode
         x = ca.vertcat(*x_parts)
         p = ca.SX.sym("p", len(self.p_names))
         pv = {name: p[i] for i, name in enumerate(self.p_names)}
@@ -284,7 +372,35 @@ class FESizingNLP:
         eq.append(r_re * resp_scale)
         if damped:
             eq.append(r_im * resp_scale)
-        ctx = FEContext(rotor, mats, omega, qr, qi, s_f, s_i, {k: pv[k] for k in self.param_names}, design)
+        points = []
+        speeds = [(pv[f"windmill_grid_{j}"], 0.0) for j in range(self.n_windmill)]
+        speeds += [(s_f[j - 1] * omega, CROSSING_LOSS_FACTOR) for j in self.crossed]
+        for (w_j, eta), (qr_j, qi_j) in zip(speeds, extra_q):
+            qr_j = qr_j * self.q_scale
+            qi_j = qi_j * self.q_scale if qi_j is not None else ca.DM.zeros(n)
+            r_re, r_im = lossy_residual(rotor, mats, w_j, qr_j, qi_j, eta)
+            eq.append(r_re * resp_scale)
+            if eta or damped:
+                eq.append(r_im * resp_scale)
+            points.append((w_j, qr_j, qi_j))
+        wind, cross = points[:self.n_windmill], points[self.n_windmill:]
+        damped_mode = None
+        if self.n_damped:
+            sig, wd, pr, pim = dmode
+            sigma, w_d = sig * omega, wd * omega
+            spin = s_f[0] * omega
+            Mx, Cx, Px, Kx = mats.M, mats.C, mats.P, mats.K
+            # (lambda^2 M + lambda (C - i Omega P) + K) psi = 0, lambda = sigma + i w_d, in real parts
+            a_re = Kx + (sigma**2 - w_d**2) * Mx + sigma * Cx + w_d * spin * Px
+            a_im = 2 * sigma * w_d * Mx + w_d * Cx - sigma * spin * Px
+            yr, yi = pr * self.dof_scale, pim * self.dof_scale
+            eq.append((a_re @ yr - a_im @ yi) * row_scale)
+            eq.append((a_im @ yr + a_re @ yi) * row_scale)
+            eq.append((ca.dot(pr, pr) + ca.dot(pim, pim)) / n - 1.0)
+            eq.append(ca.dot(pim, phi_f[0]) / n)          # the phase: imaginary part orthogonal to phi_1
+            damped_mode = (sigma, w_d)
+        ctx = FEContext(rotor, mats, omega, qr, qi, s_f, s_i, {k: pv[k] for k in self.param_names}, design, wind,
+                        [ph * self.dof_scale for ph in phi_f], cross, damped_mode)
         row_g, self.row_slices = [], []
         for row in self.rows:
             res = row.residuals(ctx)
@@ -323,6 +439,32 @@ class FESizingNLP:
         q_re = slice(i, i + self.n)
         q_im = slice(i + self.n, i + 2 * self.n) if self.damped else None
         return modes, q_re, q_im
+
+    def _extra_offsets(self):
+        """Per extra response block (windmill grid speeds, then crossed criticals): (re, im or None)."""
+        i = self.nd + (1 if self.peak else 0) + (self.n_fwd + self.n_intact) * (1 + self.n) \
+            + (2 if self.damped else 1) * self.n
+        out = []
+        for cplx in self.extra_blocks:
+            re = slice(i, i + self.n)
+            im = slice(i + self.n, i + 2 * self.n) if cplx else None
+            i += (2 if cplx else 1) * self.n
+            out.append((re, im))
+        return out, i
+
+    def _damped_offset(self):
+        """(sigma index, omega_d index, psi_re slice, psi_im slice) or None."""
+        if not self.n_damped:
+            return None
+        _, i = self._extra_offsets()
+        return i, i + 1, slice(i + 2, i + 2 + self.n), slice(i + 2 + self.n, i + 2 + 2 * self.n)
+
+    @property
+    def eval_spec(self):
+        """What :func:`evaluate_design` adds for this NLP's rows (or None)."""
+        if not (self.crossed or self.n_damped):
+            return None
+        return EvalSpec(tuple(self.crossed), self.n_damped)
 
     def solver(self, warm: bool = False):
         if warm not in self._solvers:
@@ -381,6 +523,23 @@ class FESizingNLP:
         x0[q_re] = state.q.real / self.q_scale
         if self.damped:
             x0[q_im] = state.q.imag / self.q_scale
+        points = list(state.ctx.windmill) + list(state.ctx.crossing)
+        for (re, im), (_, qr_j, qi_j) in zip(self._extra_offsets()[0], points):
+            x0[re] = qr_j / self.q_scale
+            if im is not None:
+                x0[im] = qi_j / self.q_scale
+        dm = self._damped_offset()
+        if dm is not None:
+            i_sig, i_w, s_re, s_im = dm
+            lam, psi = state.damped_mode
+            omega = float(state.rotor.operating_speed_rad_s)
+            x0[i_sig], x0[i_w] = lam.real / omega, lam.imag / omega
+            y = psi / self.dof_scale
+            phi1 = x0[modes[0][1]]
+            # the NLP's phase and norm: Im(y) orthogonal to phi_1, |y|^2 = n
+            y = y * np.exp(-1j * np.angle(np.dot(phi1, y)))
+            y = y * np.sqrt(self.n / np.real(np.vdot(y, y)))
+            x0[s_re], x0[s_im] = y.real, y.imag
         return x0
 
     def solve(self, x0, lbx, ubx, lbg, ubg, p, lam_x0=None, lam_g0=None) -> RawSolution:

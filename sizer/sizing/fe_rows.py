@@ -25,6 +25,7 @@ import numpy as np
 from ..constraints import ConstraintSet, limit_info, strength_info
 from ..errors import InputError
 from ..model.fe import response as fe_response
+from ..model.fe.modes import api684_required_margin
 from ..model.fe.elements import section_properties
 
 #: Donnell's long-tube torsional buckling coefficient: tau_cr = C E (t/R)^(3/2) / (1 - nu^2)^(3/4)
@@ -46,6 +47,10 @@ class FEContext:
     intact: list                # the same for the intact front support
     params: dict                # limit values and other solve-time inputs [SI]
     design: dict
+    windmill: list = field(default_factory=list)    # per windmill grid speed: (omega, q_re, q_im)
+    forward_modes: list = field(default_factory=list)   # tracked forward modes (physical DOFs)
+    crossing: list = field(default_factory=list)    # per crossed critical: (omega, q_re, q_im) there
+    damped_mode: Any = None     # (sigma, omega_d) of the damped forward-1 mode at its critical speed
     bearings: dict = field(default_factory=dict)
     mounts: dict = field(default_factory=dict)
     stress: list = field(default_factory=list)
@@ -53,6 +58,19 @@ class FEContext:
     def __post_init__(self):
         self.bearings = fe_response.bearing_outputs(self.rotor, self.mats, self.omega, self.q_re, self.q_im)
         self.mounts = fe_response.mount_outputs(self.rotor, self.bearings)
+        self.windmill_outputs = [self._outputs_at(*point) for point in self.windmill]
+        self.crossing_outputs = [self._outputs_at(*point) for point in self.crossing]
+
+    def _outputs_at(self, w, qr, qi):
+        b = fe_response.bearing_outputs(self.rotor, self.mats, w, qr, qi)
+        i = self.mats.fan_dof
+        return {"bearings": b, "mounts": fe_response.mount_outputs(self.rotor, b),
+                "fan": (qr[i], qi[i]), "tilt": (qr[i + 1], qi[i + 1])}
+
+    @property
+    def redline_outputs(self):
+        return {"bearings": self.bearings, "mounts": self.mounts, "fan": self.fan_displacement,
+                "tilt": self.fan_tilt}
 
     def stress_rows(self, torque_factor):
         """Per element end: (segment index, moment^2, von Mises^2 with the design torque)."""
@@ -104,6 +122,8 @@ class FERow:
     value: Callable
     physical: bool = True
     load_case: str | None = "dynamic"
+    points: Callable | None = None      # windmill rows: ctx -> the value at each grid speed (numpy)
+    needs_damped_mode: bool = False     # reads ctx.damped_mode (the NLP adds the damped eigenpair)
 
 
 def _sq(re, im):
@@ -124,14 +144,10 @@ def _amplitude_row(name, unit, key, description, getter):
 
 def _mount_row(name, key, description, mount):
     def residuals(ctx, key=key, mount=mount):
-        m = ctx.mounts[mount]
-        u, s = ctx.params[key], m["static"]
-        a_sq = m["rotating_sq"]
-        return [(a_sq - (u - s) ** 2) / u**2, (s - u) / u, (a_sq - (u + s) ** 2) / u**2, (-s - u) / u]
+        return _mount_residuals(ctx.mounts[mount], ctx.params[key])
 
     def value(ctx, mount=mount):
-        m = ctx.mounts[mount]
-        return abs(float(m["static"])) + float(np.sqrt(m["rotating_sq"]))
+        return _mount_value(ctx.mounts[mount])
 
     return FERow(name, "upper", "N", f"limits.{key}", key, description, residuals, value)
 
@@ -193,6 +209,8 @@ class Branch:
 def tracked_counts(constraints: ConstraintSet, branch: Branch) -> tuple[int, int]:
     """(post-fuse forward modes, intact forward modes) the NLP tracks for a branch."""
     n = 1 if "max_fraction_of_redline" in constraints.critical_speed else 0
+    if constraints.transient_limits:
+        n = max([n] + crossed_criticals(branch))
     if branch.windmill is not None:
         n = max(n, branch.windmill + 1)
     for k in branch.bands:
@@ -252,7 +270,7 @@ def critical_rows(constraints: ConstraintSet, branch: Branch) -> list[FERow]:
 
 
 def _check_names(constraints: ConstraintSet, rotor, layout_name: str):
-    for key in constraints.limits:
+    for key in list(constraints.limits) + list(constraints.windmill_limits) + list(constraints.transient_limits):
         if key.startswith("bearing_"):
             name = key[len("bearing_"):].removesuffix("_deflection_m").removesuffix("_N")
             if name not in rotor.bearing_names:
@@ -290,14 +308,179 @@ def build_rows(constraints: ConstraintSet, rotor, branch: Branch, layout_name: s
             rows.append(FERow(key, "upper", unit, f"limits.{key}", key, meaning,
                               lambda c: [c.rotor.shaft_mass_kg() / c.params["shaft_mass_kg"] - 1.0],
                               lambda c: float(c.rotor.shaft_mass_kg()), load_case=None))
+    rows += windmill_rows(constraints, rotor)
+    rows += transient_rows(constraints)
     rows += strength_rows(constraints, rotor)
     rows += critical_rows(constraints, branch)
+    rows += damping_rows(constraints, branch)
     for i, s in enumerate(rotor.segments):
         rows.append(FERow(f"{s.name}_inner_radius_m", "lower", "m", "", f"bore_{i}",
                           f"{s.name} bore radius >= 0 (wall no thicker than the radius)",
                           lambda c, i=i: [-(c.rotor.segments[i].inner_radius_m) / c.params[f"bore_{i}"]],
                           lambda c, i=i: float(c.rotor.segments[i].inner_radius_m), physical=False, load_case=None))
     return rows
+
+
+def _output_getter(key):
+    """(re, im) of an amplitude key in one point's outputs (see FEContext._outputs_at)."""
+    def getter(out):
+        if key == "fan_orbit_m":
+            return out["fan"]
+        if key == "fan_tilt_rad":
+            return out["tilt"]
+        if key.startswith("bearing_") and key.endswith("_deflection_m"):
+            b = out["bearings"][key[len("bearing_"):-len("_deflection_m")]]
+            return b["deflection_re"], b["deflection_im"]
+        b = out["bearings"][key[len("bearing_"):-len("_N")]]
+        return b["force_re"], b["force_im"]
+    return getter
+
+
+def _mount_residuals(m, u):
+    """|static| + |rotating| <= u, smooth: the four sign cases of the static part."""
+    s_, a_sq = m["static"], m["rotating_sq"]
+    return [(a_sq - (u - s_) ** 2) / u**2, (s_ - u) / u, (a_sq - (u + s_) ** 2) / u**2, (-s_ - u) / u]
+
+
+def _mount_value(m):
+    return abs(float(m["static"])) + float(np.sqrt(m["rotating_sq"]))
+
+
+def transient_points(c):
+    """The steady responses a transient peak is scaled from: redline and each crossed critical."""
+    return [c.redline_outputs] + c.crossing_outputs
+
+
+def transient_rows(constraints: ConstraintSet) -> list[FERow]:
+    """[transient.limits]: the peak of the simulated event, by a surrogate the NLP can carry:
+
+        peak(key) ~= beta_key * max_i S_i(key)
+
+    over the damped steady responses S_i at redline and at each forward critical crossed in the
+    run-down (with a structural loss factor so that it is finite undamped). beta = simulated peak / max S_i at
+    the last design (``transient_beta.<key>``); the driver re-simulates at each answer, updates
+    beta and re-solves until it settles, and the answer's own simulation is the check."""
+    rows = []
+    for key in constraints.transient_limits:
+        param, beta = f"transient.{key}", f"transient_beta.{key}"
+        unit = "N" if key.endswith("_N") else ("rad" if key.endswith("_rad") else "m")
+        if key.startswith("mount_"):
+            mount = key[len("mount_"):-len("_N")]
+
+            def points(c, mount=mount):
+                return [_mount_value(o["mounts"][mount]) for o in transient_points(c)]
+
+            def residuals(c, mount=mount, param=param, beta=beta):
+                u = c.params[param] / c.params[beta]
+                return [r for o in transient_points(c) for r in _mount_residuals(o["mounts"][mount], u)]
+        else:
+            getter = _output_getter(key)
+
+            def points(c, getter=getter):
+                return [float(np.sqrt(_sq(*getter(o)))) for o in transient_points(c)]
+
+            def residuals(c, getter=getter, param=param, beta=beta):
+                return [c.params[beta] ** 2 * _sq(*getter(o)) / c.params[param] ** 2 - 1.0
+                        for o in transient_points(c)]
+
+        rows.append(FERow(f"{key} (transient)", "upper", unit, f"transient.limits.{key}", param,
+                          f"peak {key} in the simulated blade-off event (surrogate: beta x the largest steady "
+                          "response at redline and the crossed criticals; checked by the simulation)", residuals,
+                          lambda c, points=points, beta=beta: float(c.params[beta]) * max(points(c)),
+                          load_case="transient", points=points))
+    return rows
+
+
+def windmill_rows(constraints: ConstraintSet, rotor) -> list[FERow]:
+    """[limits.windmill]: the largest response over the windmill band, on the NLP's grid of
+    speeds (the verification checks a fine grid and moves a grid point where it must)."""
+    rows = []
+    for key in constraints.windmill_limits:
+        param = f"windmill.{key}"
+
+        getter = _output_getter(key)
+        if key.startswith("mount_"):
+            mount = key[len("mount_"):-len("_N")]
+
+            def residuals(c, mount=mount, param=param):
+                return [r for o in c.windmill_outputs for r in _mount_residuals(o["mounts"][mount], c.params[param])]
+
+            def points(c, mount=mount):
+                return [_mount_value(o["mounts"][mount]) for o in c.windmill_outputs]
+        else:
+            def residuals(c, getter=getter, param=param):
+                return [_sq(*getter(o)) / c.params[param] ** 2 - 1.0 for o in c.windmill_outputs]
+
+            def points(c, getter=getter):
+                return [float(np.sqrt(_sq(*getter(o)))) for o in c.windmill_outputs]
+
+        unit = "N" if key.endswith("_N") else ("rad" if key.endswith("_rad") else "m")
+        rows.append(FERow(f"{key} (windmill)", "upper", unit, f"limits.windmill.{key}", param,
+                          f"largest {key} over the windmill band (damped steady response)", residuals,
+                          lambda c, points=points: max(points(c)), load_case="windmill", points=points))
+    return rows
+
+
+def damping_rows(constraints: ConstraintSet, branch: "Branch") -> list[FERow]:
+    """The damping of the forward critical the event drives: at least ``min_damping_ratio`` for
+    forward 1 (below redline by max_fraction_of_redline): crossed in the run-down when it is
+    above the windmill band, and rung by the release in either case (an undamped mode rung at
+    the release keeps its free vibration for the whole run-down and the windmilling). With
+    ``api684_margin``, a crossed critical's windmill separation is at least API 684's margin for
+    its amplification factor AF = 1 / (2 zeta).
+
+    zeta = -sigma / |lambda| of the damped eigenpair (lambda^2 M + lambda (C - i Omega P) + K)
+    psi = 0 at the spin of the undamped critical, carried by the NLP as variables (a first-order
+    modal estimate is no good here: a squeeze-film damper of c omega ~ k changes the mode)."""
+    crit = constraints.critical_speed
+    rows = []
+    if "max_fraction_of_redline" not in crit:
+        return rows
+    j = 1
+    crossed = j in crossed_criticals(branch)
+    if "min_damping_ratio" in crit:
+        def residuals(c):
+            sigma, w = c.damped_mode
+            z = c.params["min_damping_ratio"]
+            # zeta >= z  <=>  sigma <= 0 and sigma^2 >= z^2 (sigma^2 + w^2)
+            return [(z**2 * (sigma**2 + w**2) - sigma**2) / (z**2 * w**2), sigma / w]
+
+        rows.append(FERow(f"damping_ratio (forward {j})", "lower", "-", "critical_speed.min_damping_ratio",
+                          "min_damping_ratio", f"damping ratio of forward critical {j}, "
+                          + ("crossed in the run-down" if crossed else "rung by the release"),
+                          residuals, lambda c: float(damping_ratio(c)), load_case=None, needs_damped_mode=True))
+    if crit.get("api684_margin") and crossed:
+        def api(c):
+            z = damping_ratio(c)
+            sep = c.forward[j - 1] * c.omega / c.params["windmill_high_rad_s"] - 1.0
+            # sep >= 0.10 + 0.17 (1 - 5 zeta) / (1 - 3 zeta), multiplied out (valid for zeta < 1/3):
+            # API's margin for a critical above the range without its 0.26 cap and its AF < 2.5
+            # exemption, so stricter than the reported value
+            return [((0.10 * (1 - 3 * z) + 0.17 * (1 - 5 * z)) - sep * (1 - 3 * z))]
+
+        def api_value(c):
+            z = float(damping_ratio(c))
+            sep = float(c.forward[j - 1] * c.omega / c.params["windmill_high_rad_s"] - 1.0)
+            return sep - api684_required_margin(1.0 / (2.0 * z) if z > 0 else float("inf"), above=True)
+
+        rows.append(FERow(f"api684_excess (forward {j})", "lower", "-", "critical_speed.api684_margin",
+                          "api684_margin", f"windmill separation of forward critical {j} minus API 684's required "
+                          "margin for its AF = 1/(2 zeta) (>= 0)", api, api_value, load_case=None,
+                          needs_damped_mode=True))
+    return rows
+
+
+def crossed_criticals(branch: "Branch") -> list[int]:
+    """The forward criticals (1-based) crossed in the run-down: the run-down ends in the windmill
+    band, so a forward critical above it (and below redline, where max_fraction_of_redline keeps
+    forward 1) is crossed; with forward 1 below the band none is."""
+    return [1] if branch.windmill == 0 else []
+
+
+def damping_ratio(c):
+    """zeta = -sigma / |lambda| of the damped forward-1 eigenpair in the context."""
+    sigma, w = c.damped_mode
+    return -sigma / (sigma**2 + w**2) ** 0.5
 
 
 def strength_rows(constraints: ConstraintSet, rotor) -> list[FERow]:

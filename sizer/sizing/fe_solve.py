@@ -28,10 +28,14 @@ import numpy as np
 from ..constraints import ConstraintSet
 from ..design import derived_geometry
 from ..errors import InputError
+from ..model.fe import modes as fe_modes
 from ..model.fe.modes import mac
-from .fe_problem import (FESizingNLP, branches_for, damped_structure, evaluate_design, solve_parameters,
-                         structure_key)
-from .fe_rows import objective_value
+from ..model.fe import response as fe_response
+from .fe_problem import (WINDMILL_CHECK_POINTS, WINDMILL_GRID, FESizingNLP, branches_for, damped_structure,
+                         evaluate_design, solve_parameters, structure_key)
+from .fe_rows import FEContext, objective_value
+from .fe_transient import (TRANSIENT_ITERATIONS, TRANSIENT_TOLERANCE, factor_change, simulate_design,
+                           transient_factors, transient_summary)
 from .result import ConstraintResult, SizingResult
 from .variables import check_design_keys, resolve_bounds
 
@@ -42,6 +46,12 @@ MESH_TOLERANCE = 5e-3
 MODE_SPEED_TOLERANCE = 1e-6
 MAC_MINIMUM = 0.99
 RETRACK_LIMIT = 2
+#: the damped eigen-solve's damping ratio may fall short of a min_damping_ratio limit by this
+#: fraction (the NLP's first-order modal estimate is this close for zeta up to about 0.2)
+DAMPING_TOLERANCE = 0.05
+GRID_MOVE_LIMIT = 3
+#: cold starts with windmill limits: a first solve with the limits this many times larger
+WINDMILL_RELAXATION = 1e3
 REQUIRED_LIMIT_MARGIN = 1e-5
 
 
@@ -79,18 +89,23 @@ def constraint_results(nlp: FESizingNLP, state, params, sensitivity=None, object
 def verify(nlp: FESizingNLP, architecture, raw, design, params) -> tuple[bool, dict, object]:
     """The independent check of an IPOPT answer (see the module docstring)."""
     failures = []
-    state = evaluate_design(architecture, nlp.variables, design, params)
+    state = evaluate_design(architecture, nlp.variables, design, params, spec=nlp.eval_spec)
     worst = max((max(float(r) for r in row.residuals(state.ctx)) for row in nlp.rows if row.residuals(state.ctx)),
                 default=-1.0)
     values = {row.name: row.value(state.ctx) for row in nlp.rows}
     margins = {row.name: _margin(row, values[row.name], _limit(row, params)) for row in nlp.rows}
     min_margin = min(margins.values(), default=1.0)
-    if min_margin < -FEASIBILITY_TOLERANCE:
-        name = min(margins, key=margins.get)
-        failures.append(f"numpy re-evaluation: {name} misses its limit by {-100 * min_margin:.3g} %")
+    # a transient row's value is the simulated peak (exact factor at this design): it is held to
+    # the simulation's accuracy, every other row to the solver's
+    excess = {row.name: -margins[row.name] - (TRANSIENT_TOLERANCE if row.load_case == "transient"
+                                               else FEASIBILITY_TOLERANCE) for row in nlp.rows}
+    if excess and max(excess.values()) > 0:
+        name = max(excess, key=excess.get)
+        failures.append(f"numpy re-evaluation: {name} misses its limit by {100 * -margins[name]:.3g} %")
     tracked_f, tracked_i = nlp.tracked_of(raw.x)
     fine_rotor = architecture.rotor.refined(2)
-    fine = evaluate_design(architecture, nlp.variables, design, params, rotor=fine_rotor)
+    fine = evaluate_design(architecture, nlp.variables, design, params, rotor=fine_rotor,
+                           spec=nlp.eval_spec)
     modes = []
     for label, tracked, dense, dense_modes, fine_s, fine_modes in (
             ("forward", tracked_f, state.forward, state.forward_modes, fine.forward, fine.forward_modes),
@@ -128,8 +143,20 @@ def verify(nlp: FESizingNLP, architecture, raw, design, params) -> tuple[bool, d
         fine_worst = min(fine_worst, fm)
         if row.physical and fm < -MESH_TOLERANCE:
             failures.append(f"on the twice-finer mesh {row.name} misses its limit by {-100 * fm:.3g} %")
+    damping = _damping_check(nlp, state, params)
+    for d in damping:
+        if not d["ok"]:
+            failures.append(f"damped eigen-solve: forward {d['mode']} has damping ratio {d['damping_ratio_eigen']:.4g}, "
+                            f"the NLP's modal estimate {d['damping_ratio_modal']:.4g}; the limit is {d['limit']:.4g}")
+    windmill = _windmill_check(nlp, architecture, design, params, state)
+    for w in windmill:
+        if w["fine_max"] > w["limit"] * (1 + MESH_TOLERANCE):
+            failures.append(f"windmill band: {w['row']} reaches {w['fine_max']:.6g} at {w['speed_rad_s']:.2f} rad/s "
+                            f"on a {WINDMILL_CHECK_POINTS}-point grid, over its limit {w['limit']:.6g}")
     info = {
         "passed": not failures,
+        "windmill_check": windmill,
+        "damping_check": damping,
         "method": "numpy re-evaluation by dense solves; dense eigen-solve on the NLP mesh and on a mesh twice as "
                   "fine (mode order and MAC)",
         "mesh": {s.name: s.elements for s in architecture.rotor.segments},
@@ -144,6 +171,60 @@ def verify(nlp: FESizingNLP, architecture, raw, design, params) -> tuple[bool, d
         "failures": failures,
     }
     return not failures, info, state
+
+
+def _damping_check(nlp, state, params) -> list:
+    """Each damping row's modal estimate against the damped eigen-solve at the design: the
+    eigen-solve's ratio must meet the limit within DAMPING_TOLERANCE (the first-order estimate's
+    accuracy for the light damping of squeeze-film dampers)."""
+    out = []
+    for row in nlp.rows:
+        if not row.name.startswith("damping_ratio (forward "):
+            continue
+        j = int(row.name.split("forward ")[1].rstrip(")"))
+        m = state.mats
+        undamped = float(state.forward[j - 1] * state.rotor.operating_speed_rad_s)
+        speed, zeta = fe_modes.damped_synchronous_mode(m.K, m.M, m.P, m.C, undamped, "forward")
+        zeta = 0.0 if zeta is None else zeta
+        limit = float(params[row.param])
+        out.append({"mode": j, "damping_ratio_modal": float(row.value(state.ctx)), "damping_ratio_eigen": zeta,
+                    "damped_speed_rad_s": speed, "limit": limit,
+                    "ok": bool(zeta >= limit * (1 - DAMPING_TOLERANCE))})
+    return out
+
+
+def _windmill_check(nlp, architecture, design, params, state) -> list:
+    """Each windmill row's maximum on a fine speed grid, and where it is."""
+    rows = [r for r in nlp.rows if r.load_case == "windmill"]
+    if not rows:
+        return []
+    grid = [params[f"windmill_grid_{i}"] for i in range(WINDMILL_GRID)]
+    speeds = np.linspace(min(grid), max(grid), WINDMILL_CHECK_POINTS)
+    fine = dict(params)
+    out = []
+    values = {r.name: [] for r in rows}
+    for w in speeds:
+        q = fe_response.solve_response(state.rotor, state.mats, w)
+        ctx = FEContext(state.rotor, state.mats, state.ctx.omega, state.q.real, state.q.imag, state.ctx.forward,
+                        state.ctx.intact, fine, design, [(w, q.real, q.imag)])
+        for r in rows:
+            values[r.name].append(r.value(ctx))
+    for r in rows:
+        v = np.array(values[r.name])
+        k = int(np.argmax(v))
+        out.append({"row": r.name, "limit": float(params[r.param]), "grid_max": float(r.value(state.ctx)),
+                    "fine_max": float(v[k]), "speed_rad_s": float(speeds[k])})
+    return out
+
+
+def _move_windmill_grid(params, speed) -> dict:
+    """The grid with its nearest interior point moved to ``speed`` (the edges stay)."""
+    keys = [f"windmill_grid_{i}" for i in range(WINDMILL_GRID)]
+    interior = keys[1:-1]
+    nearest = min(interior, key=lambda k: abs(params[k] - speed))
+    out = dict(params)
+    out[nearest] = float(speed)
+    return out
 
 
 # ------------------------------------------------------------------------------ starts
@@ -203,39 +284,88 @@ class BranchRun:
         self.params, self.bounds = params, bounds
         self.lbx, self.ubx, self.lbg, self.ubg = nlp.numeric_bounds(bounds)
         self.p = nlp.parameter_vector(architecture, constraints)
+        self.params = dict(params)
         self.attempts, self.verified, self.rejected = [], [], []
         self.diagnosis = None
         self.note = ""
         self.wall_time_s = 0.0
 
     def _state(self, design):
-        return evaluate_design(self.architecture, self.nlp.variables, design, self.params)
+        return evaluate_design(self.architecture, self.nlp.variables, design, self.params,
+                               spec=self.nlp.eval_spec)
 
-    def attempt(self, kind, x0, lam=None, depth=0):
-        t0 = time.perf_counter()
+    def _parameter_vector(self):
+        """The NLP's parameter vector with this run's solve-time entries (windmill grid, factors)."""
+        p = self.p.copy()
+        for i, name in enumerate(self.nlp.p_names):
+            if name.startswith("windmill_") or name.startswith("transient_beta."):
+                p[i] = self.params[name]
+        return p
+
+    def _relaxed_p(self):
+        p = self.p.copy()
+        for i, name in enumerate(self.nlp.p_names):
+            if name.startswith("windmill."):
+                p[i] = p[i] * WINDMILL_RELAXATION
+            elif name == "min_damping_ratio":
+                p[i] = p[i] / WINDMILL_RELAXATION
+        return p
+
+    def attempt(self, kind, x0, lam=None):
+        """One start: solve, then verify; re-seed crossed modes, or move a windmill grid speed
+        onto a maximum that escaped the grid, and re-solve. Every solve is recorded."""
         nlp = self.nlp
-        raw = nlp.solve(x0, self.lbx, self.ubx, self.lbg, self.ubg, self.p, *(lam or (None, None)))
-        self.attempts.append((kind, raw))
-        if raw.success:
+        retracks = moves = 0
+        while True:
+            t0 = time.perf_counter()
+            raw = nlp.solve(x0, self.lbx, self.ubx, self.lbg, self.ubg, self.p, *(lam or (None, None)))
+            self.attempts.append((kind, raw))
+            if not raw.success:
+                self.wall_time_s += time.perf_counter() - t0
+                return
             design = nlp.design_of(np.clip(raw.x, self.lbx, self.ubx)[:nlp.nd])
             ok, info, state = verify(nlp, self.architecture, raw, design, self.params)
+            self.wall_time_s += time.perf_counter() - t0
             if ok:
                 self.verified.append((raw, design, info, state, objective_value(nlp.objective, state.ctx)))
-            else:
-                self.rejected.append((raw, design, info))
-                if depth < RETRACK_LIMIT and any(not m.get("ok", True) for m in info["modes_checked"]):
-                    # the tracked modes crossed others: re-seed them from a dense solve here and re-solve
-                    self.wall_time_s += time.perf_counter() - t0
-                    self.attempt("re-tracked", nlp.start_point(state), None, depth + 1)
-                    return
-        self.wall_time_s += time.perf_counter() - t0
+                return
+            self.rejected.append((raw, design, info))
+            escaped = [w for w in info.get("windmill_check", []) if w["fine_max"] > w["limit"] * (1 + MESH_TOLERANCE)]
+            if escaped and moves < GRID_MOVE_LIMIT:
+                # a windmill maximum escaped the NLP's speed grid: move a grid point onto it and
+                # start again from this design's dense evaluation on the new grid
+                worst = max(escaped, key=lambda w: w["fine_max"] / w["limit"])
+                self.params = _move_windmill_grid(self.params, worst["speed_rad_s"])
+                self.p = self._parameter_vector()
+                moves += 1
+                kind, x0, lam = "windmill grid moved", nlp.start_point(self._state(design)), None
+                continue
+            if retracks < RETRACK_LIMIT and any(not m.get("ok", True) for m in info["modes_checked"]):
+                # the tracked modes crossed others: re-seed them from a dense solve here and re-solve
+                retracks += 1
+                kind, x0, lam = "re-tracked", nlp.start_point(state), None
+                continue
+            return
 
     def run_starts(self, designs):
         for d in designs:
             t0 = time.perf_counter()
             x0 = self.nlp.start_point(self._state(d))
             self.wall_time_s += time.perf_counter() - t0
-            self.attempt("cold", x0)
+            self.cold(x0)
+
+    def cold(self, x0, kind="cold"):
+        """A cold start from ``x0``. With windmill limits, a start with a critical in the band
+        reaches the branch's side only through resonance at the grid speeds it passes: first a
+        solve with the windmill limits out of the way, then from there with them."""
+        if self.nlp.n_windmill:
+            t0 = time.perf_counter()
+            raw = self.nlp.solve(x0, self.lbx, self.ubx, self.lbg, self.ubg, self._relaxed_p())
+            self.attempts.append(("windmill limits relaxed", raw))
+            self.wall_time_s += time.perf_counter() - t0
+            if raw.success:
+                x0 = raw.x
+        self.attempt(kind, x0)
 
     def diagnose(self, seeds):
         """Elastic problem from ``seeds``; a feasible point it finds is a start for the NLP."""
@@ -246,7 +376,7 @@ class BranchRun:
                                         self.lbx, self.ubx, self.lbg, self.ubg, self.p, seeds)
         self.wall_time_s += time.perf_counter() - t0
         for design in feasible[:3]:
-            self.attempt("elastic start", self.nlp.start_point(self._state(design)))
+            self.cold(self.nlp.start_point(self._state(design)), "elastic start")
             if self.verified:
                 return
         self.diagnosis = diagnosis
@@ -276,7 +406,7 @@ def _diagnose(nlp, architecture, constraints, params, bounds, lbx, ubx, lbg, ubg
                 lbg=lbg_e, ubg=ubg_e, p=p)
     solutions = []
     for seed in seeds:
-        state = evaluate_design(architecture, nlp.variables, seed, params)
+        state = evaluate_design(architecture, nlp.variables, seed, params, spec=nlp.eval_spec)
         x0 = np.concatenate([np.clip(nlp.start_point(state), lbx, ubx), np.zeros(n_sl)])
         sol = solver(x0=x0, **args)
         if solver.stats().get("success", False):
@@ -289,7 +419,7 @@ def _diagnose(nlp, architecture, constraints, params, bounds, lbx, ubx, lbg, ubg
         return None, feasible
     total, x = solutions[0]
     design = nlp.design_of(np.clip(x[:nlp.nx], lbx, ubx)[:nlp.nd])
-    state = evaluate_design(architecture, nlp.variables, design, params)
+    state = evaluate_design(architecture, nlp.variables, design, params, spec=nlp.eval_spec)
     rows = constraint_results(nlp, state, params, objective_unit=constraints.objective_unit)
     moves = []
     for c in rows:
@@ -309,7 +439,7 @@ def _diagnose(nlp, architecture, constraints, params, bounds, lbx, ubx, lbg, ubg
 
 # ------------------------------------------------------------------------------ size
 def size_fe(architecture, constraints: ConstraintSet, starts: int = 4, cache: FEProblemCache | None = None,
-            warm_start: SizingResult | None = None) -> SizingResult:
+            warm_start: SizingResult | None = None, transient: bool = True) -> SizingResult:
     """Size one layout against one constraint set on the FE rotor (see :func:`sizer.sizing.size`)."""
     from ..analysis.fe import analyze_fe
 
@@ -327,10 +457,14 @@ def size_fe(architecture, constraints: ConstraintSet, starts: int = 4, cache: FE
     state0 = evaluate_design(architecture, variables, baseline, params)
     runs = []
     for branch in candidates:
+        # the transient surrogate's factors start at 1 (peak = largest steady response): a
+        # layout design's own factor says little of a sized one's (undamped, it rings for the
+        # whole run-down); the optimum's simulation sets them (see _transient_of_optimum)
         nlp = cache.get(architecture, constraints, branch, damped)
         run = BranchRun(nlp, architecture, constraints, params, bounds)
         run.branch = branch
-        run.baseline_rows = constraint_results(nlp, state0, params, objective_unit=constraints.objective_unit)
+        run.baseline_rows = constraint_results(nlp, run._state(baseline), run.params,
+                                               objective_unit=constraints.objective_unit)
         runs.append(run)
     # 1. a warm start where there is one; the layout design in the branches whose mode
     #    assignment the layout already has (then in the others only if none of those converged)
@@ -380,6 +514,9 @@ def size_fe(architecture, constraints: ConstraintSet, starts: int = 4, cache: FE
                   if infeasible and len(infeasible) == len(runs) else
                   next((r for r in runs if r.status == "failed"), runs[0]))
     branches = runs
+    transient_report, transient_reason = None, None
+    if chosen.verified and (transient or constraints.transient_limits):
+        transient_report, transient_reason = _transient_of_optimum(chosen, architecture, constraints, designs)
     nlp = chosen.nlp
     status = chosen.status
     baseline_rows = chosen.baseline_rows
@@ -412,19 +549,22 @@ def size_fe(architecture, constraints: ConstraintSet, starts: int = 4, cache: FE
     if status == "optimal":
         raw, design, verification, state, objective = chosen.best
         sens = nlp.parameter_sensitivity(raw, chosen.p)
-        rows = constraint_results(nlp, state, params, sens, constraints.objective_unit)
+        rows = constraint_results(nlp, state, chosen.params, sens, constraints.objective_unit)
         metrics = analyze_fe(architecture, rotor=state.rotor)
         design = dict(design, **{k: float(v) for k, v in derived_geometry(state.rotor).items()})
     else:
         if chosen.diagnosis:
             d = chosen.diagnosis["closest_design"]
-            rows = constraint_results(nlp, evaluate_design(architecture, variables, d, params), params,
+            rows = constraint_results(nlp, evaluate_design(architecture, variables, d, chosen.params,
+                                                         spec=nlp.eval_spec), chosen.params,
                                       objective_unit=constraints.objective_unit)
         else:
             rows = baseline_rows
         if chosen.rejected:
             verification = chosen.rejected[-1][2]
     reasons = []
+    if transient_reason:
+        reasons.append(transient_reason)
     if status == "failed":
         if chosen.rejected:
             reasons.append("IPOPT converged, but the answer failed the independent check: "
@@ -448,8 +588,79 @@ def size_fe(architecture, constraints: ConstraintSet, starts: int = 4, cache: FE
         metrics=metrics, baseline_metrics=analyze_fe(architecture), solver=solver,
         windmill_side=chosen.branch.side, branches=branch_summary, diagnosis=chosen.diagnosis,
         raw=raw if status == "optimal" else None, nlp=nlp, model="fe", verification=verification,
-        failure_reasons=reasons)
+        failure_reasons=reasons, transient=transient_report)
     return result
+
+
+def _transient_of_optimum(run: BranchRun, architecture, constraints: ConstraintSet, designs):
+    """Simulate the event on the run's best optimum. With [transient.limits]: update the
+    surrogate's factors from the simulation and re-solve until they settle; then the design's
+    simulation with its convergence run (twice the modes, half the step) checks the limits. Where
+    the convergence run's peak is the larger, the factors take it and the loop goes on.
+
+    Returns (the transient summary, a failure reason or None); a run whose last re-solve is not
+    verified, or whose limits the final simulation does not confirm, loses its optimum."""
+    limits = constraints.transient_limits
+    if not limits:
+        raw, design, info, state, _ = run.best
+        sim = simulate_design(architecture, constraints, state.rotor)
+        return transient_summary(sim, {}, "the optimum simulated through the set's event (convergence of the "
+                                          "peaks not checked here: sizer transient --design checks it)"), None
+    nlp = run.nlp
+    ratio = {}                  # convergence run's peak / base peak, where above 1
+    checked = False
+    for iteration in range(1, TRANSIENT_ITERATIONS + 1):
+        raw, design, info, state, _ = run.best
+        sim = simulate_design(architecture, constraints, state.rotor, check_convergence=checked)
+        if checked:
+            fine = sim.convergence["fine_peaks"]
+            ratio = {k: max(ratio.get(k, 1.0), fine[k] / sim.peaks[k]["value"]) for k in limits}
+        peaks = {k: {"value": v["value"] * ratio.get(k, 1.0)} for k, v in sim.peaks.items()}
+        factors = transient_factors(nlp.rows, state, peaks)
+        change = factor_change(factors, run.params)
+        run.params.update(factors)
+        run.p = run._parameter_vector()
+        if change <= TRANSIENT_TOLERANCE:
+            if checked:
+                break
+            checked = True          # settled on the base simulation: the next pass checks convergence
+            continue
+        checked = False
+        run.verified = []
+        # the old answer misses the new rows: a cold barrier from it, not a warm one; failing
+        # that, every start with the new factors, and failing those the elastic diagnosis
+        run.attempt("transient factors updated", raw.x)
+        if not run.verified:
+            run.run_starts(designs)
+        if not run.verified:
+            run.diagnose(designs)
+        if not run.verified:
+            return None, (f"with the transient surrogate's factors from the simulation of pass {iteration} "
+                          + ", ".join(f"{k.split('.', 1)[1]} {v:.3g}" for k, v in factors.items())
+                          + ", no start gave a verified optimum" + (" (the diagnosis names the limits in conflict)"
+                                                                    if run.diagnosis else ""))
+    else:
+        run.verified = []
+        return None, (f"the transient surrogate's factors did not settle in {TRANSIENT_ITERATIONS} passes "
+                      f"(last change {100 * change:.2g} %)")
+    # the rows re-verified with the factors exact at this design
+    ok, info, state = verify(nlp, architecture, raw, design, run.params)
+    info["transient_passes"] = iteration
+    how = (f"peaks of the simulated event are limits of the sizing through a surrogate (factor x the largest steady "
+           f"response at redline and the crossed criticals), the factors updated from the simulation over "
+           f"{iteration} passes; checked by the design's simulation and its convergence run (tolerance "
+           f"{100 * TRANSIENT_TOLERANCE:g} %)")
+    summary = transient_summary(sim, limits, how)
+    if not ok or not all(c["holds"] for c in summary["limits"]):
+        run.verified = []
+        run.rejected.append((raw, design, info))
+        worst = min(summary["limits"], key=lambda c: c["margin_percent"])
+        if not worst["holds"]:
+            return summary, (f"the final simulation does not confirm the transient limits: {worst['key']} misses "
+                             f"its limit {worst['limit']:.6g} by {-worst['margin_percent']:.3g} %")
+        return summary, "after the transient factors' last update the check failed: " + "; ".join(info["failures"])
+    run.verified = [(raw, design, info, state, objective_value(nlp.objective, state.ctx))]
+    return summary, None
 
 
 def check_fe_inputs(architecture, constraints: ConstraintSet) -> None:

@@ -74,6 +74,7 @@ class SizingResult:
     verification: dict | None = None                # FE: the independent check of the optimum
     failure_reasons: list = field(default_factory=list)
     notes: list = field(default_factory=list)       # e.g. keys the reduced model does not use
+    transient: dict | None = None                   # FE: the optimum through the blade-off event
 
     @property
     def optimal(self) -> bool:
@@ -106,6 +107,8 @@ class SizingResult:
         if self.model != "reduced":
             out["model"] = self.model
             out["verification"] = _json_verification(self.verification)
+        if self.transient is not None:
+            out["transient"] = self.transient
         if self.failure_reasons:
             out["failure_reasons"] = list(self.failure_reasons)
         if self.notes:

@@ -165,6 +165,9 @@ def fe_only_keys(constraints: ConstraintSet) -> list[str]:
     out = [f"limits.{k}" for k in constraints.limits if k not in LIMITS]
     out += [f"strength.{k}" for k in constraints.strength if k not in STRENGTH]
     out += [f"critical_speed.{k}" for k in constraints.critical_speed
-            if k in ("exclusion_bands_fraction_of_redline", "intact_margin")]
+            if k in ("exclusion_bands_fraction_of_redline", "intact_margin", "min_damping_ratio", "api684_margin")]
+    out += [f"limits.windmill.{k}" for k in constraints.windmill_limits]
+    out += [f"transient.{k}" for k in constraints.transient if k != "limits"]
+    out += [f"transient.limits.{k}" for k in constraints.transient_limits]
     out += [f"design.{k}" for k in constraints.design if "damping" in k]
     return out
