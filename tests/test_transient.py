@@ -53,10 +53,13 @@ def test_sudden_release_matches_the_exact_linear_solution(nsa_architectures, eng
 
 def test_constant_speed_settles_onto_the_damped_steady_response(nsa_architectures):
     """Heavily damped (5e5 N s/m at both bearings, forward 1 decays as exp(-t / 0.8 s)): after
-    12 s at redline every output is the damped steady-state amplitude to 1e-4."""
+    12 s at redline every output is the damped steady-state amplitude to 1e-4. The blade is
+    released over 2 s (a smooth ramp): a step rings the backward mode at -59 rad/s, whose damping
+    ratio is only 0.003 (the fan tilts, the bearings hardly move), and would need about 60 s."""
     arch = nsa_architectures["NSA-1HPT"]
     rotor = with_damping(arch.rotor, 5e5)
-    sim = simulate(arch, rotor=rotor, event=_constant(12.0), check_convergence=False)
+    event = TransientEvent(SpeedProfile("constant", REDLINE, REDLINE), 12.0, 2.0, fuse=False)
+    sim = simulate(arch, rotor=rotor, event=event, check_convergence=False)
     steady = steady_state(rotor, REDLINE)
     last = sim.history["t_s"] >= 11.8
     for key in ("fan_orbit_m", "bearing_front_N", "bearing_rear_N", "mount_front_N", "mount_rear_N"):
@@ -81,17 +84,22 @@ def test_undamped_free_whirl_conserves_energy(nsa_architectures):
 
 
 def test_run_down_converges_with_step_and_against_cvodes(nsa_architectures):
-    """A 4-s exponential run-down (no fuse): the exponential integrator's peaks move < 0.3 %
-    when its step is halved, and agree with CVODES (rtol 1e-9) on the same equations to 0.5 %."""
+    """A fast 4-s exponential run-down (tau = 1 s, no fuse): the exponential integrator's peaks
+    (default step, half a revolution) move < 3e-4 when its step is halved, and agree with CVODES
+    (rtol 1e-9, an independent variable-step integrator) on the same equations to 3e-4."""
     arch = nsa_architectures["NSA-2HPT"]
     rotor = with_damping(arch.rotor, 1e5)
     event = TransientEvent(SpeedProfile("exponential", REDLINE, 120.0, 1.0), 4.0, 0.0, fuse=False)
-    base = simulate(arch, rotor=rotor, event=event, check_convergence=False)
-    half = simulate(arch, rotor=rotor, event=event, revs_per_step=0.5, points_per_rev=48, check_convergence=False)
-    ode = simulate(arch, rotor=rotor, event=event, integrator="cvodes", rtol=1e-9, check_convergence=False)
-    for key in ("fan_orbit_m", "bearing_front_N", "mount_front_N"):
-        assert half.peaks[key]["value"] == pytest.approx(base.peaks[key]["value"], rel=3e-3), key
-        assert ode.peaks[key]["value"] == pytest.approx(half.peaks[key]["value"], rel=5e-3), key
+    # the same output grid for all three (48 points a revolution), so that only the integration differs
+    base = simulate(arch, rotor=rotor, event=event, points_per_rev=48, check_convergence=False)
+    half = simulate(arch, rotor=rotor, event=event, revs_per_step=0.25, points_per_rev=48, check_convergence=False)
+    ode = simulate(arch, rotor=rotor, event=event, integrator="cvodes", rtol=1e-9, points_per_rev=48,
+                   check_convergence=False)
+    # measured: fan orbit 3e-6 (step) and 1e-5 (CVODES); the front-bearing force, which carries
+    # the damper's c x', 1.7e-4 and 1.2e-4 (the stiff static-shape coordinates' velocities)
+    for key, rel in (("fan_orbit_m", 3e-5), ("bearing_front_N", 3e-4), ("mount_front_N", 3e-4)):
+        assert half.peaks[key]["value"] == pytest.approx(base.peaks[key]["value"], rel=rel), key
+        assert ode.peaks[key]["value"] == pytest.approx(half.peaks[key]["value"], rel=rel), key
 
 
 def test_slow_crossing_approaches_the_damped_steady_peak_and_a_fast_one_stays_below(nsa_architectures):

@@ -333,8 +333,8 @@ def transient_report(result) -> str:
     fuse = r.fuse_state + (f" at t = {r.fuse_break_time_s * 1e3:.3f} ms" if r.fuse_break_time_s is not None else "")
     lines.append(f"  front-bearing fuse                       {fuse}")
     step = f", step {r.step_s * 1e3:.2f} ms" if getattr(r, "step_s", None) else ""
-    lines.append(f"  model                                    {r.modes} dynamic modes up to {r.cutoff_rad_s:,.0f} rad/s "
-                 f"+ quasi-static correction; {getattr(r, 'integrator', 'exponential')} integrator{step}")
+    lines.append(f"  model                                    {r.basis}; "
+                 f"{getattr(r, 'integrator', 'exponential')} integrator{step}")
     if r.convergence:
         c = r.convergence
         lines.append(f"  convergence                              peaks move {100 * c['max_relative_change_of_peaks']:.3g} % "

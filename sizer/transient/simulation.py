@@ -36,6 +36,9 @@ from .event import TransientEvent
 DEFAULT_CUTOFF_FACTOR = 20.0
 DEFAULT_RTOL = 1e-8
 POINTS_PER_REV = 24
+#: the exponential scheme's step: at 1 revolution a fast run-down (tau = 1 s) is 0.6 % off,
+#: at 0.5 it is 3e-6 off and at 0.25 1e-8 (NSA-2HPT, c = 1e5 N s/m, against CVODES)
+REVS_PER_STEP = 0.5
 #: the window around a forward critical speed in which the crossing peak is looked for
 CROSSING_WINDOW = 0.15
 
@@ -69,6 +72,7 @@ class ReducedRotor:
     fan_row: np.ndarray        # (r,)
     bearing_rows: dict         # name -> (r,)
     cutoff_rad_s: float
+    description: str = ""
 
     @property
     def modes(self) -> int:
@@ -91,14 +95,20 @@ def _phase(k_full, g, d):
     return Phase(kdd - kds @ R @ ksd, g[:d] - kds @ R @ g[d:], R, ksd, g[d:])
 
 
-def reduce_rotor(rotor: RotorModel, cutoff_rad_s: float) -> ReducedRotor:
-    """The reduced rotor (see the module docstring)."""
+def reduce_rotor(rotor: RotorModel, cutoff_rad_s: float, response_speeds_rad_s=()) -> ReducedRotor:
+    """The reduced rotor (see the module docstring).
+
+    ``response_speeds_rad_s``: the damped post-fuse steady unbalance responses at these speeds
+    (real and imaginary parts) join the basis, and then every coordinate is dynamic: the
+    Galerkin projection reproduces those steady states exactly, dampers included (the
+    quasi-static condensation has no damping, which matters when c Omega is comparable to k)."""
     fused = assemble(rotor)
     stiff = {b.name: b.intact_stiffness_N_per_m for b in rotor.bearings if b.intact_stiffness_N_per_m is not None}
     intact = assemble(rotor, bearing_stiffness=stiff) if stiff else fused
     K_f, K_i, M = (np.asarray(a, float) for a in (fused.K, intact.K, fused.M))
     n = K_f.shape[0]
     cols = [_modes_below(K_f, M, cutoff_rad_s)]
+    n_modes = cols[0].shape[1]
     if stiff:
         cols.append(_modes_below(K_i, M, cutoff_rad_s))
     unit = np.zeros((n, 1 + len(stiff)))
@@ -108,6 +118,9 @@ def reduce_rotor(rotor: RotorModel, cutoff_rad_s: float) -> ReducedRotor:
     cols.append(np.linalg.solve(K_f, unit))
     if stiff:
         cols.append(np.linalg.solve(K_i, unit))
+    for w in response_speeds_rad_s:
+        q = fe_response.solve_response(rotor, fused, float(w))
+        cols.append(np.column_stack([q.real, q.imag]))
     B = np.hstack(cols)
     G = B.T @ M @ B
     lam, V = np.linalg.eigh(0.5 * (G + G.T))
@@ -117,12 +130,17 @@ def reduce_rotor(rotor: RotorModel, cutoff_rad_s: float) -> ReducedRotor:
     kf = Phi.T @ K_f @ Phi
     w2, U = np.linalg.eigh(0.5 * (kf + kf.T))
     Phi = Phi @ U
-    d = max(1, int(np.sum(w2 <= (1.5 * cutoff_rad_s) ** 2)))
+    d = w2.size if len(response_speeds_rad_s) else max(1, int(np.sum(w2 <= (1.5 * cutoff_rad_s) ** 2)))
     proj = lambda A: Phi.T @ np.asarray(A, float) @ Phi          # noqa: E731
     g = Phi[fused.fan_dof].copy()
+    if len(response_speeds_rad_s):
+        text = (f"{d} coordinates, all dynamic: {n_modes} modes up to {cutoff_rad_s:,.0f} rad/s, static shapes, "
+                "steady responses at " + ", ".join(f"{w:,.1f}" for w in response_speeds_rad_s) + " rad/s")
+    else:
+        text = f"{d} dynamic modes up to {cutoff_rad_s:,.0f} rad/s + quasi-static correction"
     return ReducedRotor(Phi, d, proj(fused.C)[:d, :d], proj(fused.P)[:d, :d], _phase(proj(K_f), g, d),
                         _phase(proj(K_i), g, d), g, {name: Phi[dof].copy() for name, dof in fused.bearing_dofs.items()},
-                        float(cutoff_rad_s))
+                        float(cutoff_rad_s), text)
 
 
 @dataclass
@@ -148,6 +166,7 @@ class TransientResult:
     wall_time_s: float
     rtol: float
     critical_speeds_rad_s: list
+    basis: str = ""
     energy: np.ndarray | None = field(default=None, repr=False)
     convergence: dict | None = None
 
@@ -165,7 +184,7 @@ class TransientResult:
             "model": {"modes": self.modes, "cutoff_rad_s": self.cutoff_rad_s, "rtol": self.rtol,
                       "integrator": ("CVODES (Adams)" if getattr(self, "integrator", "") == "cvodes" else
                                      "exponential integrator, exact at constant speed")
-                      + ", modal reduction with static correction", "step_s": getattr(self, "step_s", None)},
+                      + ", Galerkin reduction", "basis": self.basis, "step_s": getattr(self, "step_s", None)},
             "convergence": self.convergence,
             "wall_time_s": self.wall_time_s,
             "history": decimate(self.history, history_points),
@@ -350,7 +369,7 @@ def _cvodes(red, rotor, event, phase, grid, t0, x0, rtol):
 
 def simulate(architecture, rotor: RotorModel | None = None, event: TransientEvent | None = None,
              cutoff_factor: float = DEFAULT_CUTOFF_FACTOR, points_per_rev: int = POINTS_PER_REV,
-             revs_per_step: float = 1.0, check_convergence: bool = True, energy: bool = False,
+             revs_per_step: float = REVS_PER_STEP, check_convergence: bool = True, energy: bool = False,
              initial_state=None, integrator: str = "exponential", rtol: float = DEFAULT_RTOL) -> TransientResult:
     """Simulate the blade-off event for a layout (or ``rotor``, e.g. a sized one).
 
@@ -377,7 +396,9 @@ def simulate(architecture, rotor: RotorModel | None = None, event: TransientEven
     rotor = rotor or architecture.rotor
     event = event or event_from_constraints(architecture)
     redline = float(event.profile.initial_rad_s)
-    red = reduce_rotor(rotor, cutoff_factor * float(rotor.operating_speed_rad_s))
+    red = reduce_rotor(rotor, cutoff_factor * float(rotor.operating_speed_rad_s),
+                       sorted({w for w in (float(event.profile.initial_rad_s), float(event.profile.final_rad_s)) if w > 0},
+                              reverse=True))
     d = red.dynamic
     fused_bearing = None
     if event.fuse:
@@ -459,7 +480,7 @@ def simulate(architecture, rotor: RotorModel | None = None, event: TransientEven
                     "intact throughout (the fuse load was never reached)" if fused_bearing is not None else
                     "broken from the start" + ("" if not event.fuse else
                                                " (the layout gives no intact stiffness and fuse load)")),
-        modes=d, cutoff_rad_s=red.cutoff_rad_s, wall_time_s=0.0, rtol=rtol if integrator == "cvodes" else 0.0,
+        modes=d, cutoff_rad_s=red.cutoff_rad_s, basis=red.description, wall_time_s=0.0, rtol=rtol if integrator == "cvodes" else 0.0,
         critical_speeds_rad_s=crit, energy=_energy(red, X, intact_flags, d) if energy else None)
     result.integrator = integrator
     result.step_s = marcher.h if integrator == "exponential" else None

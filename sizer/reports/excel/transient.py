@@ -30,7 +30,7 @@ def write_transient_sheet(wb, result, title="Transient", history_points=600):
             + (f", tau {prof.time_constant_s:g} s" if prof.kind == "exponential" else "")
             + f"; fuse: {r.fuse_state}"
             + (f" at {r.fuse_break_time_s * 1e3:.3f} ms" if r.fuse_break_time_s is not None else "")
-            + f"; {r.modes} dynamic modes up to {r.cutoff_rad_s:,.0f} rad/s with a quasi-static correction"
+            + f"; reduced rotor: {r.basis}"
             + (f"; peaks move {100 * r.convergence['max_relative_change_of_peaks']:.3g} % with twice the modes and "
                "half the step" if r.convergence else ""))
     ws["A2"] = desc
