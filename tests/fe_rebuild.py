@@ -213,3 +213,33 @@ class Rebuild:
                         found.append(w)
         self.C2 = saved
         return sorted(found)
+
+    # ----------------------------------------------------------------------------- damped modes
+    def damped_forward_mode(self, speed_guess, iterations=60):
+        """The damped forward synchronous mode near ``speed_guess``: the spin at which a forward
+        whirl frequency of the damped rotor equals the spin (fixed point), and its damping ratio.
+
+        Real-coordinate state space x' = A x at spin W; an eigenvalue lambda = sigma + i w_d
+        (w_d > 0) whirls forward when its fan displacement has y = -i x (x -> y, the spin's
+        sense: the unbalance force is F (cos Wt, sin Wt)). zeta = -sigma / |lambda|."""
+        n2 = 2 * self.n
+        Minv = np.linalg.inv(self.M2)
+        fx, fy = 2 * self.fan_node, self.n + 2 * self.fan_node
+        spin = float(speed_guess)
+        for _ in range(iterations):
+            A = np.block([[np.zeros((n2, n2)), np.eye(n2)],
+                          [-Minv @ self.K2, -Minv @ (self.C2 + spin * self.G2)]])
+            lam, vec = np.linalg.eig(A)
+            best = None
+            for j in np.where(lam.imag > 0)[0]:
+                vx, vy = vec[fx, j], vec[fy, j]
+                if abs(vx) < 1e-12 * np.max(np.abs(vec[:n2, j])) or (vy / vx).imag >= 0:
+                    continue                        # not whirling forward at the fan
+                if best is None or abs(lam[j].imag - spin) < abs(lam[best].imag - spin):
+                    best = j
+            new = float(lam[best].imag)
+            zeta = float(-lam[best].real / abs(lam[best]))
+            if abs(new - spin) <= 1e-10 * spin:
+                break
+            spin = new
+        return spin, zeta

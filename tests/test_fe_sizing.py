@@ -130,6 +130,44 @@ def test_independent_rebuild_holds_every_claim(shipped, trees, engine, cset):
     assert poles[0] / omega <= cons.critical_speed["max_fraction_of_redline"] * 1.02
 
 
+@pytest.mark.parametrize("engine", ENGINES)
+@pytest.mark.parametrize("cset", SETS)
+def test_windmill_claims_hold_on_a_fine_grid_in_the_rebuild(shipped, trees, engine, cset):
+    """Every [limits.windmill] row (the NLP carries the response on a 7-speed grid, moved onto
+    each maximum) against the rebuild's damped response on 121 speeds across the band: the
+    band's maximum meets its limit within 2 % and equals the reported value within 3 %."""
+    arch, cons, res = shipped[engine, cset]
+    if not res.optimal:
+        pytest.skip("infeasible case")
+    lo, hi = cons.critical_speed["windmill_band_rad_s"]
+    rb = Rebuild(trees[engine], res.design, 32, 16)
+    grid = [rb.outputs(w) for w in np.linspace(lo, hi, 121)]
+    rows = [c for c in res.constraints if c.name.endswith(" (windmill)")]
+    assert {c.name for c in rows} == {f"{k} (windmill)" for k in cons.data["limits"]["windmill"]}
+    for c in rows:
+        key = c.name.replace(" (windmill)", "")
+        worst = max(g[key] for g in grid)
+        assert worst <= 1.02 * c.limit, (key, worst, c.limit)
+        assert worst == pytest.approx(c.value, rel=0.03), key
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+@pytest.mark.parametrize("cset", SETS)
+def test_damping_row_is_the_rebuilds_damped_mode(shipped, trees, engine, cset):
+    """The damping-ratio row (a damped eigenpair in the NLP) against the rebuild's real
+    state-space eigenvalues at the synchronous spin: the same ratio within 3 %, above the
+    set's minimum."""
+    arch, cons, res = shipped[engine, cset]
+    if not res.optimal:
+        pytest.skip("infeasible case")
+    (row,) = [c for c in res.constraints if c.name == "damping_ratio (forward 1)"]
+    rb = Rebuild(trees[engine], res.design, 32, 16)
+    speed, zeta = rb.damped_forward_mode(res.metrics.forward_critical_speeds_rad_s[0])
+    assert speed == pytest.approx(res.metrics.forward_critical_speeds_rad_s[0], rel=0.03)
+    assert zeta == pytest.approx(row.value, rel=0.03)
+    assert zeta >= 0.98 * cons.critical_speed["min_damping_ratio"]
+
+
 # ------------------------------------------------------------------------------ multipliers
 MULTIPLIER_CASES = [("NSA-2HPT", "baseline", "limits.bearing_front_deflection_m"),
                     ("NSA-2HPT", "baseline", "limits.bearing_rear_N"),

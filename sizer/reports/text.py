@@ -254,6 +254,8 @@ def sizing_report(result) -> str:
         if d.get("binding_at_closest_design"):
             lines.append("  in conflict with the limits binding at that design: "
                          + ", ".join(d["binding_at_closest_design"]))
+    if getattr(r, "transient", None):
+        lines += _sizing_transient_lines(r.transient)
     return "\n".join(lines)
 
 
@@ -315,6 +317,56 @@ def whatif_report(study, path) -> str:
     return "\n".join(lines)
 
 
+def _peak_lines(peaks: dict, steady_redline: dict, crossing_peaks: list) -> list:
+    """The table of transient peaks (value, when, at what speed, against the steady redline
+    response), then the peaks while crossing each forward critical."""
+    lines = [f"  {'peak':<30} {'value':>12} {'unit':>5} {'at t [s]':>10} {'speed [rad/s]':>14} "
+             f"{'steady at redline':>18} {'ratio':>7}"]
+    for key, pk in peaks.items():
+        unit, f = ("mm", 1e3) if key.endswith("_m") else ("kN", 1e-3)
+        steady = steady_redline.get(key)
+        ratio = f"{pk['value'] / steady:.2f}" if steady else "-"
+        lines.append(f"  {key:<30} {pk['value'] * f:>12,.2f} {unit:>5} {pk['time_s']:>10.4f} {pk['speed_rad_s']:>14.1f} "
+                     f"{steady * f if steady else float('nan'):>18,.2f} {ratio:>7}")
+    for cross in crossing_peaks:
+        lo, hi = cross["window_rad_s"]
+        lines.append("")
+        lines.append(f"  crossing the forward critical at {cross['critical_rad_s']:.1f} rad/s (speeds {lo:.0f}-{hi:.0f} rad/s):")
+        for key, pk in cross["peaks"].items():
+            unit, f = ("mm", 1e3) if key.endswith("_m") else ("kN", 1e-3)
+            lines.append(f"  {key:<30} {pk['value'] * f:>12,.2f} {unit:>5} {pk['time_s']:>10.4f} {pk['speed_rad_s']:>14.1f}")
+    return lines
+
+
+def _sizing_transient_lines(tr: dict) -> list:
+    """The optimum through the constraint set's blade-off event (SizingResult.transient)."""
+    ev = tr["event"]
+    if ev["profile"] == "exponential":
+        what = (f"run-down {ev['initial_speed_rad_s']:.1f} -> {ev['final_speed_rad_s']:.1f} rad/s, "
+                f"tau = {ev['time_constant_s']:g} s")
+    elif ev["profile"] == "constant":
+        what = f"constant speed {ev['initial_speed_rad_s']:.1f} rad/s"
+    else:
+        what = f"run-down from a table, {ev['initial_speed_rad_s']:.1f} -> {ev['final_speed_rad_s']:.1f} rad/s"
+    fuse = tr["fuse"]["state"] + (f" at t = {tr['fuse']['break_time_s'] * 1e3:.3f} ms"
+                                  if tr["fuse"]["break_time_s"] is not None else "")
+    lines = ["", f"Transient: the optimum through the set's blade-off event ({ev['duration_s']:g} s, {what}; "
+             f"fuse {fuse}; {tr['wall_time_s']:.2f} s)", f"  checked: {tr['how']}"]
+    if tr.get("convergence"):
+        lines.append(f"  convergence: peaks move {100 * tr['convergence']['max_relative_change_of_peaks']:.3g} % "
+                     "with twice the modes and half the step")
+    lines += _peak_lines(tr["peaks"], tr["steady_redline"], tr["crossing_peaks"])
+    if tr["limits"]:
+        lines.append("")
+        lines.append(f"  {'transient limit':<40} {'peak':>12} {'limit':>12} {'unit':>6} {'margin':>9}")
+        for c in tr["limits"]:
+            key = c["key"].split(".")[-1]
+            unit, f = ("mm", 1e3) if key.endswith("_m") else ("kN", 1e-3)
+            lines.append(f"  {c['key']:<40} {c['peak'] * f:>12,.2f} {'<= ' + format(c['limit'] * f, ',.2f'):>12} "
+                         f"{unit:>6} {c['margin_percent']:+8.2f}%{'' if c['holds'] else '  EXCEEDED'}")
+    return lines
+
+
 def transient_report(result) -> str:
     """The ``sizer transient`` table: the event, its peaks, the crossing and the steady state."""
     r = result
@@ -338,24 +390,10 @@ def transient_report(result) -> str:
     if r.convergence:
         c = r.convergence
         lines.append(f"  convergence                              peaks move {100 * c['max_relative_change_of_peaks']:.3g} % "
-                     f"with {c['modes']} modes and half the step")
+                     f"with {c['modes']} coordinates and half the step")
     lines.append(f"  wall time                                {r.wall_time_s:.2f} s")
     lines.append("")
-    lines.append(f"  {'peak':<30} {'value':>12} {'unit':>5} {'at t [s]':>10} {'speed [rad/s]':>14} "
-                 f"{'steady at redline':>18} {'ratio':>7}")
-    for key, pk in r.peaks.items():
-        unit, f = ("mm", 1e3) if key.endswith("_m") else ("kN", 1e-3)
-        steady = r.steady_redline.get(key)
-        ratio = f"{pk['value'] / steady:.2f}" if steady else "-"
-        lines.append(f"  {key:<30} {pk['value'] * f:>12,.2f} {unit:>5} {pk['time_s']:>10.4f} {pk['speed_rad_s']:>14.1f} "
-                     f"{steady * f if steady else float('nan'):>18,.2f} {ratio:>7}")
-    for cross in r.crossing_peaks:
-        lo, hi = cross["window_rad_s"]
-        lines.append("")
-        lines.append(f"  crossing the forward critical at {cross['critical_rad_s']:.1f} rad/s (speeds {lo:.0f}-{hi:.0f} rad/s):")
-        for key, pk in cross["peaks"].items():
-            unit, f = ("mm", 1e3) if key.endswith("_m") else ("kN", 1e-3)
-            lines.append(f"  {key:<30} {pk['value'] * f:>12,.2f} {unit:>5} {pk['time_s']:>10.4f} {pk['speed_rad_s']:>14.1f}")
+    lines += _peak_lines(r.peaks, r.steady_redline, r.crossing_peaks)
     if r.event.limits:
         lines.append("")
         lines.append("  transient limits:")

@@ -169,8 +169,10 @@ def _solve_block(arch, cons, axes, indices, progress=None, model="fe"):
     for k, index in enumerate(indices):
         a, c, values = _inputs_at(base_arch, base_cons, arch, cons, axes, index)
         neighbour = _neighbour(previous, index)
+        # the blade-off simulation of each point is skipped (a sweep wants the steady trends; a
+        # set with [transient.limits] still simulates, since those limits are constraints)
         result = size(a, c, cache=cache, warm_start=neighbour if neighbour and neighbour.optimal else None,
-                      model=model)
+                      model=model, transient=False)
         previous[index] = result
         out.append(WhatIfPoint(values, result, index))
         if progress:

@@ -485,7 +485,9 @@ def simulate(architecture, rotor: RotorModel | None = None, event: TransientEven
     result.integrator = integrator
     result.step_s = marcher.h if integrator == "exponential" else None
     if check_convergence:
-        fine = simulate(architecture, rotor, event, 2 * cutoff_factor, 2 * points_per_rev, revs_per_step / 2,
+        # the same output grid: the change measures the reduction and the integration, not where
+        # the samples fall on a peak
+        fine = simulate(architecture, rotor, event, 2 * cutoff_factor, points_per_rev, revs_per_step / 2,
                         check_convergence=False, integrator=integrator, rtol=rtol * 0.01)
         change = {k: abs(fine.peaks[k]["value"] - v["value"]) / max(abs(fine.peaks[k]["value"]), 1e-30)
                   for k, v in peaks.items()}

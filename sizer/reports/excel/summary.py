@@ -198,11 +198,48 @@ def fe_rows(cases, reduced=None, rechecks=None):
                      lambda c, w=which, s=s: _metric(c, w, lambda m: m.stress[s].max_von_mises_Pa / 1e6
                                                      if s in m.stress else None), "lower")
         rows.add(g, "shaft mass", "kg", lambda c, w=which: _metric(c, w, lambda m: m.shaft_mass_kg), "lower")
+    _transient_rows(rows, cases)
     rows.add("Constraints", "binding limits at the optimum (value / limit)", "", _binding)
     rows.add("Constraints", "layout design meets the set", "", lambda c: "yes" if c.baseline_feasible else "no")
     _solver_rows(rows, cases)
     rows.add("Solver", "branch kept", "", lambda c: c.solver.get("branch", "-"))
     return rows.rows
+
+
+def _transient_rows(rows, cases):
+    """Each optimum through its set's blade-off event (release, fuse, run-down, windmilling)."""
+    keys = []
+    for c in cases:
+        keys += [k for k in (getattr(c, "transient", None) or {}).get("peaks", {}) if k not in keys]
+    if not keys:
+        return
+    g = "Blade-off transient of the optimum (release at redline, fuse, run-down to windmill)"
+
+    def tr(c):
+        return getattr(c, "transient", None)
+
+    rows.add(g, "event", "", lambda c: (f"{tr(c)['event']['duration_s']:g} s, {tr(c)['event']['profile']}"
+                                        + (f" tau {tr(c)['event']['time_constant_s']:g} s"
+                                           if tr(c)['event']['time_constant_s'] else "")
+                                        + f"; fuse {tr(c)['fuse']['state']}") if tr(c) else "-")
+    for key in keys:
+        unit, f = ("mm", 1e3) if key.endswith("_m") else ("kN", 1e-3)
+        rows.add(g, f"{key}: peak", unit,
+                 lambda c, k=key, f=f: tr(c)["peaks"][k]["value"] * f if tr(c) and k in tr(c)["peaks"] else None,
+                 "lower")
+        rows.add(g, f"{key}: peak / steady at redline", "-",
+                 lambda c, k=key: _ratio(tr(c)["peaks"][k]["value"], tr(c)["steady_redline"].get(k))
+                 if tr(c) and k in tr(c)["peaks"] else None, fmt="0.00")
+        rows.add(g, f"{key}: time of the peak", "s",
+                 lambda c, k=key: tr(c)["peaks"][k]["time_s"] if tr(c) and k in tr(c)["peaks"] else None, fmt="0.0000")
+        rows.add(g, f"{key}: peak while crossing a critical", unit,
+                 lambda c, k=key, f=f: max((x["peaks"][k]["value"] * f for x in tr(c)["crossing_peaks"]), default=None)
+                 if tr(c) else None, "lower")
+    rows.add(g, "transient limits", "",
+             lambda c: ("; ".join(f"{x['key'].split('.')[-1]} {x['margin_percent']:+.1f} %"
+                                  + ("" if x["holds"] else " EXCEEDED") for x in tr(c)["limits"]) or "none in the set")
+             if tr(c) else "-")
+    rows.add(g, "how it was checked", "", lambda c: tr(c)["how"] if tr(c) else "-")
 
 
 def _nth(values, j):
