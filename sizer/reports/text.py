@@ -114,7 +114,52 @@ def fe_analysis_report(result) -> str:
         lines.append(f"  {s.name:<24} {s.max_bending_moment_Nm / 1e3:>10.2f} {s.max_shear_N / 1e3:>10.2f} "
                      f"{s.max_von_mises_Pa / 1e6:>14.1f} {s.at_m:>8.3f}")
     lines.append(f"  (von Mises with the LP torque of {r.rotor.lp_shaft_torque_Nm / 1e3:.1f} kN m)")
+    lines += _fe_damping_lines(r)
     return "\n".join(lines)
+
+
+def _fe_damping_lines(r) -> list:
+    """Damped criticals, the criticals crossed in the run-down (API 684), the windmill band's
+    maxima and the intact-state criticals of an FE analysis."""
+    lines = []
+    if r.damped_criticals:
+        lines += ["", f"  {'Damped synchronous criticals':<30} {'undamped':>10} {'damped':>10} {'zeta':>8} {'log dec':>8}",
+                  f"  {'':<30} {'[rad/s]':>10} {'[rad/s]':>10} {'[-]':>8} {'[-]':>8}"]
+        for c in r.damped_criticals:
+            if c.speed_rad_s is None:
+                lines.append(f"  {c.whirl + ' ' + str(c.index):<30} {c.undamped_speed_rad_s:>10.2f} {'overdamped':>10}")
+                continue
+            lines.append(f"  {c.whirl + ' ' + str(c.index):<30} {c.undamped_speed_rad_s:>10.2f} {c.speed_rad_s:>10.2f} "
+                         f"{c.damping_ratio:>8.4f} {c.log_decrement:>8.4f}")
+    if r.crossed_criticals:
+        lines += ["", "  Forward criticals crossed in the run-down (redline -> windmill speed), API 684:",
+                  f"  {'critical':<14} {'speed':>9} {'zeta':>8} {'AF':>8} {'side':>6} {'margin required':>16} "
+                  f"{'actual':>8}"]
+        for c in r.crossed_criticals:
+            af = "undamped" if c.amplification_factor is None and not c.damping_ratio else (
+                "-" if c.amplification_factor is None else f"{c.amplification_factor:.1f}")
+            actual = "in band" if c.actual_margin is None else f"{100 * c.actual_margin:.1f} %"
+            lines.append(f"  {'forward ' + str(c.index):<14} {c.speed_rad_s:>9.2f} {c.damping_ratio or 0.0:>8.4f} "
+                         f"{af:>8} {c.side:>6} {100 * c.required_margin:>15.1f} % {actual:>8}")
+        lines.append("  (AF: half-power amplification of the damped fan orbit; margin from the windmill band)")
+    if r.windmill is not None:
+        lo, hi = r.windmill.band_rad_s
+        lines += ["", f"  Windmill band {lo:g}-{hi:g} rad/s: largest damped response "
+                  f"({r.windmill.speeds_rad_s.size} speeds)"]
+        for key, (value, speed) in r.windmill.maxima.items():
+            if key.endswith("_rad"):
+                shown, unit = value * 1e3, "mrad"
+            elif key.endswith("_m"):
+                shown, unit = value * 1e3, "mm"
+            else:
+                shown, unit = value / 1e3, "kN"
+            lines.append(f"  {key:<30} {shown:>12,.2f} {unit:<5} at {speed:7.1f} rad/s")
+    if r.intact_critical_speeds:
+        lines += ["", "  Intact front support (before the fuse): synchronous criticals"]
+        for c in r.intact_critical_speeds:
+            lines.append(_row(f"{c.whirl} {c.index}", _num(c.speed_rad_s),
+                              f"rad/s  ({rpm(c.speed_rad_s):,.0f} rpm, {c.fraction_of_operating:.3f} x redline)"))
+    return lines
 
 
 def _shown(value, unit):
