@@ -296,6 +296,11 @@ def sizing_report(result) -> str:
             cur, req = _fmt(mv["limit"], unit), _fmt(mv["required_limit"], unit)
             pct = "" if mv["change_percent"] is None else f" ({mv['change_percent']:+.2f} %)"
             lines.append(f"  {mv['limit_key']:<40} {cur} -> {req} {_shown(1.0, unit)[1]}{pct}   [{mv['constraint']}]")
+        if d.get("transient_factors"):
+            lines.append("  (transient rows judged by their surrogate, peak = factor x the largest steady response at "
+                         "redline and the crossed criticals, at factors "
+                         + ", ".join(f"{k} {v:.3g}" for k, v in d["transient_factors"].items())
+                         + "; not confirmed by a simulation)")
         if d.get("binding_at_closest_design"):
             lines.append("  in conflict with the limits binding at that design: "
                          + ", ".join(d["binding_at_closest_design"]))

@@ -505,6 +505,9 @@ def size_fe(architecture, constraints: ConstraintSet, starts: int = 4, cache: FE
             run.run_starts(designs[1:])
         elif found:
             run.note = "an elastic probe from the layout design found no feasible design in this branch"
+    if constraints.transient_limits and not any(r.verified for r in runs):
+        for run in runs:
+            _note_transient_diagnosis(run)
     optimal = [r for r in runs if r.verified]
     if optimal:
         chosen = min(optimal, key=lambda r: min(r.objectives))
@@ -590,6 +593,17 @@ def size_fe(architecture, constraints: ConstraintSet, starts: int = 4, cache: FE
         raw=raw if status == "optimal" else None, nlp=nlp, model="fe", verification=verification,
         failure_reasons=reasons, transient=transient_report)
     return result
+
+
+def _note_transient_diagnosis(run: BranchRun):
+    """An infeasible branch under [transient.limits] was judged by the surrogate at the factors
+    it had (1 at the start: the peak taken as the largest steady response at redline and at the
+    crossed criticals). Re-simulating a least-violation design and re-diagnosing does not settle
+    (such a design is far from any optimum, its factors say little of one), so the diagnosis
+    says which factors it was judged with."""
+    if run.diagnosis is not None:
+        run.diagnosis["transient_factors"] = {k.split(".", 1)[1]: v for k, v in run.params.items()
+                                              if k.startswith("transient_beta.")}
 
 
 def _transient_of_optimum(run: BranchRun, architecture, constraints: ConstraintSet, designs):
@@ -703,7 +717,7 @@ def recheck_on_fe(fe_case: SizingResult, architecture, constraints: ConstraintSe
     nlp = fe_case.nlp
     params = solve_parameters(architecture, constraints, None)
     full = dict(architecture.design("fe"), **{k: v for k, v in design.items() if k in architecture.design("fe")})
-    state = evaluate_design(architecture, nlp.variables, full, params)
+    state = evaluate_design(architecture, nlp.variables, full, params, spec=nlp.eval_spec)
     rows = constraint_results(nlp, state, params, objective_unit=constraints.objective_unit)
     phys = [c for c in rows if c.physical]
     missed = [c for c in phys if c.margin_percent < -1e-4]
