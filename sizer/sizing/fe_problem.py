@@ -39,11 +39,15 @@ from .problem import IPOPT_OPTIONS, WARM_START_OPTIONS, RawSolution
 #: a converging FE solve takes 20-110 iterations; one that runs past 200 is a start that failed
 #: speeds of the windmill band at which the NLP evaluates the response (the edges included); the
 #: verification checks a fine grid and moves the nearest of these where a maximum escapes
-WINDMILL_GRID = 7
+WINDMILL_GRID = 5
 WINDMILL_CHECK_POINTS = 61
 
 FE_IPOPT_OPTIONS = dict(IPOPT_OPTIONS, **{"ipopt.tol": 1e-9, "ipopt.acceptable_tol": 1e-9,
-                                          "ipopt.mu_strategy": "adaptive", "ipopt.max_iter": 200})
+                                          "ipopt.mu_strategy": "adaptive", "ipopt.max_iter": 200,
+                                          # AMD ordering: METIS (the default choice) fills in badly when
+                                          # IPOPT regularises a hard start (36 s against 2 s for 200
+                                          # iterations on NSA-1HPT with windmill blocks)
+                                          "ipopt.mumps_pivot_order": 0})
 #: warm starts begin near the solution: a monotone barrier from a small mu
 FE_WARM_OPTIONS = dict(WARM_START_OPTIONS, **{"ipopt.mu_strategy": "monotone"})
 PEAK_OBJECTIVES = ("peak_mount_load", "peak_bearing_load")

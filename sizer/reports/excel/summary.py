@@ -198,12 +198,32 @@ def fe_rows(cases, reduced=None, rechecks=None):
                      lambda c, w=which, s=s: _metric(c, w, lambda m: m.stress[s].max_von_mises_Pa / 1e6
                                                      if s in m.stress else None), "lower")
         rows.add(g, "shaft mass", "kg", lambda c, w=which: _metric(c, w, lambda m: m.shaft_mass_kg), "lower")
+    _windmill_rows(rows, cases)
     _transient_rows(rows, cases)
     rows.add("Constraints", "binding limits at the optimum (value / limit)", "", _binding)
     rows.add("Constraints", "layout design meets the set", "", lambda c: "yes" if c.baseline_feasible else "no")
     _solver_rows(rows, cases)
     rows.add("Solver", "branch kept", "", lambda c: c.solver.get("branch", "-"))
     return rows.rows
+
+
+def _windmill_rows(rows, cases):
+    """The largest damped response over the windmill band (hours of windmilling), and where."""
+    keys = []
+    for c in cases:
+        for m in (c.metrics, c.baseline_metrics):
+            w = getattr(m, "windmill", None) if m is not None else None
+            keys += [k for k in (w.maxima if w is not None else {}) if k not in keys]
+    for which in ("optimum", "layout"):
+        g = f"Windmilling: largest damped response over the band ({'at the optimum' if which == 'optimum' else 'layout design'})"
+        for key in keys:
+            unit, f = (("mrad", 1e3) if key.endswith("_rad") else ("mm", 1e3) if key.endswith("_m") else ("kN", 1e-3))
+            rows.add(g, key, unit, lambda c, w=which, k=key, f=f: _metric(
+                c, w, lambda m: m.windmill.maxima[k][0] * f if m.windmill is not None and k in m.windmill.maxima
+                else None), "lower")
+            rows.add(g, f"{key}: at speed", "rad/s", lambda c, w=which, k=key: _metric(
+                c, w, lambda m: m.windmill.maxima[k][1] if m.windmill is not None and k in m.windmill.maxima
+                else None), fmt="0.0")
 
 
 def _transient_rows(rows, cases):
