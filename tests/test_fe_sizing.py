@@ -48,7 +48,7 @@ def shipped(repo_root, nsa_architectures):
     for s in SETS:
         cons = load_constraints(repo_root / "constraints" / f"{s}.toml")
         for e in ENGINES:
-            out[e, s] = (nsa_architectures[e], cons, size(nsa_architectures[e], cons, cache=cache))
+            out[e, s] = (nsa_architectures[e], cons, size(nsa_architectures[e], cons, cache=cache, transient=False))
     return out
 
 
@@ -187,7 +187,7 @@ def test_multiplier_is_the_finite_difference(shipped, engine, cset, key):
         data = copy.deepcopy(dict(cons.data))
         data[section] = dict(data[section], **{name: row.limit + sign * h})
         moved = constraints_from_dict(data, source="fd", default_name=cons.name)
-        r = size(arch, moved, starts=1, warm_start=res)     # the same local optimum, moved
+        r = size(arch, moved, starts=1, warm_start=res, transient=False)     # the same local optimum, moved
         assert r.optimal
         values.append(r.objective_value)
     slope = (values[1] - values[0]) / (2 * h)
@@ -207,7 +207,7 @@ def test_wrong_mode_is_caught(repo_root, nsa_architectures):
     not the intended mode. The verification must reject it and say which mode."""
     arch = nsa_architectures["NSA-1HPT"]
     cons = load_constraints(repo_root / "constraints" / "windmill_below.toml")
-    res = size(arch, cons, starts=1)
+    res = size(arch, cons, starts=1, transient=False)
     assert res.optimal
     nlp, raw = res.nlp, res.raw
     params = fe_problem.solve_parameters(arch, cons, None)
@@ -250,7 +250,7 @@ def test_wrong_mode_start_is_retracked(repo_root, nsa_architectures):
     x0[sl] = phi * np.sqrt(nlp.n / np.dot(phi, phi))
     run.cold(x0)
     assert run.verified, [r[2]["failures"] for r in run.rejected]
-    right = size(arch, cons, starts=1)
+    right = size(arch, cons, starts=1, transient=False)
     assert run.best[4] <= right.objective_value * (1 + 1e-6)
     if run.rejected:
         assert any(kind == "re-tracked" for kind, _ in run.attempts)
@@ -271,7 +271,7 @@ def test_exclusion_band_is_respected(repo_root, nsa_architectures):
     tree = tomllib.loads((repo_root / "constraints" / "baseline.toml").read_text(encoding="utf-8"))
     tree["critical_speed"]["exclusion_bands_fraction_of_redline"] = [[0.5, 1.9]]
     cons = constraints_from_dict(tree, source="band.toml", default_name="band")
-    res = size(arch, cons)
+    res = size(arch, cons, transient=False)
     assert res.optimal and res.verification["passed"]
     s = _dense_forward(arch, res.design)
     assert not np.any((s > 0.5 * (1 + 1e-6)) & (s < 1.9 * (1 - 1e-6))), s
@@ -287,7 +287,7 @@ def test_three_bearing_layout_sizes(repo_root):
     cons = load_constraints(repo_root / "constraints" / "baseline.toml")
     s0 = _dense_forward(arch, arch.design("fe"))
     assert np.any((s0 > 0.8) & (s0 < 1.2))
-    res = size(arch, cons, starts=2)
+    res = size(arch, cons, starts=2, transient=False)
     assert res.optimal and res.verification["passed"]
     s = _dense_forward(arch, res.design)
     assert not np.any((s > 0.8 * (1 + 1e-6)) & (s < 1.2 * (1 - 1e-6))), s

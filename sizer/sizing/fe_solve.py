@@ -52,6 +52,8 @@ DAMPING_TOLERANCE = 0.05
 GRID_MOVE_LIMIT = 3
 #: cold starts with windmill limits: a first solve with the limits this many times larger
 WINDMILL_RELAXATION = 1e3
+#: ... unless the start's windmill loads are within this factor of their limits already
+WINDMILL_FAR = 2.0
 REQUIRED_LIMIT_MARGIN = 1e-5
 
 
@@ -350,15 +352,24 @@ class BranchRun:
     def run_starts(self, designs):
         for d in designs:
             t0 = time.perf_counter()
-            x0 = self.nlp.start_point(self._state(d))
+            state = self._state(d)
+            x0 = self.nlp.start_point(state)
             self.wall_time_s += time.perf_counter() - t0
-            self.cold(x0)
+            self.cold(x0, state=state)
 
-    def cold(self, x0, kind="cold"):
+    def _windmill_far(self, state) -> bool:
+        """Does the start miss a windmill limit by more than WINDMILL_FAR times?"""
+        for row in self.nlp.rows:
+            if row.load_case == "windmill" and row.value(state.ctx) > WINDMILL_FAR * self.params[row.param]:
+                return True
+        return False
+
+    def cold(self, x0, kind="cold", state=None):
         """A cold start from ``x0``. With windmill limits, a start with a critical in the band
         reaches the branch's side only through resonance at the grid speeds it passes: first a
-        solve with the windmill limits out of the way, then from there with them."""
-        if self.nlp.n_windmill:
+        solve with the windmill limits out of the way, then from there with them (skipped when
+        the start's windmill loads are already within WINDMILL_FAR of their limits)."""
+        if self.nlp.n_windmill and (state is None or self._windmill_far(state)):
             t0 = time.perf_counter()
             raw = self.nlp.solve(x0, self.lbx, self.ubx, self.lbg, self.ubg, self._relaxed_p())
             self.attempts.append(("windmill limits relaxed", raw))
@@ -376,7 +387,8 @@ class BranchRun:
                                         self.lbx, self.ubx, self.lbg, self.ubg, self.p, seeds)
         self.wall_time_s += time.perf_counter() - t0
         for design in feasible[:3]:
-            self.cold(self.nlp.start_point(self._state(design)), "elastic start")
+            state = self._state(design)
+            self.cold(self.nlp.start_point(state), "elastic start", state=state)
             if self.verified:
                 return
         self.diagnosis = diagnosis
