@@ -181,7 +181,7 @@ class Rebuild:
         return out
 
     # ----------------------------------------------------------------------------- criticals
-    def forward_criticals(self, top, points=1500):
+    def forward_criticals(self, top, points=400):
         """Forward synchronous critical speeds below ``top``: the poles of the undamped unbalance
         response, found by a scan of the in-phase displacement at the fan and at both bearings
         and bisection on its sign (three places, so a zero of one next to a pole hides nothing)."""

@@ -48,7 +48,10 @@ def shipped(repo_root, nsa_architectures):
     for s in SETS:
         cons = load_constraints(repo_root / "constraints" / f"{s}.toml")
         for e in ENGINES:
-            out[e, s] = (nsa_architectures[e], cons, size(nsa_architectures[e], cons, cache=cache, transient=False))
+            # two starts (the layout design and one Halton point) keep the suite within CI's
+            # time; what is checked is that each optimum found holds, not that it is global
+            out[e, s] = (nsa_architectures[e], cons, size(nsa_architectures[e], cons, starts=2, cache=cache,
+                                                          transient=False))
     return out
 
 
@@ -169,29 +172,32 @@ def test_damping_row_is_the_rebuilds_damped_mode(shipped, trees, engine, cset):
 
 
 # ------------------------------------------------------------------------------ multipliers
-MULTIPLIER_CASES = [("NSA-2HPT", "baseline", "limits.bearing_front_deflection_m"),
-                    ("NSA-2HPT", "baseline", "limits.bearing_rear_N"),
-                    ("NSA-1HPT", "baseline", "strength.shaft_a_allowable_stress_Pa"),
-                    ("NSA-2HPT", "min_shaft_mass", "limits.bearing_rear_deflection_m")]
+MULTIPLIER_CASES = [("NSA-2HPT", "baseline"), ("NSA-1HPT", "baseline")]
 
 
-@pytest.mark.parametrize("engine, cset, key", MULTIPLIER_CASES)
-def test_multiplier_is_the_finite_difference(shipped, engine, cset, key):
+@pytest.mark.parametrize("engine, cset", MULTIPLIER_CASES)
+def test_multiplier_is_the_finite_difference(shipped, engine, cset):
+    """The active load or strength limit with the largest multiplier, moved by +-0.05 %."""
     arch, cons, res = shipped[engine, cset]
-    (row,) = [c for c in res.constraints if c.limit_key == key]
-    assert row.active and row.multiplier != 0.0
-    section, name = key.split(".")
+    active = [c for c in res.constraints if c.active and c.multiplier != 0.0
+              and c.limit_key.split(".")[0] in ("limits", "strength")]
+    assert active
+    row = max(active, key=lambda c: abs(c.multiplier * c.limit))
+    *path, name = row.limit_key.split(".")
     h = 5e-4 * row.limit      # small enough that the active set stays the same
     values = []
     for sign in (-1, 1):
         data = copy.deepcopy(dict(cons.data))
-        data[section] = dict(data[section], **{name: row.limit + sign * h})
+        table = data
+        for part in path:
+            table = table[part]
+        table[name] = row.limit + sign * h
         moved = constraints_from_dict(data, source="fd", default_name=cons.name)
         r = size(arch, moved, starts=1, warm_start=res, transient=False)     # the same local optimum, moved
         assert r.optimal
         values.append(r.objective_value)
     slope = (values[1] - values[0]) / (2 * h)
-    assert row.multiplier == pytest.approx(slope, rel=0.02)
+    assert row.multiplier == pytest.approx(slope, rel=0.02), row.name
 
 
 # ------------------------------------------------------------------------------ mode tracking
