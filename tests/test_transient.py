@@ -172,3 +172,46 @@ def test_transient_cli_bad_input(in_repo, run_main, argv, fragment):
     code, text, err = run_main(["transient", "architectures/nsa_1hpt.toml", "-c", "constraints/baseline.toml"] + argv)
     assert code == 2
     assert fragment in err and "Traceback" not in err
+
+
+def _set_with_transient(tmp_path, repo_root, transient_toml: str):
+    text = (repo_root / "constraints" / "baseline.toml").read_text(encoding="utf-8")
+    path = tmp_path / "with_transient.toml"
+    path.write_text(text + "\n" + transient_toml, encoding="utf-8")
+    return path
+
+
+def test_run_down_from_a_table_file(repo_root, in_repo, run_main, tmp_path):
+    """A tabulated run-down (CSV next to the constraint file, header allowed): the history's
+    speed follows the table linearly."""
+    (tmp_path / "rundown.csv").write_text("time_s,speed_rad_s\n0,448.9336\n1,300\n2,150\n", encoding="utf-8")
+    cons = _set_with_transient(tmp_path, repo_root, '[transient]\nspeed_table = "rundown.csv"\nduration_s = 2.0\n')
+    code, text, err = run_main(["transient", "architectures/nsa_1hpt.toml", "-c", str(cons), "--no-check", "--json"])
+    assert code == 0, err
+    data = json.loads(text)
+    assert data["event"]["profile"] == "table"
+    t = np.array(data["history"]["t_s"])
+    w = np.array(data["history"]["speed_rad_s"])
+    expected = np.interp(t, [0.0, 1.0, 2.0], [448.9336, 300.0, 150.0])
+    assert np.max(np.abs(w - expected)) < 1e-9 * 448.9
+
+
+def test_a_bad_table_is_an_input_error(repo_root, in_repo, run_main, tmp_path):
+    (tmp_path / "rundown.csv").write_text("0,448.9\n1,300\n0.5,150\n", encoding="utf-8")
+    cons = _set_with_transient(tmp_path, repo_root, '[transient]\nspeed_table = "rundown.csv"\n')
+    code, text, err = run_main(["transient", "architectures/nsa_1hpt.toml", "-c", str(cons)])
+    assert code == 2
+    assert "speed_table" in err and "increasing" in err and "Traceback" not in err
+
+
+def test_an_exceeded_transient_limit_exits_3(repo_root, in_repo, run_main):
+    """The undamped layout at constant redline speed rings far past constraints/transient.toml's
+    front-bearing limit of 900 kN (the sudden-release peak is about 3.5 x the steady 337 kN)."""
+    code, text, err = run_main(["transient", "architectures/nsa_1hpt.toml", "-c", "constraints/transient.toml",
+                                "--constant-speed", "--duration", "1", "--no-check", "--json"])
+    assert code == 3
+    data = json.loads(text)
+    assert data["fuse"]["state"].startswith("broken from the start")
+    front = next(c for c in data["limits"] if c["key"].endswith("bearing_front_N"))
+    assert not front["holds"] and front["peak"] > 900e3
+    assert data["peaks"]["bearing_front_N"]["value"] / data["steady_redline"]["bearing_front_N"] > 3.0

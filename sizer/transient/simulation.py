@@ -186,6 +186,10 @@ class TransientResult:
                                      "exponential integrator, exact at constant speed")
                       + ", Galerkin reduction", "basis": self.basis, "step_s": getattr(self, "step_s", None)},
             "convergence": self.convergence,
+            "limits": [{"key": f"transient.limits.{k}", "peak": self.peaks[k]["value"], "limit": float(v),
+                        "margin_percent": 100.0 * (v - self.peaks[k]["value"]) / v,
+                        "holds": bool(self.peaks[k]["value"] <= v * (1 + 1e-9))}
+                       for k, v in self.event.limits.items() if k in self.peaks],
             "wall_time_s": self.wall_time_s,
             "history": decimate(self.history, history_points),
         }
