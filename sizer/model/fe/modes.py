@@ -127,6 +127,17 @@ def modal_basis(K, M, max_frequency_rad_s, factor=4.0, minimum=12):
     return Linv.T @ v[:, :min(keep, K.shape[0])]
 
 
+def _state_matrix(K, M, P, C, spin_rad_s):
+    """A of x' = A x, x = (q, q'), for M q'' + (C - i Omega P) q' + K q = 0."""
+    n = K.shape[0]
+    Minv = np.linalg.inv(M)
+    A = np.zeros((2 * n, 2 * n), dtype=complex)
+    A[:n, n:] = np.eye(n)
+    A[n:, :n] = -Minv @ K
+    A[n:, n:] = -Minv @ (C - 1j * spin_rad_s * P)
+    return A
+
+
 def whirl_modes(K, M, P, C, spin_rad_s, max_frequency_rad_s=None, basis=None) -> ModeSet:
     """Damped whirl modes at one spin speed from the state-space form (numpy).
 
@@ -137,13 +148,7 @@ def whirl_modes(K, M, P, C, spin_rad_s, max_frequency_rad_s=None, basis=None) ->
     K, M, P, C = (np.asarray(a, dtype=float) for a in (K, M, P, C))
     if basis is not None:
         K, M, P, C = (basis.T @ a @ basis for a in (K, M, P, C))
-    n = K.shape[0]
-    Minv = np.linalg.inv(M)
-    A = np.zeros((2 * n, 2 * n), dtype=complex)
-    A[:n, n:] = np.eye(n)
-    A[n:, :n] = -Minv @ K
-    A[n:, n:] = -Minv @ (C - 1j * spin_rad_s * P)
-    s = np.linalg.eigvals(A)
+    s = np.linalg.eigvals(_state_matrix(K, M, P, C, spin_rad_s))
     freq = s.imag
     zeta = -s.real / np.abs(s)
     # overdamped roots (zeta >= 0.9) are not whirl modes one crosses; they are dropped
@@ -161,12 +166,7 @@ def damped_mode_near(K, M, P, C, spin_rad_s, phi):
     displacement shape psi), from (lambda^2 M + lambda (C - i Omega P) + K) psi = 0."""
     K, M, P, C = (np.asarray(a, dtype=float) for a in (K, M, P, C))
     n = K.shape[0]
-    Minv = np.linalg.inv(M)
-    A = np.zeros((2 * n, 2 * n), dtype=complex)
-    A[:n, n:] = np.eye(n)
-    A[n:, :n] = -Minv @ K
-    A[n:, n:] = -Minv @ (C - 1j * spin_rad_s * P)
-    s, vecs = np.linalg.eig(A)
+    s, vecs = np.linalg.eig(_state_matrix(K, M, P, C, spin_rad_s))
     forward = np.where(s.imag > 0)[0]
     phi = np.asarray(phi, dtype=float)
 
