@@ -490,17 +490,27 @@ def size_fe(architecture, constraints: ConstraintSet, starts: int = 4, cache: FE
         ws = warm_start if (warm_start is not None and getattr(warm_start, "nlp", None) is run.nlp) else None
         if ws is not None and ws.raw is not None:
             run.attempt("warm", ws.raw.x, (ws.raw.lam_x, ws.raw.lam_g))
-    for run in first:
+    warm_runs = [r for r in runs if r.verified and r.attempts and r.attempts[0][0] == "warm"]
+    if warm_runs:
+        # a continuation step (a sweep's neighbour): the warm-started branch is followed, and the
+        # other branches are not searched again from cold at every point
+        for run in runs:
+            if run not in warm_runs:
+                run.note = "not searched: the warm start from the neighbouring point converged in another branch"
+        runs_searched = warm_runs
+    else:
+        runs_searched = runs
+    for run in [r for r in first if r in runs_searched]:
         if not run.verified:
             run.run_starts(designs[:1])
     found = any(r.verified for r in runs)
     if not found:
-        for run in runs:
+        for run in runs_searched:
             if run not in first:
                 run.run_starts(designs[:1])
         found = any(r.verified for r in runs)
     # 2. the other starts in the branches whose first start converged
-    for run in runs:
+    for run in runs_searched:
         if run.verified and not (run.attempts and run.attempts[0][0] == "warm"):
             run.run_starts(designs[1:])
     found = any(r.verified for r in runs)
@@ -509,7 +519,7 @@ def size_fe(architecture, constraints: ConstraintSet, starts: int = 4, cache: FE
     #    it finds becomes a start (and then the other starts run too); otherwise its least
     #    violation is the diagnosis. This tells an infeasible branch far quicker than IPOPT's
     #    restoration phase from each start.
-    for run in runs:
+    for run in runs_searched:
         if run.verified:
             continue
         run.diagnose(designs[:1] if found else start_designs(variables, baseline, bounds, max(starts, 4)))
@@ -518,7 +528,7 @@ def size_fe(architecture, constraints: ConstraintSet, starts: int = 4, cache: FE
         elif found:
             run.note = "an elastic probe from the layout design found no feasible design in this branch"
     if constraints.transient_limits and not any(r.verified for r in runs):
-        for run in runs:
+        for run in runs_searched:
             _note_transient_diagnosis(run)
     optimal = [r for r in runs if r.verified]
     if optimal:
