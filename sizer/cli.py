@@ -9,7 +9,7 @@ from pathlib import Path
 
 from .errors import InputError
 
-EXIT_OK, EXIT_SOLVER_FAILED, EXIT_INPUT, EXIT_INFEASIBLE = 0, 1, 2, 3
+EXIT_OK, EXIT_SOLVER_FAILED, EXIT_INPUT, EXIT_INFEASIBLE, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
 
 class _Parser(argparse.ArgumentParser):
@@ -49,6 +49,8 @@ def _cmd_analyze(args) -> int:
     from .reports.text import analysis_report, fe_analysis_report
 
     model = _model_choice(args)
+    kinds = ("campbell", "response") + (("modes", "bending_moment") if model == "fe" else ())
+    paths = _plot_paths(args.plots, args.architecture, kinds, [args.architecture]) if args.plots else None
     arch = load_architecture(args.architecture)
     if model == "reduced":
         _require_reduced(arch)
@@ -60,15 +62,7 @@ def _cmd_analyze(args) -> int:
                 raise InputError("--ceiling", "ceiling", args.ceiling, "a multiple of the FBO speed > 0")
             ceiling = args.ceiling * float(arch.rotor.operating_speed_rad_s)
         result = analyze(arch, model="fe", ceiling_rad_s=ceiling)
-    if args.plots:
-        from .reports._atomic import check_output_path
-
-        folder = Path(args.plots)
-        if folder.exists() and not folder.is_dir():
-            raise InputError(folder, allowed="--plots needs a folder, and this is a file")
-        stem = Path(args.architecture).stem
-        kinds = ("campbell", "response") + (("modes", "bending_moment") if model == "fe" else ())
-        paths = {k: check_output_path(folder / f"{stem}_{k}.png", "plot") for k in kinds}
+    if paths:
         result.campbell().plot(paths["campbell"])
         result.unbalance_response().plot(paths["response"])
         if model == "fe":
@@ -81,6 +75,17 @@ def _cmd_analyze(args) -> int:
     else:
         print(analysis_report(result) if model == "reduced" else fe_analysis_report(result))
     return EXIT_OK
+
+
+def _plot_paths(folder, architecture, kinds, inputs) -> dict:
+    """``<folder>/<layout stem>_<kind>.png`` for each kind, checked before any work (exit 2)."""
+    from .reports._atomic import check_output_path
+
+    folder = Path(folder)
+    if folder.exists() and not folder.is_dir():
+        raise InputError(folder, allowed="--plots needs a folder, and this is a file")
+    stem = Path(architecture).stem
+    return {k: check_output_path(folder / f"{stem}_{k}.png", "plot", inputs=inputs) for k in kinds}
 
 
 def _require_reduced(arch):
@@ -180,10 +185,11 @@ class Progress:
             self.stream.flush()
 
 
-def _check_output(path):
+def _check_output(path, inputs=(), what="workbook"):
+    """The output path checked before any work (exit 2): writable, and not an input file."""
     from .reports._atomic import check_output_path
 
-    return check_output_path(path, "workbook")
+    return check_output_path(path, what, inputs=[p for p in inputs if p])
 
 
 def _cmd_trade(args) -> int:
@@ -191,14 +197,16 @@ def _cmd_trade(args) -> int:
     from .constraints import load_constraints
     from .studies import default_inputs, trade_study
 
-    out = _check_output(args.output)
     if args.starts < 1:
         raise InputError("--starts", "starts", args.starts, "a whole number >= 1")
     default_layouts, default_sets = (None, None)
     if not args.architectures or not args.constraints:
         default_layouts, default_sets = default_inputs()
-    layouts = [load_architecture(p) for p in (args.architectures or default_layouts)]
-    sets = [load_constraints(p) for p in (args.constraints or default_sets)]
+    layout_paths = args.architectures or default_layouts
+    set_paths = args.constraints or default_sets
+    out = _check_output(args.output, [*layout_paths, *set_paths])
+    layouts = [load_architecture(p) for p in layout_paths]
+    sets = [load_constraints(p) for p in set_paths]
     study = trade_study(layouts, sets, starts=args.starts, progress=Progress("trade study"), model=args.model,
                         compare_reduced=not args.no_reduced)
     from .reports.excel import write_trade_workbook
@@ -220,7 +228,7 @@ def _cmd_whatif(args) -> int:
     from .constraints import load_constraints
     from .studies import parse_vary, whatif_study
 
-    out = _check_output(args.output) if args.output else None
+    out = _check_output(args.output, [args.architecture, args.constraints]) if args.output else None
     if not args.vary:
         raise InputError("--vary", allowed="give at least one --vary KEY=START:STOP:N", has_value=False)
     if len(args.vary) > 2:
@@ -282,7 +290,9 @@ def _cmd_transient(args) -> int:
     from .reports.text import transient_report
     from .transient import event_from_constraints, simulate
 
-    out = _check_output(args.output) if args.output else None
+    inputs = [args.architecture, args.constraints, args.design]
+    out = _check_output(args.output, inputs) if args.output else None
+    png = _plot_paths(args.plots, args.architecture, ("transient",), inputs)["transient"] if args.plots else None
     cons_over, arch_over = _split_overrides(args.set)
     arch = load_architecture(args.architecture, arch_over)
     cons = load_constraints(args.constraints, cons_over) if args.constraints else None
@@ -296,13 +306,7 @@ def _cmd_transient(args) -> int:
         raise InputError("--duration", "duration", args.duration, "seconds, > 0 and <= 600")
     event = event_from_constraints(arch, cons, constant_speed=args.constant_speed, duration_s=args.duration)
     result = simulate(arch, rotor=rotor, event=event, check_convergence=not args.no_check)
-    if args.plots:
-        from .reports._atomic import check_output_path
-
-        folder = Path(args.plots)
-        if folder.exists() and not folder.is_dir():
-            raise InputError(folder, allowed="--plots needs a folder, and this is a file")
-        png = check_output_path(folder / f"{Path(args.architecture).stem}_transient.png", "plot")
+    if png is not None:
         result.plot(png)
         if not args.json:
             print(f"plots: {png}", file=sys.stderr)
@@ -412,18 +416,33 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    try:
-        return args.func(args)
-    except InputError as exc:
-        sys.stderr.write(f"sizer {args.command}: error: {exc.message}\n")
-        return EXIT_INPUT
-    except BrokenPipeError:
-        # the reader (head, less) went away; nothing left to say
-        sys.stderr.close()
-        return EXIT_OK
-    except KeyboardInterrupt:
-        sys.stderr.write(f"sizer {args.command}: interrupted; no output file was changed\n")
-        return 130
+    from . import _interrupt
+    from .reports._atomic import staged_outputs
+
+    with _interrupt.sigint_guard():
+        try:
+            with staged_outputs():      # output files are renamed into place only at the end
+                return args.func(args)
+        except InputError as exc:
+            sys.stderr.write(f"sizer {args.command}: error: {exc.message}\n")
+            return EXIT_INPUT
+        except BrokenPipeError:
+            # the reader (head, less) went away; nothing left to say
+            sys.stderr.close()
+            return EXIT_OK
+        except KeyboardInterrupt:
+            return _interrupted(args)
+        except BaseException:
+            # an interrupt that surfaced as another error inside a C extension (CasADi's
+            # "DM.__array__ returned a result with an exception set" SystemError)
+            if _interrupt.interrupted():
+                return _interrupted(args)
+            raise
+
+
+def _interrupted(args) -> int:
+    sys.stderr.write(f"sizer {args.command}: interrupted; no output file was changed\n")
+    return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":

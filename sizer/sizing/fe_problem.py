@@ -35,6 +35,7 @@ from ..model.fe.rotor import MountLayout, Point, RotorModel, assemble
 from .fe_rows import (Branch, FEContext, build_rows, crossed_criticals, exclusion_bands, objective_residuals, objective_value,
                       tracked_counts)
 from .problem import IPOPT_OPTIONS, WARM_START_OPTIONS, RawSolution
+from .. import _interrupt
 
 #: a converging FE solve takes 20-110 iterations; one that runs past 200 is a start that failed
 #: speeds of the windmill band at which the NLP evaluates the response (the edges included); the
@@ -550,6 +551,7 @@ class FESizingNLP:
         solver = self.solver(warm)
         start = time.perf_counter()
         sol = solver(**args)
+        _interrupt.check()          # CasADi swallows a Ctrl-C inside IPOPT
         elapsed = time.perf_counter() - start
         stats = solver.stats()
         return RawSolution(

@@ -38,6 +38,7 @@ from .fe_transient import (TRANSIENT_ITERATIONS, TRANSIENT_TOLERANCE, factor_cha
                            transient_factors, transient_summary)
 from .result import ConstraintResult, SizingResult
 from .variables import check_design_keys, resolve_bounds
+from .. import _interrupt
 
 ACTIVE_TOLERANCE = 1e-6
 FEASIBILITY_TOLERANCE = 1e-6
@@ -409,6 +410,7 @@ def _diagnose(nlp, architecture, constraints, params, bounds, lbx, ubx, lbg, ubg
         state = evaluate_design(architecture, nlp.variables, seed, params, spec=nlp.eval_spec)
         x0 = np.concatenate([np.clip(nlp.start_point(state), lbx, ubx), np.zeros(n_sl)])
         sol = solver(x0=x0, **args)
+        _interrupt.check()
         if solver.stats().get("success", False):
             solutions.append((float(sol["f"]), np.array(sol["x"]).ravel()))
     if not solutions:

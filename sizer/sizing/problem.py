@@ -27,6 +27,7 @@ from ..constraints import DESIGN_VARIABLES, ConstraintSet
 from ..model import MountGeometry, RotorParameters, evaluate
 from .rows import Row, build_rows, limit_of, objective_terms, objective_value
 from .variables import resolve_bounds
+from .. import _interrupt
 
 #: RotorParameters fields that the design variables set (with_design)
 _DESIGN_FIELDS = {"span_m", "shaft_a_inner_radius_m", "shaft_a_outer_radius_m", "shaft_b_inner_radius_m",
@@ -197,6 +198,7 @@ class SizingNLP:
         solver = self.solver(warm)
         start = time.perf_counter()
         sol = solver(**args)
+        _interrupt.check()          # CasADi swallows a Ctrl-C inside IPOPT
         elapsed = time.perf_counter() - start
         stats = solver.stats()
         return RawSolution(

@@ -22,6 +22,7 @@ from .problem import IPOPT_OPTIONS, SizingNLP, extra_values, structure_key
 from .result import ConstraintResult, SizingResult
 from .rows import bounds_of, fe_only_keys, limit_of, margin_fraction, objective_value, reported_value
 from .variables import check_design_keys
+from .. import _interrupt
 
 #: relative distance to a limit under which a constraint counts as active
 ACTIVE_TOLERANCE = 1e-6
@@ -202,6 +203,7 @@ def _diagnose(nlp, architecture, constraints, lbx, ubx, lbg, ubg, p, seeds):
         x0 = np.concatenate([np.clip(nlp.start_point(seed, architecture, constraints)[:nx], lbx[:nx], ubx[:nx]),
                              np.zeros(2 * n)])
         sol = solver(x0=x0, **args)
+        _interrupt.check()
         if solver.stats().get("success", False):
             x = np.array(sol["x"]).ravel()
             solutions.append((float(sol["f"]), x))

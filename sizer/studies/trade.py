@@ -11,6 +11,7 @@ from pathlib import Path
 
 from ..architecture import Architecture
 from ..constraints import LOAD_CASE_DEFAULTS, ConstraintSet
+from .. import _interrupt
 from ..errors import InputError
 from ..sizing import ProblemCache, SizingResult, size
 from ..sizing.fe_solve import recheck_on_fe
@@ -185,7 +186,7 @@ def trade_study(architectures: list[Architecture], constraint_sets: list[Constra
             min(blocks, key=len).extend(g)
         blocks = [b for b in blocks if b]
         ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else mp.get_context()
-        with ctx.Pool(len(blocks)) as pool:
+        with ctx.Pool(len(blocks), initializer=_interrupt.worker_init) as pool:
             jobs = [(b, pool.apply_async(_worker, (([(pairs[k][0], pairs[k][1]) for k in b], starts, model,
                                                     compare_reduced),))) for b in blocks]
             for b, job in jobs:

@@ -19,6 +19,7 @@ from .._schema import Field, PatternTable, Table
 from ..architecture import Architecture, _top_schema, apply_overrides, architecture_from_dict
 from ..constraints import SCHEMA as CONSTRAINT_SCHEMA
 from ..constraints import ConstraintSet, constraints_from_dict
+from .. import _interrupt
 from ..errors import InputError
 from ..sizing import ProblemCache, size
 
@@ -220,7 +221,7 @@ def whatif_study(architecture: Architecture, constraints: ConstraintSet, axes: l
         size_ = math.ceil(total / workers)
         blocks = [indices[i:i + size_] for i in range(0, total, size_)]
         ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else mp.get_context()
-        with ctx.Pool(len(blocks)) as pool:
+        with ctx.Pool(len(blocks), initializer=_interrupt.worker_init) as pool:
             done = 0
             for block_points in pool.imap(_worker, [(architecture, constraints, axes, b, model) for b in blocks]):
                 study.points.extend(block_points)

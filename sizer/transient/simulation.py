@@ -32,6 +32,7 @@ import numpy as np
 from ..model.fe import response as fe_response
 from ..model.fe.rotor import RotorModel, assemble
 from .event import TransientEvent
+from .. import _interrupt
 
 DEFAULT_CUTOFF_FACTOR = 20.0
 DEFAULT_RTOL = 1e-8
@@ -344,7 +345,9 @@ def _cvodes(red, rotor, event, phase, grid, t0, x0, rtol):
             "nonlinear_solver_iteration": "functional"}
     integ = ca.integrator("blade_off", "cvodes", dae, float(t0), [float(g_) for g_ in grid], opts)
     xr = np.concatenate([x0[:d].real, x0[:d].imag, x0[d:].real, x0[d:].imag])
-    out = np.array(integ(x0=xr)["xf"])
+    out = integ(x0=xr)["xf"]
+    _interrupt.check()          # CasADi swallows a Ctrl-C inside CVODES
+    out = np.array(out)
     return out[0:d] + 1j * out[d:2 * d], out[2 * d:3 * d] + 1j * out[3 * d:4 * d]
 
 

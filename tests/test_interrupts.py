@@ -1,0 +1,136 @@
+"""Ctrl-C: one SIGINT ends every command promptly with exit 130, one line on stderr, no
+traceback, and every output file as it was (no temporary file left, no folder made).
+
+Each test starts the command in a subprocess (tests/sigint_runner.py), waits until it
+reports that a solve (or the command's main work) is under way, then sends SIGINT: to
+the process alone, or, as a terminal's Ctrl-C does, to its whole process group (the
+runs with worker processes).
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import pytest
+
+from conftest import REPO_ROOT
+
+RUNNER = REPO_ROOT / "tests" / "sigint_runner.py"
+MARKER = "sigint-runner: working"
+OLD = b"the previous output, which an interrupted run must leave alone\n"
+
+
+def _interrupt(argv, *, group=False, slow=None, settle_s=0.3, timeout_s=120.0):
+    """Run ``sizer argv``; SIGINT it once it works. Returns (rc, stdout, stderr, seconds to exit)."""
+    env = dict(os.environ, PYTHONPATH=str(REPO_ROOT), SIZER_PROGRESS="0")
+    env.pop("SIGINT_RUNNER_SLOW", None)
+    if slow:
+        env["SIGINT_RUNNER_SLOW"] = slow
+    proc = subprocess.Popen([sys.executable, str(RUNNER), *argv], cwd=REPO_ROOT, env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+    lines, started = [], threading.Event()
+
+    def read():
+        for line in proc.stderr:
+            lines.append(line)
+            if MARKER in line:
+                started.set()
+
+    reader = threading.Thread(target=read, daemon=True)
+    reader.start()
+    try:
+        assert started.wait(timeout_s), "the command never started working:\n" + "".join(lines)
+        time.sleep(settle_s)           # well inside the solve
+        assert proc.poll() is None, "finished before the interrupt:\n" + "".join(lines)
+        t0 = time.perf_counter()
+        if group:
+            os.killpg(proc.pid, signal.SIGINT)
+        else:
+            proc.send_signal(signal.SIGINT)
+        out = proc.stdout.read()
+        proc.wait(timeout=60)
+        elapsed = time.perf_counter() - t0
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    reader.join(10)
+    return proc.returncode, out, "".join(lines), elapsed
+
+
+def _assert_interrupted(rc, err, elapsed, command):
+    assert rc == 130, err
+    assert "Traceback" not in err, err
+    assert "KeyboardInterruptException" not in err, err
+    ours = [line for line in err.splitlines() if MARKER not in line]
+    assert ours == [f"sizer {command}: interrupted; no output file was changed"], err
+    assert elapsed < 10.0, f"took {elapsed:.1f} s to stop"
+
+
+def _previous(folder, name):
+    path = folder / name
+    path.write_bytes(OLD)
+    return path
+
+
+def _only(folder, *names):
+    """The folder holds exactly these files (no temporary file left behind)."""
+    assert sorted(p.name for p in folder.iterdir()) == sorted(names)
+
+
+def test_size_fe_interrupted_inside_ipopt():
+    rc, out, err, elapsed = _interrupt(["size", "architectures/nsa_2hpt.toml", "-c", "constraints/baseline.toml"])
+    _assert_interrupted(rc, err, elapsed, "size")
+    assert out == ""
+
+
+def test_trade_serial_keeps_the_previous_workbook(tmp_path):
+    book = _previous(tmp_path, "trade.xlsx")
+    rc, out, err, elapsed = _interrupt(["trade", "architectures/nsa_2hpt.toml", "-c", "constraints/baseline.toml",
+                                        "--no-reduced", "-o", str(book)])
+    _assert_interrupted(rc, err, elapsed, "trade")
+    assert book.read_bytes() == OLD
+    _only(tmp_path, "trade.xlsx")
+
+
+def test_trade_two_workers_ctrl_c_to_the_process_group(tmp_path):
+    book = _previous(tmp_path, "trade.xlsx")
+    rc, out, err, elapsed = _interrupt(["trade", "architectures/nsa_1hpt.toml", "architectures/nsa_2hpt.toml",
+                                        "-c", "constraints/baseline.toml", "--no-reduced", "-o", str(book)],
+                                       group=True)
+    _assert_interrupted(rc, err, elapsed, "trade")
+    assert book.read_bytes() == OLD
+    _only(tmp_path, "trade.xlsx")
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_whatif_interrupted(tmp_path, workers):
+    book = _previous(tmp_path, "whatif.xlsx")
+    rc, out, err, elapsed = _interrupt(["whatif", "architectures/nsa_2hpt.toml", "-c", "constraints/baseline.toml",
+                                        "--vary", "limits.bearing_front_deflection_m=4e-3:5e-3:4",
+                                        "--workers", str(workers), "-o", str(book)], group=workers > 1)
+    _assert_interrupted(rc, err, elapsed, "whatif")
+    assert book.read_bytes() == OLD
+    _only(tmp_path, "whatif.xlsx")
+
+
+def test_transient_keeps_workbook_and_plot(tmp_path):
+    book = _previous(tmp_path, "transient.xlsx")
+    plot = _previous(tmp_path, "nsa_2hpt_transient.png")
+    rc, out, err, elapsed = _interrupt(["transient", "architectures/nsa_2hpt.toml", "-o", str(book),
+                                        "--plots", str(tmp_path)], slow="sizer.transient:simulate")
+    _assert_interrupted(rc, err, elapsed, "transient")
+    assert book.read_bytes() == OLD and plot.read_bytes() == OLD
+    _only(tmp_path, "transient.xlsx", "nsa_2hpt_transient.png")
+
+
+def test_analyze_plots_neither_written_nor_folder_made(tmp_path):
+    folder = tmp_path / "plots"
+    rc, out, err, elapsed = _interrupt(["analyze", "architectures/nsa_2hpt.toml", "--json", "--plots", str(folder)],
+                                       slow="sizer.analysis:analyze")
+    _assert_interrupted(rc, err, elapsed, "analyze")
+    assert out == "" and not folder.exists()
