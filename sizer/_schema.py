@@ -3,8 +3,9 @@
 A schema is a mapping from key to :class:`Field` or :class:`Table`. Validation
 rejects unknown keys (a typo must not pass silently), missing required keys,
 non-numbers, booleans where numbers belong, non-positive physical quantities
-and values outside their allowed range, each with an :class:`InputError` that
-names the file, the dotted key, the value and what is allowed.
+and values outside the physical range of their quantity class (:data:`QUANTITIES`),
+each with an :class:`InputError` that names the file, the dotted key, the value and
+what is allowed.
 """
 
 from __future__ import annotations
@@ -18,14 +19,50 @@ from typing import Any, Mapping
 from .errors import InputError
 
 
+#: The physical range of each quantity class [SI, inclusive]: (lowest, highest, unit, what).
+#: Wide enough for any turbofan LP rotor, from a business-jet engine to the largest fan, with
+#: an order of magnitude to spare; a unit slip (mm for m, GPa for Pa), a typo or an absurd
+#: number (1e308, 5e-324) is exit 2 here instead of an overflow or a NaN in the model. One
+#: table for every input file; a field names its class with ``Field(quantity=...)``.
+QUANTITIES = {
+    "length": (1e-4, 100.0, "m", "a length"),
+    "offset": (-100.0, 100.0, "m", "an axial distance or offset"),
+    "radius": (1e-3, 10.0, "m", "a shaft or hub radius"),
+    "bore": (0.0, 10.0, "m", "a bore radius"),
+    "clearance": (1e-7, 10.0, "m", "a deflection, orbit or wall limit"),
+    "angle": (1e-7, 3.2, "rad", "a tilt"),
+    "mass": (1e-3, 1e5, "kg", "a mass"),
+    "inertia": (1e-6, 1e5, "kg m^2", "a mass moment of inertia"),
+    "modulus": (1e9, 1e12, "Pa", "a Young's modulus"),
+    "density": (100.0, 3e4, "kg/m^3", "a density"),
+    "stress": (1e5, 1e11, "Pa", "an allowable stress"),
+    "stiffness": (1e3, 1e12, "N/m", "a support stiffness"),
+    "damping": (0.0, 1e8, "N s/m", "a damping coefficient"),
+    "speed": (1.0, 1e5, "rad/s", "a rotational speed"),
+    "torque": (0.0, 1e8, "N m", "a shaft torque"),
+    "force": (0.0, 1e10, "N", "a force"),
+    "force_limit": (1e-3, 1e10, "N", "a load limit"),
+    "gravity": (0.1, 100.0, "m/s^2", "an acceleration of gravity"),
+    "time": (1e-4, 1e5, "s", "a time"),
+    "ratio": (1e-4, 100.0, "-", "a ratio"),
+    "count": (1, 1000, "-", "a count"),
+}
+
+
+def _g(x) -> str:
+    return f"{x:g}"
+
+
 @dataclass(frozen=True)
 class Field:
     """One scalar input.
 
-    kind : "float" | "int" | "str" | "bool" | "float_pair"
+    kind : "float" | "int" | "str" | "bool" | "float_pair" | "float_pairs"
     unit : shown in the documentation and error messages
     positive : must be > 0 (lengths, masses, moduli, stiffnesses)
     minimum, maximum : inclusive bounds; ``exclusive_maximum`` makes the upper strict
+    quantity : a class of :data:`QUANTITIES`; its physical range applies on top of the
+        other bounds (to each number of a pair)
     choices : allowed strings
     """
 
@@ -40,6 +77,22 @@ class Field:
     maximum: float | None = None
     exclusive_maximum: bool = False
     choices: tuple = ()
+    quantity: str | None = None
+
+    def __post_init__(self):
+        if self.quantity is not None and self.quantity not in QUANTITIES:
+            raise ValueError(f"unknown quantity class {self.quantity!r}")
+
+    def physical_range(self) -> tuple | None:
+        """(lowest, highest) of the field's quantity class, tightened by minimum/maximum."""
+        if self.quantity is None:
+            return None
+        lo, hi = QUANTITIES[self.quantity][:2]
+        if self.minimum is not None:
+            lo = max(lo, self.minimum)
+        if self.maximum is not None:
+            hi = min(hi, self.maximum)
+        return lo, hi
 
     def allowed(self) -> str:
         if self.kind == "str" and self.choices:
@@ -56,14 +109,21 @@ class Field:
             parts.append("> 0")
         if self.nonnegative:
             parts.append(">= 0")
-        if self.minimum is not None:
-            parts.append(f">= {self.minimum:g}")
-        if self.maximum is not None:
-            parts.append(f"{'<' if self.exclusive_maximum else '<='} {self.maximum:g}")
+        if self.quantity is None:
+            if self.minimum is not None:
+                parts.append(f">= {self.minimum:g}")
+            if self.maximum is not None:
+                parts.append(f"{'<' if self.exclusive_maximum else '<='} {self.maximum:g}")
         if parts:
             what += " " + " and ".join(parts)
         if self.unit:
             what += f" [{self.unit}]"
+        if self.quantity is not None:
+            lo, hi = self.physical_range()
+            unit = QUANTITIES[self.quantity][2]
+            top = f"below {_g(hi)}" if self.exclusive_maximum and self.maximum == hi else _g(hi)
+            what += (f", from {_g(lo)} to {top}{'' if unit == '-' else ' ' + unit} "
+                     f"({QUANTITIES[self.quantity][3]})")
         return what
 
 
@@ -138,13 +198,16 @@ def check_value(source, key, value, spec: Field):
     if spec.kind == "float_pairs":
         if not isinstance(value, list):
             raise bad
-        pair = Field(kind="float_pair", unit=spec.unit, positive=spec.positive, nonnegative=spec.nonnegative)
+        pair = Field(kind="float_pair", unit=spec.unit, positive=spec.positive, nonnegative=spec.nonnegative,
+                     quantity=spec.quantity, minimum=spec.minimum, maximum=spec.maximum)
         return [check_value(source, f"{key}[{i}]", v, pair) for i, v in enumerate(value)]
     if spec.kind == "float_pair":
         if (not isinstance(value, list) or len(value) != 2 or not all(_is_number(v) for v in value)
                 or not all(math.isfinite(v) for v in value) or not value[0] < value[1]):
             raise bad
         if (spec.positive and value[0] <= 0) or (spec.nonnegative and value[0] < 0):
+            raise bad
+        if spec.quantity is not None and not all(_in_range(v, spec) for v in value):
             raise bad
         return [float(v) for v in value]
     try:
@@ -163,7 +226,14 @@ def check_value(source, key, value, spec: Field):
         raise bad
     if spec.maximum is not None and (value >= spec.maximum if spec.exclusive_maximum else value > spec.maximum):
         raise bad
+    if spec.quantity is not None and not _in_range(value, spec):
+        raise bad
     return int(value) if spec.kind == "int" else float(value)
+
+
+def _in_range(value, spec: Field) -> bool:
+    lo, hi = spec.physical_range()
+    return lo <= value <= hi
 
 
 def validate(source, data: Mapping, schema: Mapping, prefix: str = "") -> dict:

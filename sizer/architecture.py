@@ -16,8 +16,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
-from ._schema import Field, Table, TableList, load_toml, validate
-from .errors import InputError
+from ._schema import QUANTITIES, Field, Table, TableList, check_value, load_toml, validate
+from .errors import InputError, blame_override
 from .design import derived_geometry, design_of, variables_for
 from .model import MountGeometry, RotorParameters
 from .model import fan as fan_model
@@ -25,24 +25,29 @@ from .model.fe.rotor import Bearing, Disk, MountLayout, Point, RotorModel, Segme
 
 _IDENT = re.compile(r"^[a-z][a-z0-9_]*$")
 
+
+def _QUANTITY_WHAT(quantity: str) -> str:
+    return QUANTITIES[quantity][3]
+
 _POS = dict(positive=True)
 
 
 def _length(description):
-    return Field(unit="m", description=description, **_POS)
+    return Field(unit="m", description=description, quantity="length", **_POS)
 
 
 ROTOR_SCHEMA = {
     "bearing_span_m": _length("rear to front bearing, Lbf = alpha L"),
     "overhang_m": _length("front bearing to fan centre of mass, Lff = beta L"),
-    "operating_speed_rad_s": Field(unit="rad/s", description="FBO speed (redline N1), omega", **_POS),
-    "lp_shaft_torque_Nm": Field(unit="N m", nonnegative=True,
+    "operating_speed_rad_s": Field(unit="rad/s", description="FBO speed (redline N1), omega", quantity="speed",
+                                   **_POS),
+    "lp_shaft_torque_Nm": Field(unit="N m", nonnegative=True, quantity="torque",
                                 description="LP-shaft torque at the FBO speed (shaft strength only)"),
-    "idle_speed_rad_s": Field(unit="rad/s", required=False, positive=True,
+    "idle_speed_rad_s": Field(unit="rad/s", required=False, positive=True, quantity="speed",
                               description="ground-idle N1: the low end of the normal operating range"),
-    "windmill_band_rad_s": Field(kind="float_pair", unit="rad/s", positive=True, required=False,
+    "windmill_band_rad_s": Field(kind="float_pair", unit="rad/s", positive=True, required=False, quantity="speed",
                                  description="speeds the damaged fan windmills at after the shutdown [lo, hi]"),
-    "windmill_speed_rad_s": Field(unit="rad/s", required=False, positive=True,
+    "windmill_speed_rad_s": Field(unit="rad/s", required=False, positive=True, quantity="speed",
                                   description="the windmill speed the run-down ends at (transient)"),
 }
 
@@ -58,27 +63,28 @@ ELEMENT_THEORIES = ("timoshenko", "rayleigh", "euler-bernoulli")
 
 def _shaft_part_schema(radii_required=True):
     return {
-        "inner_radius_m": Field(unit="m", nonnegative=True, required=radii_required,
+        "inner_radius_m": Field(unit="m", nonnegative=True, required=radii_required, quantity="bore",
                                 description="bore radius; 0 for a solid shaft"),
-        "outer_radius_m": Field(unit="m", required=radii_required, description="outer radius", **_POS),
-        "youngs_modulus_Pa": Field(unit="Pa", description="Young's modulus E", **_POS),
-        "density_kg_per_m3": Field(unit="kg/m^3", description="density rho", **_POS),
+        "outer_radius_m": Field(unit="m", required=radii_required, description="outer radius", quantity="radius",
+                                **_POS),
+        "youngs_modulus_Pa": Field(unit="Pa", description="Young's modulus E", quantity="modulus", **_POS),
+        "density_kg_per_m3": Field(unit="kg/m^3", description="density rho", quantity="density", **_POS),
         "poisson_ratio": Field(unit="-", required=False, default=DEFAULT_POISSON_RATIO, minimum=0.0, maximum=0.5,
                                exclusive_maximum=True, description="Poisson's ratio nu (FE shear stiffness)"),
     }
 
 
 def _bearings_schema(required=True):
-    damping = dict(unit="N s/m", required=False, default=0.0, nonnegative=True)
+    damping = dict(unit="N s/m", required=False, default=0.0, nonnegative=True, quantity="damping")
+    stiffness = dict(unit="N/m", quantity="stiffness", **_POS)
     return {
-        "rear_stiffness_N_per_m": Field(unit="N/m", required=required, description="k_RB", **_POS),
-        "front_stiffness_N_per_m": Field(unit="N/m", required=required,
-                                         description="k_FB, post-fuse", **_POS),
+        "rear_stiffness_N_per_m": Field(required=required, description="k_RB", **stiffness),
+        "front_stiffness_N_per_m": Field(required=required, description="k_FB, post-fuse", **stiffness),
         "rear_damping_Ns_per_m": Field(description="rear squeeze-film damper c (FE model)", **damping),
         "front_damping_Ns_per_m": Field(description="front squeeze-film damper c (FE model)", **damping),
-        "front_intact_stiffness_N_per_m": Field(unit="N/m", required=False, positive=True,
-                                                description="front support stiffness before the fuse breaks"),
-        "front_fuse_load_N": Field(unit="N", required=False, positive=True,
+        "front_intact_stiffness_N_per_m": Field(required=False, description="front support stiffness before the "
+                                                "fuse breaks", **stiffness),
+        "front_fuse_load_N": Field(unit="N", required=False, positive=True, quantity="force_limit",
                                    description="front-bearing load at which the fuse breaks"),
     }
 
@@ -96,10 +102,11 @@ _NAME = dict(kind="str")
 SEGMENT_SCHEMA = {
     "name": Field(description="segment name (variables are named after it: <name>_outer_radius_m)", **_NAME),
     "length_m": _length("segment length"),
-    "inner_radius_m": Field(unit="m", nonnegative=True, description="bore radius; 0 for a solid shaft"),
-    "outer_radius_m": Field(unit="m", description="outer radius", **_POS),
-    "youngs_modulus_Pa": Field(unit="Pa", description="Young's modulus E", **_POS),
-    "density_kg_per_m3": Field(unit="kg/m^3", description="density rho", **_POS),
+    "inner_radius_m": Field(unit="m", nonnegative=True, description="bore radius; 0 for a solid shaft",
+                            quantity="bore"),
+    "outer_radius_m": Field(unit="m", description="outer radius", quantity="radius", **_POS),
+    "youngs_modulus_Pa": Field(unit="Pa", description="Young's modulus E", quantity="modulus", **_POS),
+    "density_kg_per_m3": Field(unit="kg/m^3", description="density rho", quantity="density", **_POS),
     "poisson_ratio": Field(unit="-", required=False, default=DEFAULT_POISSON_RATIO, minimum=0.0, maximum=0.5,
                            exclusive_maximum=True, description="Poisson's ratio nu"),
     "elements": Field(kind="int", required=False, minimum=1, maximum=400,
@@ -112,19 +119,21 @@ SEGMENT_SCHEMA = {
 DISK_SCHEMA = {
     "name": Field(description="disk name", **_NAME),
     "at": Field(kind="str", description='station: "<segment>.start" or "<segment>.end"'),
-    "mass_kg": Field(unit="kg", description="disk mass", **_POS),
-    "polar_inertia_kg_m2": Field(unit="kg m^2", description="Jp", **_POS),
-    "transverse_inertia_kg_m2": Field(unit="kg m^2", description="Jt", **_POS),
+    "mass_kg": Field(unit="kg", description="disk mass", quantity="mass", **_POS),
+    "polar_inertia_kg_m2": Field(unit="kg m^2", description="Jp", quantity="inertia", **_POS),
+    "transverse_inertia_kg_m2": Field(unit="kg m^2", description="Jt", quantity="inertia", **_POS),
 }
 BEARING_SCHEMA = {
     "name": Field(description="bearing name (variables: bearing_<name>_stiffness_N_per_m)", **_NAME),
     "at": Field(kind="str", description='station: "<segment>.start" or "<segment>.end"'),
-    "stiffness_N_per_m": Field(unit="N/m", description="support stiffness (post-fuse for a fused bearing)", **_POS),
-    "damping_Ns_per_m": Field(unit="N s/m", required=False, default=0.0, nonnegative=True,
+    "stiffness_N_per_m": Field(unit="N/m", description="support stiffness (post-fuse for a fused bearing)",
+                               quantity="stiffness", **_POS),
+    "damping_Ns_per_m": Field(unit="N s/m", required=False, default=0.0, nonnegative=True, quantity="damping",
                               description="squeeze-film damper c"),
-    "intact_stiffness_N_per_m": Field(unit="N/m", required=False, positive=True,
+    "intact_stiffness_N_per_m": Field(unit="N/m", required=False, positive=True, quantity="stiffness",
                                       description="support stiffness before the fuse breaks"),
-    "fuse_load_N": Field(unit="N", required=False, positive=True, description="load at which the fuse breaks"),
+    "fuse_load_N": Field(unit="N", required=False, positive=True, quantity="force_limit",
+                         description="load at which the fuse breaks"),
 }
 EXPLICIT_ROTOR_SCHEMA = {
     "operating_speed_rad_s": ROTOR_SCHEMA["operating_speed_rad_s"],
@@ -140,68 +149,72 @@ EXPLICIT_ROTOR_SCHEMA = {
 }
 _POINT_SCHEMA = {
     "at": Field(kind="str", description='station: "<segment>.start" or "<segment>.end"'),
-    "offset_m": Field(unit="m", required=False, default=0.0, description="axial offset from the station, + forward"),
+    "offset_m": Field(unit="m", required=False, default=0.0, quantity="offset",
+                      description="axial offset from the station, + forward"),
 }
 EXPLICIT_MOUNTS_SCHEMA = {
     "front": Table(_POINT_SCHEMA, description="front engine mount"),
     "rear": Table(_POINT_SCHEMA, description="rear engine mount"),
     "centre_of_gravity": Table(_POINT_SCHEMA, description="engine centre of gravity"),
     "thrust_point": Table(_POINT_SCHEMA, description="thrust-link attachment (point T of fig. 25)"),
-    "thrust_offset_m": Field(unit="m", description="thrust-line offset from the thrust point (L7)"),
+    "thrust_offset_m": Field(unit="m", quantity="offset", description="thrust-line offset from the thrust point (L7)"),
     "thrust_angle_rad": Field(unit="rad", minimum=-1.5, maximum=1.5, description="thrust-link angle theta"),
-    "net_thrust_N": Field(unit="N", nonnegative=True, description="net thrust F_N"),
-    "engine_mass_kg": Field(unit="kg", description="engine mass", **_POS),
-    "gravity_m_per_s2": Field(unit="m/s^2", description="g", **_POS),
+    "net_thrust_N": Field(unit="N", nonnegative=True, quantity="force", description="net thrust F_N"),
+    "engine_mass_kg": Field(unit="kg", description="engine mass", quantity="mass", **_POS),
+    "gravity_m_per_s2": Field(unit="m/s^2", description="g", quantity="gravity", **_POS),
 }
 
 
 _FAN_COMMON = {
     "method": Field(kind="str", choices=("direct", "geometry", "scaled"),
                     description="how the fan mass properties are obtained"),
-    "airfoil_count": Field(kind="int", description="airfoils on the intact fan", **_POS),
-    "airfoils_lost": Field(kind="int", description="airfoils released at FBO", **_POS),
-    "airfoil_mass_kg": Field(unit="kg", description="mass of one airfoil (90 % of a blade)", **_POS),
+    "airfoil_count": Field(kind="int", description="airfoils on the intact fan", quantity="count", **_POS),
+    "airfoils_lost": Field(kind="int", description="airfoils released at FBO", quantity="count", **_POS),
+    "airfoil_mass_kg": Field(unit="kg", description="mass of one airfoil (90 % of a blade)", quantity="mass",
+                             **_POS),
     "airfoil_length_m": _length("airfoil span L_af"),
     "airfoil_cm_fraction": Field(unit="-", positive=True, maximum=1.0, exclusive_maximum=True,
                                  description="airfoil centre of mass, fraction of L_af from the root"),
 }
 
 _HUB_SCHEMA = {
-    "density_kg_per_m3": Field(unit="kg/m^3", description="hub material", **_POS),
+    "density_kg_per_m3": Field(unit="kg/m^3", description="hub material", quantity="density", **_POS),
     "R1_m": _length("hub outer radius (airfoil root)"),
     "R2_m": _length("outer radius of the recesses"),
     "R3_m": _length("bore radius"),
     "D1_m": _length("hub axial length"),
     "D2_m": _length("axial length of each outer recess"),
-    "D3_m": Field(unit="m", nonnegative=True, description="axial spacing that places the recesses (eq. 87)"),
+    "D3_m": Field(unit="m", nonnegative=True, quantity="offset",
+                  description="axial spacing that places the recesses (eq. 87)"),
     "D4_m": _length("axial length of each inner recess"),
 }
 
 _REFERENCE_SCHEMA = {
     "name": Field(kind="str", required=False, description="reference engine"),
-    "hub_mass_kg": Field(unit="kg", **_POS),
-    "airfoil_mass_kg": Field(unit="kg", **_POS),
-    "airfoil_count": Field(kind="int", **_POS),
-    "airfoils_lost": Field(kind="int", **_POS),
+    "hub_mass_kg": Field(unit="kg", quantity="mass", **_POS),
+    "airfoil_mass_kg": Field(unit="kg", quantity="mass", **_POS),
+    "airfoil_count": Field(kind="int", quantity="count", **_POS),
+    "airfoils_lost": Field(kind="int", quantity="count", **_POS),
     "diameter_m": _length("fan diameter"),
     "airfoil_length_m": _length("airfoil span"),
     "airfoil_cm_fraction": Field(unit="-", positive=True, maximum=1.0, exclusive_maximum=True),
-    "polar_inertia_kg_m2": Field(unit="kg m^2", **_POS),
-    "transverse_inertia_kg_m2": Field(unit="kg m^2", **_POS),
+    "polar_inertia_kg_m2": Field(unit="kg m^2", quantity="inertia", **_POS),
+    "transverse_inertia_kg_m2": Field(unit="kg m^2", quantity="inertia", **_POS),
     "shaft_a_inner_radius_m": _length("part A bore"),
     "shaft_a_outer_radius_m": _length("part A outer radius"),
     "shaft_b_inner_radius_m": _length("part B bore"),
     "shaft_b_outer_radius_m": _length("part B outer radius"),
-    "bearing_stiffness_N_per_m": Field(unit="N/m", description="k_RB = k_FB", **_POS),
-    "operating_speed_rad_s": Field(unit="rad/s", **_POS),
+    "bearing_stiffness_N_per_m": Field(unit="N/m", description="k_RB = k_FB", quantity="stiffness", **_POS),
+    "operating_speed_rad_s": Field(unit="rad/s", quantity="speed", **_POS),
 }
 
 FAN_SCHEMAS = {
     "direct": {
         **_FAN_COMMON,
-        "hub_mass_kg": Field(unit="kg", description="hub incl. blade roots", **_POS),
-        "polar_inertia_kg_m2": Field(unit="kg m^2", description="Jp after the loss", **_POS),
-        "transverse_inertia_kg_m2": Field(unit="kg m^2", description="Jt after the loss", **_POS),
+        "hub_mass_kg": Field(unit="kg", description="hub incl. blade roots", quantity="mass", **_POS),
+        "polar_inertia_kg_m2": Field(unit="kg m^2", description="Jp after the loss", quantity="inertia", **_POS),
+        "transverse_inertia_kg_m2": Field(unit="kg m^2", description="Jt after the loss", quantity="inertia",
+                                          **_POS),
         "diameter_m": _length("fan (tip) diameter D_fan"),
     },
     "geometry": {
@@ -220,14 +233,14 @@ MOUNTS_SCHEMA = {
     "L1_m": _length("fan plane forward of the moment point T (fig. 25)"),
     "L2_m": _length("front bearing forward of T"),
     "L3_m": _length("front mount forward of T"),
-    "L4_m": Field(unit="m", description="engine centre of gravity aft of T"),
+    "L4_m": Field(unit="m", quantity="offset", description="engine centre of gravity aft of T"),
     "L5_m": _length("rear bearing aft of T"),
     "L6_m": _length("rear mount aft of T"),
-    "L7_m": Field(unit="m", description="thrust-line offset from T"),
+    "L7_m": Field(unit="m", quantity="offset", description="thrust-line offset from T"),
     "thrust_angle_rad": Field(unit="rad", minimum=-1.5, maximum=1.5, description="thrust-link angle theta"),
-    "net_thrust_N": Field(unit="N", nonnegative=True, description="net thrust F_N"),
-    "engine_mass_kg": Field(unit="kg", description="engine mass", **_POS),
-    "gravity_m_per_s2": Field(unit="m/s^2", description="g", **_POS),
+    "net_thrust_N": Field(unit="N", nonnegative=True, quantity="force", description="net thrust F_N"),
+    "engine_mass_kg": Field(unit="kg", description="engine mass", quantity="mass", **_POS),
+    "gravity_m_per_s2": Field(unit="m/s^2", description="g", quantity="gravity", **_POS),
 }
 
 
@@ -323,6 +336,36 @@ class Architecture:
         values.update({k: float(v) for k, v in derived_geometry(self.rotor).items()})
         return values
 
+    def extreme_inputs(self, count: int = 3) -> list[tuple[str, float, str]]:
+        """The inputs nearest an end of their quantity class's physical range, as
+        (dotted key, value, "near the top|bottom of <what>'s range"), nearest first: the
+        likely cause when the model gives a non-finite result."""
+        schema = _top_schema(self.fan_method, self.form)
+        scored = []
+
+        def walk(node, spec, prefix):
+            for key, value in node.items():
+                sub = spec.get(key) if isinstance(spec, Mapping) else None
+                if isinstance(value, dict):
+                    walk(value, sub.fields if isinstance(sub, Table) else {}, f"{prefix}{key}.")
+                elif isinstance(value, list) and value and all(isinstance(v, dict) for v in value):
+                    for i, item in enumerate(value):
+                        walk(item, sub.fields if isinstance(sub, TableList) else {}, f"{prefix}{key}[{i}].")
+                elif isinstance(sub, Field) and sub.quantity and isinstance(value, (int, float)) \
+                        and not isinstance(value, bool):
+                    lo, hi = sub.physical_range()
+                    if lo <= 0 or value <= 0 or sub.kind != "float":
+                        continue
+                    width = math.log10(hi / lo)
+                    low, high = math.log10(value / lo) / width, math.log10(hi / value) / width
+                    what = _QUANTITY_WHAT(sub.quantity)
+                    scored.append((min(low, high), f"{prefix}{key}", float(value),
+                                   f"near the {'bottom' if low < high else 'top'} of the range of {what}"))
+
+        walk(self.data, schema, "")
+        scored.sort()
+        return [(k, v, why) for score, k, v, why in scored[:count] if score < 0.1]
+
     def inputs_table(self) -> list[tuple[str, Any, str]]:
         """Every input as (dotted key, value, unit) for reports."""
         rows: list[tuple[str, Any, str]] = []
@@ -350,7 +393,47 @@ def _check(condition, source, key, value, allowed):
         raise InputError(source, key, value, allowed)
 
 
-def _resolve_fan(source, data):
+def _check_bore(source, prefix, values, overrides=(), inner="inner_radius_m", outer="outer_radius_m"):
+    """The bore inside the outer radius. The error names the outer radius when it is the one
+    given with --set (or the one outside its class's range of a shaft), else the bore."""
+    if values[inner] < values[outer]:
+        return
+    changed = set(dict(overrides))
+    if f"{prefix}{outer}" in changed and f"{prefix}{inner}" not in changed:
+        raise InputError(source, f"{prefix}{outer}", values[outer],
+                         f"must be greater than {prefix}{inner} = {values[inner]:g} (the bore)")
+    raise InputError(source, f"{prefix}{inner}", values[inner],
+                     f"must be less than {prefix}{outer} = {values[outer]:g}")
+
+
+def _check_derived_fan(source, props, method):
+    """The fan's mass properties as the method derives them, within the physical ranges."""
+    for name, value, quantity in (("mass", props.mass_kg, "mass"), ("Jp", props.polar_inertia_kg_m2, "inertia"),
+                                  ("Jt", props.transverse_inertia_kg_m2, "inertia"),
+                                  ("eccentricity", props.eccentricity_m, "clearance")):
+        lo, hi, unit, what = QUANTITIES[quantity]
+        if not (math.isfinite(value) and lo <= value <= hi):
+            raise InputError(source, "fan", allowed=f'the "{method}" method gives a fan {name} of {value:.4g} {unit}, '
+                             f"outside the range of {what} ({lo:g} to {hi:g} {unit}); check the [fan] values",
+                             has_value=False)
+
+
+def _resolve_fan(source, data, overrides=()):
+    props, scaled = _resolve_fan_method(source, data, overrides)
+    _check_derived_fan(source, props, data["fan"]["method"])
+    if scaled is not None:
+        for key, value, quantity in (("shaft_b_inner_radius_m", scaled.shaft_b_inner_radius_m, "bore"),
+                                     ("shaft_b_outer_radius_m", scaled.shaft_b_outer_radius_m, "radius"),
+                                     ("bearing_stiffness_N_per_m", scaled.bearing_stiffness_N_per_m, "stiffness")):
+            lo, hi, unit, what = QUANTITIES[quantity]
+            if not (math.isfinite(value) and lo <= value <= hi):
+                raise InputError(source, "fan.reference", allowed=f"scaling the reference engine gives {key} = "
+                                 f"{value:.4g} {unit}, outside the range of {what} ({lo:g} to {hi:g} {unit})",
+                                 has_value=False)
+    return props, scaled
+
+
+def _resolve_fan_method(source, data, overrides=()):
     fan, rotor, shaft = data["fan"], data["rotor"], data.get("shaft")
     _check(fan["airfoil_count"] - fan["airfoils_lost"] >= 3, source, "fan.airfoils_lost", fan["airfoils_lost"],
            f"at least 3 airfoils must remain of fan.airfoil_count = {fan['airfoil_count']} (eqs. 88-94 spread the "
@@ -359,6 +442,10 @@ def _resolve_fan(source, data):
                   airfoils_lost=fan["airfoils_lost"], airfoil_length_m=fan["airfoil_length_m"],
                   airfoil_cm_fraction=fan["airfoil_cm_fraction"])
     method = fan["method"]
+    if method in ("direct", "scaled"):
+        _check(fan["airfoil_length_m"] < fan["diameter_m"] / 2, source, "fan.airfoil_length_m", fan["airfoil_length_m"],
+               f"must be less than the fan's tip radius, fan.diameter_m / 2 = {fan['diameter_m'] / 2:g} (the airfoil "
+               "stands on the hub)")
     if method == "direct":
         return fan_model.direct_fan(hub_mass_kg=fan["hub_mass_kg"], polar_inertia_kg_m2=fan["polar_inertia_kg_m2"],
                                     transverse_inertia_kg_m2=fan["transverse_inertia_kg_m2"],
@@ -381,9 +468,8 @@ def _resolve_fan(source, data):
            ref["airfoils_lost"], f"at least 3 airfoils must remain of fan.reference.airfoil_count = "
            f"{ref['airfoil_count']}")
     for part in ("a", "b"):
-        _check(ref[f"shaft_{part}_inner_radius_m"] < ref[f"shaft_{part}_outer_radius_m"], source,
-               f"fan.reference.shaft_{part}_inner_radius_m", ref[f"shaft_{part}_inner_radius_m"],
-               f"must be less than fan.reference.shaft_{part}_outer_radius_m")
+        _check_bore(source, "fan.reference.", ref, overrides, f"shaft_{part}_inner_radius_m",
+                    f"shaft_{part}_outer_radius_m")
     scaled = fan_model.scaled_fan(reference=dict(ref), fan_diameter_m=fan["diameter_m"],
                                   shaft_a_inner_radius_m=shaft["a"]["inner_radius_m"],
                                   shaft_a_outer_radius_m=shaft["a"]["outer_radius_m"],
@@ -422,7 +508,7 @@ def _nsa_rotor(tree: Mapping, fan_props, params: RotorParameters) -> RotorModel:
                       lp_shaft_torque_Nm=params.lp_shaft_torque_Nm, theory=mesh.get("element", "timoshenko"))
 
 
-def _explicit_rotor(source, tree: Mapping, fan_props) -> tuple[RotorModel, dict]:
+def _explicit_rotor(source, tree: Mapping, fan_props, overrides=()) -> tuple[RotorModel, dict]:
     """An explicit [[rotor.segment]] layout as an FE rotor, and its length variables."""
     rotor = tree["rotor"]
     segs = rotor["segment"]
@@ -443,8 +529,7 @@ def _explicit_rotor(source, tree: Mapping, fan_props) -> tuple[RotorModel, dict]
     segments = []
     length_variables = {}
     for i, s in enumerate(segs):
-        _check(s["inner_radius_m"] < s["outer_radius_m"], source, f"rotor.segment[{i}].inner_radius_m",
-               s["inner_radius_m"], f"must be less than rotor.segment[{i}].outer_radius_m = {s['outer_radius_m']}")
+        _check_bore(source, f"rotor.segment[{i}].", s, overrides)
         n = s.get("elements") or max(2, math.ceil(s["length_m"] / DEFAULT_ELEMENT_LENGTH_M - 1e-9))
         segments.append(Segment(s["name"], s["length_m"], s["inner_radius_m"], s["outer_radius_m"],
                                 s["youngs_modulus_Pa"], s.get("poisson_ratio", DEFAULT_POISSON_RATIO),
@@ -513,13 +598,13 @@ def architecture_from_dict(data: Mapping, source: str = "<dict>", sha256: str = 
                          'and needs the two-part [shaft.a]/[shaft.b] form; use "direct" or "geometry"')
     tree = validate(source, data, _top_schema(method, form))
     if form == "explicit":
-        fan_props, _ = _resolve_fan(source, tree)
-        rotor_model, length_variables = _explicit_rotor(source, tree, fan_props)
+        fan_props, _ = _resolve_fan(source, tree, overrides)
+        rotor_model, length_variables = _explicit_rotor(source, tree, fan_props, overrides)
         return Architecture(name=tree["name"], source=str(source), sha256=sha256, data=tree, fan=fan_props,
                             parameters=None, rotor=rotor_model, description=tree.get("description", ""),
                             raw=copy.deepcopy(dict(data)), form=form, length_variables=length_variables,
                             overrides=tuple(overrides))
-    fan_props, scaled = _resolve_fan(source, tree)
+    fan_props, scaled = _resolve_fan(source, tree, overrides)
     shaft_b = dict(tree["shaft"]["b"])
     bearings = dict(tree.get("bearings", {}))
     if scaled is not None:
@@ -537,9 +622,7 @@ def architecture_from_dict(data: Mapping, source: str = "<dict>", sha256: str = 
         tree["shaft"]["b"], tree["bearings"] = shaft_b, bearings
     shaft_a = tree["shaft"]["a"]
     for part, values in (("a", shaft_a), ("b", shaft_b)):
-        _check(values["inner_radius_m"] < values["outer_radius_m"], source, f"shaft.{part}.inner_radius_m",
-               values["inner_radius_m"], f"must be less than shaft.{part}.outer_radius_m = "
-               f"{values['outer_radius_m']}")
+        _check_bore(source, f"shaft.{part}.", values, overrides)
 
     rotor, mounts = tree["rotor"], tree["mounts"]
     params = RotorParameters(
@@ -581,9 +664,12 @@ def load_architecture(path, overrides: Mapping[str, Any] | None = None) -> Archi
     data = load_toml(path)
     sha = hashlib.sha256(path.read_bytes()).hexdigest()
     if overrides:
-        data = apply_overrides(data, overrides, f"{path} (--set)")
-    return architecture_from_dict(data, source=str(path), sha256=sha,
-                                  overrides=tuple((overrides or {}).items()))
+        data = apply_overrides(data, overrides, f"--set (for {path})")
+    try:
+        return architecture_from_dict(data, source=str(path), sha256=sha,
+                                      overrides=tuple((overrides or {}).items()))
+    except InputError as exc:
+        raise blame_override(exc, path, overrides) from None
 
 
 def apply_overrides(data: Mapping, overrides: Mapping[str, Any], source: str) -> dict:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -29,6 +30,56 @@ def _json_default(value):
 
 def print_json(obj) -> None:
     sys.stdout.write(json.dumps(obj, indent=2, default=_json_default, allow_nan=False) + "\n")
+
+
+def _non_finite(obj, path=""):
+    """The dotted path of the first NaN or infinity in a result tree, or None."""
+    if isinstance(obj, float):
+        return None if math.isfinite(obj) else path or "result"
+    if hasattr(obj, "dtype") and hasattr(obj, "shape"):          # numpy scalars and arrays
+        import numpy as np
+
+        values = np.asarray(obj)
+        if values.dtype.kind in "fc" and not np.all(np.isfinite(values)):
+            return path or "result"
+        return None
+    if isinstance(obj, dict):
+        items = obj.items()
+    elif isinstance(obj, (list, tuple)):
+        items = ((f"[{i}]", v) for i, v in enumerate(obj))
+    else:
+        return None
+    for key, value in items:
+        key = str(key)
+        found = _non_finite(value, f"{path}{key}" if key.startswith("[") or not path else f"{path}.{key}")
+        if found:
+            return found
+    return None
+
+
+def checked_result(data: dict, architectures) -> dict:
+    """``data`` (a result's JSON tree) if every number in it is finite, else InputError (exit 2)
+    naming the layout and, where one stands out, the input at the end of its range that
+    caused it. Nothing non-finite is ever printed or written."""
+    where = _non_finite(data)
+    if where is None:
+        return data
+    from .errors import describe_source
+
+    for arch in architectures:
+        suspects = arch.extreme_inputs()
+        source = describe_source(arch.source, arch.overrides)
+        if len(suspects) == 1:
+            key, value, why = suspects[0]
+            raise InputError(source, key, value, f"{why}: the model gives a non-finite result with it ({where}); "
+                             "bring it towards the middle of its range")
+        if suspects:
+            listed = ", ".join(f"{k} = {v:g} ({why})" for k, v, why in suspects)
+            raise InputError(source, allowed=f"the model gives a non-finite result ({where}); the inputs nearest the "
+                             f"ends of their ranges: {listed}")
+    names = ", ".join(describe_source(a.source, a.overrides) for a in architectures) or "the inputs"
+    raise InputError(names, allowed=f"the model gives a non-finite result ({where}); check the magnitudes of "
+                     "the inputs")
 
 
 def _model_choice(args) -> str:
@@ -62,6 +113,7 @@ def _cmd_analyze(args) -> int:
                 raise InputError("--ceiling", "ceiling", args.ceiling, "a multiple of the FBO speed > 0")
             ceiling = args.ceiling * float(arch.rotor.operating_speed_rad_s)
         result = analyze(arch, model="fe", ceiling_rad_s=ceiling)
+    data = checked_result(result.to_dict(), [arch])
     if paths:
         result.campbell().plot(paths["campbell"])
         result.unbalance_response().plot(paths["response"])
@@ -71,7 +123,7 @@ def _cmd_analyze(args) -> int:
         if not args.json:
             print("plots: " + ", ".join(str(p) for p in paths.values()), file=sys.stderr)
     if args.json:
-        print_json(result.to_dict())
+        print_json(data)
     else:
         print(analysis_report(result) if model == "reduced" else fe_analysis_report(result))
     return EXIT_OK
@@ -139,8 +191,9 @@ def _cmd_size(args) -> int:
     if model == "reduced":
         _require_reduced(arch)
     result = size(arch, cons, starts=args.starts, model=model)
+    data = checked_result(result.to_dict(), [arch])
     if args.json:
-        print_json(result.to_dict())
+        print_json(data)
     else:
         print(sizing_report(result))
     return {"optimal": EXIT_OK, "infeasible": EXIT_INFEASIBLE}.get(result.status, EXIT_SOLVER_FAILED)
@@ -211,9 +264,10 @@ def _cmd_trade(args) -> int:
                         compare_reduced=not args.no_reduced)
     from .reports.excel import write_trade_workbook
 
+    data = checked_result(study.to_dict(), layouts)
     write_trade_workbook(study, out, embed_plots=args.embed_plots)
     if args.json:
-        print_json(study.to_dict())
+        print_json(data)
     else:
         from .reports.text import trade_report
 
@@ -242,12 +296,13 @@ def _cmd_whatif(args) -> int:
     if args.model == "reduced":
         _require_reduced(arch)
     study = whatif_study(arch, cons, axes, workers=args.workers, progress=Progress("what-if"), model=args.model)
+    data = checked_result(study.to_dict(), [arch])
     if out is not None:
         from .reports.excel import write_whatif_workbook
 
         write_whatif_workbook(study, out)
     if args.json:
-        print_json(study.to_dict())
+        print_json(data)
     else:
         from .reports.text import whatif_report
 
@@ -306,6 +361,7 @@ def _cmd_transient(args) -> int:
         raise InputError("--duration", "duration", args.duration, "seconds, > 0 and <= 600")
     event = event_from_constraints(arch, cons, constant_speed=args.constant_speed, duration_s=args.duration)
     result = simulate(arch, rotor=rotor, event=event, check_convergence=not args.no_check)
+    data = checked_result(result.to_dict(), [arch])
     if png is not None:
         result.plot(png)
         if not args.json:
@@ -316,7 +372,7 @@ def _cmd_transient(args) -> int:
 
         write_transient_workbook(result, out, arch, cons, provenance([arch], [cons] if cons else []))
     if args.json:
-        print_json(result.to_dict())
+        print_json(data)
     else:
         print(transient_report(result))
         if out is not None:

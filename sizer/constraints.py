@@ -23,10 +23,10 @@ from typing import Any, Mapping
 
 import re
 
-from ._schema import Field, PatternTable, Table, load_toml, validate
+from ._schema import Field, PatternTable, Table, check_value, load_toml, validate
 from .design import NAME_PATTERN
 from .architecture import apply_overrides
-from .errors import InputError
+from .errors import InputError, blame_override
 
 #: objective -> (unit, which structure loads it is the peak of, description)
 OBJECTIVES = {
@@ -65,6 +65,29 @@ STRENGTH = {
     "shaft_a_allowable_stress_Pa": ("Pa", "allowable von Mises stress of part A at the front bearing"),
     "shaft_b_allowable_stress_Pa": ("Pa", "allowable von Mises stress of part B at the front bearing"),
 }
+
+#: the quantity class (sizer._schema.QUANTITIES) of a limit, by its SI unit
+LIMIT_QUANTITY = {"N": "force_limit", "m": "clearance", "kg": "mass", "rad": "angle", "Pa": "stress"}
+
+
+def _limit_field(unit, description="", required=True):
+    """A limit: > 0 and within the physical range of its quantity class."""
+    return Field(unit=unit, description=description, positive=True, required=required,
+                 quantity=LIMIT_QUANTITY[unit])
+
+
+def design_quantity(variable: str) -> str:
+    """The quantity class of a design variable's bounds, from its name's unit suffix."""
+    if variable.endswith("_stiffness_N_per_m"):
+        return "stiffness"
+    if variable.endswith("_damping_Ns_per_m"):
+        return "damping"
+    if variable.endswith("_radius_m"):
+        return "radius"
+    if variable.endswith("_wall_m"):
+        return "clearance"
+    return "length"
+
 
 _ID = r"[a-z][a-z0-9_]*?"
 #: FE limit keys named after the layout's bearings and mounts -> (unit, meaning)
@@ -125,32 +148,31 @@ SCHEMA = {
     "objective": Table({"minimize": Field(kind="str", choices=tuple(OBJECTIVES))}),
     "load_cases": Table({k: Field(kind="str", choices=LOAD_CASE_CHOICES, required=False, default=v)
                          for k, v in LOAD_CASE_DEFAULTS.items()}, required=False),
-    "limits": PatternTable({**{k: Field(unit=u, description=d, positive=True, required=False)
-                               for k, (u, d) in LIMITS.items()},
+    "limits": PatternTable({**{k: _limit_field(u, d, required=False) for k, (u, d) in LIMITS.items()},
                             "windmill": PatternTable(
-                                {k: Field(unit=u, description=d, positive=True, required=False)
-                                 for k, (u, d) in WINDMILL_LIMITS.items()},
-                                tuple((rx, Field(unit=u, positive=True, description=m), ex)
-                                      for rx, u, m, ex in LIMIT_PATTERNS), required=False,
+                                {k: _limit_field(u, d, required=False) for k, (u, d) in WINDMILL_LIMITS.items()},
+                                tuple((rx, _limit_field(u, m), ex) for rx, u, m, ex in LIMIT_PATTERNS),
+                                required=False,
                                 description="the largest damped response over the windmill band (FE)")},
-                           tuple((rx, Field(unit=u, positive=True, description=m), ex)
-                                 for rx, u, m, ex in LIMIT_PATTERNS), required=False),
+                           tuple((rx, _limit_field(u, m), ex) for rx, u, m, ex in LIMIT_PATTERNS), required=False),
     "critical_speed": Table({
-        "max_fraction_of_redline": Field(unit="-", positive=True, required=False,
+        "max_fraction_of_redline": Field(unit="-", positive=True, required=False, quantity="ratio",
                                          description="forward critical speed / FBO speed, upper limit"),
         "windmill_band_rad_s": Field(kind="float_pair", unit="rad/s", positive=True, required=False,
-                                     description="windmilling speed band [lo, hi]"),
+                                     quantity="speed", description="windmilling speed band [lo, hi]"),
         "windmill_separation": Field(unit="-", nonnegative=True, maximum=1.0, exclusive_maximum=True,
                                      required=False, description="separation from the band edge, fraction"),
         "windmill_side": Field(kind="str", choices=("below", "above", "either"), required=False,
                                description="which side of the band the critical speed must lie"),
         "exclusion_bands_fraction_of_redline": Field(kind="float_pairs", unit="-", positive=True, required=False,
+                                                     quantity="ratio",
                                                      description="bands [lo, hi] x redline in which no forward "
                                                                  "critical speed may lie (FE)"),
         "intact_margin": Field(unit="-", nonnegative=True, maximum=1.0, exclusive_maximum=True, required=False,
                                description="FE, intact front support: no critical within this fraction of the "
                                            "idle-to-redline range"),
         "min_damping_ratio": Field(unit="-", positive=True, maximum=1.0, exclusive_maximum=True, required=False,
+                                   quantity="ratio",
                                    description="FE: damping ratio of every forward critical crossed between "
                                                "redline and the windmill band, at least"),
         "api684_margin": Field(kind="bool", required=False,
@@ -158,33 +180,31 @@ SCHEMA = {
                                            "crossed critical's amplification factor"),
     }, required=False),
     "transient": Table({
-        "windmill_speed_rad_s": Field(unit="rad/s", positive=True, required=False,
+        "windmill_speed_rad_s": Field(unit="rad/s", positive=True, required=False, quantity="speed",
                                       description="speed the run-down ends at (default: the layout's)"),
-        "rundown_time_constant_s": Field(unit="s", positive=True, required=False,
+        "rundown_time_constant_s": Field(unit="s", positive=True, required=False, quantity="time",
                                          description="exponential run-down time constant tau"),
         "speed_table": Field(kind="str", required=False,
                              description="CSV file (time_s, speed_rad_s) of the run-down, relative to this file"),
-        "release_time_s": Field(unit="s", nonnegative=True, required=False,
+        "release_time_s": Field(unit="s", nonnegative=True, maximum=600.0, required=False,
                                 description="time over which the unbalance builds up (0: a step)"),
-        "duration_s": Field(unit="s", positive=True, maximum=600.0, required=False,
+        "duration_s": Field(unit="s", positive=True, maximum=600.0, required=False, quantity="time",
                             description="simulated time from the release"),
-        "limits": PatternTable({"fan_orbit_m": Field(unit="m", positive=True, required=False,
-                                                     description="peak fan orbit in the event")},
-                               tuple((rx, Field(unit=u, positive=True, description=m), ex)
-                                     for rx, u, m, ex in LIMIT_PATTERNS), required=False,
+        "limits": PatternTable({"fan_orbit_m": _limit_field("m", "peak fan orbit in the event", required=False)},
+                               tuple((rx, _limit_field(u, m), ex) for rx, u, m, ex in LIMIT_PATTERNS), required=False,
                                description="peak loads of the simulated event (FE sizing)"),
     }, required=False),
     "strength": PatternTable(
-        {**{k: Field(unit=u, description=d, positive=True, required=False) for k, (u, d) in STRENGTH.items()},
+        {**{k: _limit_field(u, d, required=False) for k, (u, d) in STRENGTH.items()},
          "over_torque_factor": Field(unit="-", minimum=1.0, maximum=10.0, required=False,
                                      description=FE_STRENGTH["over_torque_factor"][1]),
-         "buckling_knockdown": Field(unit="-", positive=True, maximum=1.0, required=False,
+         "buckling_knockdown": Field(unit="-", positive=True, maximum=1.0, required=False, quantity="ratio",
                                      description=FE_STRENGTH["buckling_knockdown"][1]),
-         "min_wall_m": Field(unit="m", positive=True, required=False, description=FE_STRENGTH["min_wall_m"][1]),
-         "max_diameter_to_wall": Field(unit="-", minimum=2.0, required=False,
+         "min_wall_m": _limit_field("m", FE_STRENGTH["min_wall_m"][1], required=False),
+         "max_diameter_to_wall": Field(unit="-", minimum=2.0, maximum=1000.0, required=False,
                                        description=FE_STRENGTH["max_diameter_to_wall"][1])},
-        ((STRENGTH_PATTERN[0], Field(unit="Pa", positive=True, description="allowable von Mises stress"),
-          STRENGTH_PATTERN[1]),), required=False),
+        ((STRENGTH_PATTERN[0], _limit_field("Pa", "allowable von Mises stress"), STRENGTH_PATTERN[1]),),
+        required=False),
     "design": PatternTable({}, ((_DAMPING_NAME, Table(_DAMPING_ENTRY), "bearing_<name>_damping_Ns_per_m"),
                                 (NAME_PATTERN, Table(_DESIGN_ENTRY), "<design variable>, e.g. bearing_span_m")),
                            required=False),
@@ -295,6 +315,12 @@ def constraints_from_dict(data: Mapping, source: str = "<dict>", sha256: str = "
     if "windmill_band_rad_s" in crit:
         crit.setdefault("windmill_separation", 0.0)
     for var, entry in tree.get("design", {}).items():
+        for bound in ("lower", "upper"):
+            if bound in entry:
+                damping = var.endswith("_damping_Ns_per_m")
+                spec = Field(unit=_unit_of(var), nonnegative=damping, positive=not damping,
+                             quantity=design_quantity(var))
+                check_value(source, f"design.{var}.{bound}", entry[bound], spec)
         if entry.get("frozen") and ("lower" in entry or "upper" in entry):
             raise InputError(source, f"design.{var}.frozen", True,
                              "a frozen variable keeps the layout value; remove lower/upper or set frozen = false")
@@ -303,6 +329,13 @@ def constraints_from_dict(data: Mapping, source: str = "<dict>", sha256: str = "
                              f"must be less than design.{var}.upper = {entry['upper']:g}")
     return ConstraintSet(name=tree.get("name", default_name), source=str(source), sha256=sha256, data=tree,
                          raw=copy.deepcopy(dict(data)), overrides=tuple(overrides))
+
+
+def _unit_of(variable: str) -> str:
+    for suffix, unit in (("_N_per_m", "N/m"), ("_Ns_per_m", "N s/m"), ("_m", "m")):
+        if variable.endswith(suffix):
+            return unit
+    return ""
 
 
 def parse_override(source: str, text: str) -> tuple[str, Any]:
@@ -334,7 +367,9 @@ def load_constraints(path, overrides: Mapping[str, Any] | None = None) -> Constr
     sha = hashlib.sha256(path.read_bytes()).hexdigest()
     source = str(path)
     if overrides:
-        data = apply_overrides(data, overrides, f"{source} (--set)")
-        source = f"{source} (with --set {', '.join(f'{k}={v}' for k, v in overrides.items())})"
-    return constraints_from_dict(data, source=source, sha256=sha, default_name=path.stem,
-                                 overrides=tuple((overrides or {}).items()))
+        data = apply_overrides(data, overrides, f"--set (for {source})")
+    try:
+        return constraints_from_dict(data, source=source, sha256=sha, default_name=path.stem,
+                                     overrides=tuple((overrides or {}).items()))
+    except InputError as exc:
+        raise blame_override(exc, path, overrides) from None

@@ -3,14 +3,34 @@
 from __future__ import annotations
 
 
-def _toml_repr(value) -> str:
-    """A value as the user wrote it in TOML (true/false, "text", numbers), shortened if huge."""
+def _toml_text(value) -> str:
+    """A value as it is written in TOML: true/false, "text", numbers, [lists], { inline tables },
+    dates -- never a Python repr such as ``datetime.date(...)`` or ``{'value': 1.63}``."""
     if isinstance(value, bool):
-        text = "true" if value else "false"
-    elif isinstance(value, str):
-        text = '"' + value.replace('"', '\\"') + '"'
-    else:
-        text = repr(value)
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(value, float):
+        if value != value:
+            return "nan"
+        if value in (float("inf"), float("-inf")):
+            return "inf" if value > 0 else "-inf"
+        return repr(value)
+    if isinstance(value, int):
+        text = str(value) if abs(value) < 10**30 else f"a {len(str(abs(value)))}-digit whole number"
+        return text
+    if isinstance(value, dict):
+        return "{ " + ", ".join(f"{k} = {_toml_text(v)}" for k, v in value.items()) + " }" if value else "{}"
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_toml_text(v) for v in value) + "]"
+    if hasattr(value, "isoformat"):       # TOML dates, times and date-times
+        return value.isoformat()
+    return str(value)
+
+
+def _toml_repr(value) -> str:
+    """A value as the user wrote it in TOML, shortened if huge."""
+    text = _toml_text(value)
     return text if len(text) <= 60 else text[:57] + "..."
 
 
@@ -33,3 +53,32 @@ class InputError(Exception):
             if self.has_value:
                 where += f" = {_toml_repr(self.value)}"
         return f"{where}: {self.allowed}" if self.allowed else where
+
+
+def _touches(key: str, overridden: str) -> bool:
+    return (key == overridden or key.startswith(overridden + ".") or key.startswith(overridden + "[")
+            or overridden.startswith(key + "."))
+
+
+def blame_override(error: InputError, path, overrides) -> InputError:
+    """The error of a file loaded with ``--set`` overrides, blaming the right one.
+
+    An error in a key that ``--set`` gave (or in the table holding it) names
+    ``--set (for <file>)``; any other names the file, noting that it was loaded with
+    overrides.
+    """
+    if not overrides:
+        return error
+    key = error.key or ""
+    if key and any(_touches(key, k) for k in overrides):
+        source = f"--set (for {path})"
+    else:
+        source = describe_source(path, overrides)
+    return InputError(source, error.key, error.value, error.allowed, has_value=error.has_value)
+
+
+def describe_source(path, overrides) -> str:
+    """An input file as reports name it: ``path``, or ``path (with --set KEY=VALUE, ...)``."""
+    items = overrides.items() if hasattr(overrides, "items") else (overrides or ())
+    text = ", ".join(f"{k}={_toml_text(v)}" for k, v in items)
+    return f"{path} (with --set {text})" if text else str(path)

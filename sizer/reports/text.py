@@ -254,6 +254,8 @@ def sizing_report(result) -> str:
         if d.get("binding_at_closest_design"):
             lines.append("  in conflict with the limits binding at that design: "
                          + ", ".join(d["binding_at_closest_design"]))
+        if d.get("method"):
+            lines.append(f"  ({d['method']})")
     return "\n".join(lines)
 
 

@@ -27,7 +27,7 @@ import numpy as np
 
 from ..constraints import ConstraintSet
 from ..design import derived_geometry
-from ..errors import InputError
+from ..errors import InputError, describe_source
 from ..model.fe import modes as fe_modes
 from ..model.fe.modes import mac
 from ..model.fe import response as fe_response
@@ -581,8 +581,8 @@ def size_fe(architecture, constraints: ConstraintSet, starts: int = 4, cache: FE
                            "objective_value": min(b.objectives) if b.objectives else None,
                            "note": b.note, "chosen": b is chosen} for b in branches]
     result = SizingResult(
-        architecture=architecture.name, architecture_source=architecture.source,
-        constraint_set=constraints.name, constraint_source=constraints.source,
+        architecture=architecture.name, architecture_source=describe_source(architecture.source, architecture.overrides),
+        constraint_set=constraints.name, constraint_source=describe_source(constraints.source, constraints.overrides),
         status=status, objective_name=constraints.objective, objective_unit=constraints.objective_unit,
         objective_value=objective, baseline_objective=objective_value(constraints.objective, state0.ctx),
         baseline_feasible=baseline_feasible,

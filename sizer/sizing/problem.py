@@ -41,6 +41,10 @@ IPOPT_OPTIONS = {
     "ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False, "error_on_fail": False,
     "ipopt.tol": 1e-10, "ipopt.acceptable_tol": 1e-10, "ipopt.max_iter": 1000,
 }
+#: A re-solve for an answer the numpy re-check rejected. IPOPT relaxes the variable bounds by
+#: 1e-8 and projects its answer back onto them; where a limit is far below the loads that make
+#: it up (a mount load limit of 1 N against 100 kN terms), that projection alone misses it.
+STRICT_BOUNDS_OPTIONS = {"ipopt.bound_relax_factor": 0.0}
 WARM_START_OPTIONS = {
     "ipopt.warm_start_init_point": "yes", "ipopt.warm_start_bound_push": 1e-9,
     "ipopt.warm_start_slack_bound_push": 1e-9, "ipopt.warm_start_mult_bound_push": 1e-9,
@@ -145,12 +149,15 @@ class SizingNLP:
         extra["operating_speed_rad_s"] = values["operating_speed_rad_s"]
         return with_design(params, design), extra
 
-    def solver(self, warm: bool = False):
-        """The IPOPT solver, created on first use (cold and warm-start variants)."""
-        if warm not in self._solvers:
-            opts = dict(IPOPT_OPTIONS, **(WARM_START_OPTIONS if warm else {}))
-            self._solvers[warm] = ca.nlpsol("sizing_warm" if warm else "sizing", "ipopt", self._nlp, opts)
-        return self._solvers[warm]
+    def solver(self, warm: bool = False, strict: bool = False):
+        """The IPOPT solver, created on first use (cold and warm-start variants; ``strict``:
+        bounds not relaxed, see :data:`STRICT_BOUNDS_OPTIONS`)."""
+        key = (warm, strict)
+        if key not in self._solvers:
+            opts = dict(IPOPT_OPTIONS, **(WARM_START_OPTIONS if warm else {}), **(STRICT_BOUNDS_OPTIONS if strict else {}))
+            name = "sizing" + ("_warm" if warm else "") + ("_strict" if strict else "")
+            self._solvers[key] = ca.nlpsol(name, "ipopt", self._nlp, opts)
+        return self._solvers[key]
 
     # ------------------------------------------------------------------ solving
     def numeric_bounds(self, architecture: Architecture, constraints: ConstraintSet):
@@ -189,13 +196,13 @@ class SizingNLP:
             x0.append(1.0001 * peak / self.objective_scale)
         return np.array(x0)
 
-    def solve(self, x0, lbx, ubx, lbg, ubg, p, lam_x0=None, lam_g0=None) -> RawSolution:
-        """One IPOPT call; warm-started when multipliers are given."""
+    def solve(self, x0, lbx, ubx, lbg, ubg, p, lam_x0=None, lam_g0=None, strict: bool = False) -> RawSolution:
+        """One IPOPT call; warm-started when multipliers are given; ``strict``: bounds not relaxed."""
         warm = lam_x0 is not None and lam_g0 is not None
         args = dict(x0=np.clip(x0, lbx, ubx), lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, p=p)
         if warm:
             args.update(lam_x0=lam_x0, lam_g0=lam_g0)
-        solver = self.solver(warm)
+        solver = self.solver(warm, strict)
         start = time.perf_counter()
         sol = solver(**args)
         _interrupt.check()          # CasADi swallows a Ctrl-C inside IPOPT

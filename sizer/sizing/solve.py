@@ -16,7 +16,7 @@ import numpy as np
 from ..analysis import analyze_parameters, with_design
 from ..architecture import Architecture
 from ..constraints import DESIGN_VARIABLES, ConstraintSet
-from ..errors import InputError
+from ..errors import InputError, describe_source
 from ..model import evaluate
 from .problem import IPOPT_OPTIONS, SizingNLP, extra_values, structure_key
 from .result import ConstraintResult, SizingResult
@@ -142,11 +142,23 @@ def _solve_branch(nlp: SizingNLP, architecture, constraints, starts, warm_start=
     attempts, verified = [], []
     t0 = time.perf_counter()
 
+    rejected = []
+
     def attempt(kind, x0, lam=None):
         raw = nlp.solve(x0, lbx, ubx, lbg, ubg, p, *(lam or (None, None)))
         attempts.append((kind, raw))
         if raw.success:
             ok, rows, design, objective = _verified(nlp, architecture, constraints, raw, lbx, ubx)
+            if not ok:
+                # IPOPT's answer misses a limit once put back on its bounds: again, bounds not relaxed
+                rejected.append(rows)
+                raw = nlp.solve(raw.x, lbx, ubx, lbg, ubg, p, strict=True)
+                attempts.append(("strict bounds", raw))
+                if not raw.success:
+                    return
+                ok, rows, design, objective = _verified(nlp, architecture, constraints, raw, lbx, ubx)
+                if not ok:
+                    rejected.append(rows)
             if ok:
                 verified.append((raw, rows, design, objective))
 
@@ -167,6 +179,9 @@ def _solve_branch(nlp: SizingNLP, architecture, constraints, starts, warm_start=
             attempt("elastic start", nlp.start_point(design, architecture, constraints))
             if verified:
                 break
+        if diagnosis is None and not feasible and attempts and all(
+                r.return_status == "Infeasible_Problem_Detected" for _, r in attempts):
+            diagnosis = _local_infeasibility(nlp, architecture, constraints, attempts, lbx, ubx)
     objectives = [v[3] for v in verified]
     best = verified[int(np.argmin(objectives))] if verified else None
     status = "optimal" if best else ("infeasible" if diagnosis else "failed")
@@ -174,7 +189,48 @@ def _solve_branch(nlp: SizingNLP, architecture, constraints, starts, warm_start=
     return {
         "status": status, "best": best, "attempts": attempts, "objectives": objectives,
         "diagnosis": diagnosis, "bounds": bounds, "wall_time_s": time.perf_counter() - t0, "chosen": chosen,
+        "rejected": rejected,
     }
+
+
+def _local_infeasibility(nlp, architecture, constraints, attempts, lbx, ubx):
+    """The diagnosis when the elastic problem itself did not converge (a limit many orders of
+    magnitude below the loads that make it up) but IPOPT found every start locally
+    infeasible: the limits missed at the least-violation point IPOPT stopped at."""
+    best = None
+    for _, raw in attempts:
+        design = nlp.design_of(np.clip(raw.x, lbx, ubx))
+        rows = evaluate_constraints(nlp, architecture, constraints, design)
+        total = sum(-c.margin_percent / 100.0 for c in rows if c.physical and c.margin_percent < 0)
+        if best is None or total < best[0]:
+            best = (total, design, rows)
+    total, design, rows = best
+    moves = []
+    for c in rows:
+        if not c.physical or c.margin_percent >= -1e-4:
+            continue
+        exact = abs(c.value) if c.kind == "abs_upper" else c.value
+        margin = REQUIRED_LIMIT_MARGIN * max(abs(c.limit), abs(exact), 1e-12)
+        required = exact - margin if c.kind == "lower" else exact + margin
+        moves.append({"constraint": c.name, "limit_key": c.limit_key, "unit": c.unit, "limit": c.limit,
+                      "required_limit": required, "required_limit_exact": exact, "change": required - c.limit,
+                      "change_percent": 100.0 * (required - c.limit) / abs(c.limit) if c.limit else None})
+    return {"total_relative_violation": total, "elastic_starts": 0, "limits_to_move": moves,
+            "binding_at_closest_design": [c.name for c in rows if c.physical and c.active], "closest_design": design,
+            "closest_constraints": [c.__dict__ for c in rows],
+            "method": "IPOPT found every start locally infeasible (the elastic problem did not converge): the limits "
+                      "missed at the least-violation point it stopped at"}
+
+
+def _elastic_point_holds(sol, args, tol=1e-7) -> bool:
+    """The elastic problem always has a feasible point (the slacks absorb any violation), yet
+    with a limit orders of magnitude below its row's terms IPOPT may stop "infeasible" at a
+    point that holds. Check the point's rows ourselves, relative to their size."""
+    g = np.array(sol["g"]).ravel()
+    if not np.all(np.isfinite(g)) or not np.isfinite(float(sol["f"])):
+        return False
+    slack = tol * (1.0 + np.abs(g))
+    return bool(np.all(g >= np.asarray(args["lbg"]) - slack) and np.all(g <= np.asarray(args["ubg"]) + slack))
 
 
 def _diagnose(nlp, architecture, constraints, lbx, ubx, lbg, ubg, p, seeds):
@@ -204,7 +260,7 @@ def _diagnose(nlp, architecture, constraints, lbx, ubx, lbg, ubg, p, seeds):
                              np.zeros(2 * n)])
         sol = solver(x0=x0, **args)
         _interrupt.check()
-        if solver.stats().get("success", False):
+        if solver.stats().get("success", False) or _elastic_point_holds(sol, args):
             x = np.array(sol["x"]).ravel()
             solutions.append((float(sol["f"]), x))
     if not solutions:
@@ -334,8 +390,8 @@ def size(architecture: Architecture, constraints: ConstraintSet, starts: int = D
                            "return_status": (b["best"][0] if b["best"] else b["chosen"]).return_status,
                            "chosen": b is chosen} for b in branches]
     return SizingResult(
-        architecture=architecture.name, architecture_source=architecture.source,
-        constraint_set=constraints.name, constraint_source=constraints.source,
+        architecture=architecture.name, architecture_source=describe_source(architecture.source, architecture.overrides),
+        constraint_set=constraints.name, constraint_source=describe_source(constraints.source, constraints.overrides),
         status=status, objective_name=constraints.objective, objective_unit=constraints.objective_unit,
         objective_value=objective, baseline_objective=baseline_objective, baseline_feasible=baseline_feasible,
         design=design, baseline_design=baseline, bounds=chosen["bounds"], constraints=rows,
@@ -343,4 +399,20 @@ def size(architecture: Architecture, constraints: ConstraintSet, starts: int = D
         baseline_metrics=analyze_parameters(base_params, architecture.name), solver=solver,
         windmill_side=chosen["side"], branches=branch_summary, diagnosis=chosen["diagnosis"],
         raw=raw if status == "optimal" else None, nlp=nlp, notes=notes,
+        failure_reasons=_failure_reasons(chosen) if status == "failed" else [],
     )
+
+
+def _failure_reasons(branch) -> list[str]:
+    """Why a branch has no verified optimum, for the report: never a bare "failed"."""
+    attempts = branch["attempts"]
+    converged = sum(1 for _, r in attempts if r.success)
+    if branch["rejected"]:
+        rows = branch["rejected"][-1]
+        worst = min(rows, key=lambda c: c.margin_percent)
+        return [f"IPOPT converged (Solve_Succeeded) in {converged} of {len(attempts)} solves, but no answer passed "
+                f"the numpy re-check: {worst.name} is {worst.value:.6g} {worst.unit} against its limit "
+                f"{worst.limit:.6g} {worst.unit} ({worst.margin_percent:+.3g} %)"]
+    last = attempts[-1][1].return_status if attempts else "not run"
+    return [f"no start converged (last IPOPT status {last}) and the elastic (least-violation) problem converged "
+            "from none of its seeds, so there is no diagnosis either"]

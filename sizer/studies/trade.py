@@ -51,8 +51,11 @@ def provenance(architectures, constraint_sets, extra=None) -> dict:
         "numpy": numpy.__version__,
         "solver": "IPOPT via CasADi nlpsol (exact Hessian)",
         "solver_options": dict(IPOPT_OPTIONS),
-        "inputs": [{"kind": "layout", "name": a.name, "file": a.source, "sha256": a.sha256} for a in architectures]
-        + [{"kind": "constraint set", "name": c.name, "file": c.source, "sha256": c.sha256} for c in constraint_sets],
+        # the SHA-256 is of the file as read; "overrides" are the --set keys applied on top of it
+        "inputs": [{"kind": "layout", "name": a.name, "file": a.source, "sha256": a.sha256,
+                    "overrides": {k: v for k, v in a.overrides}} for a in architectures]
+        + [{"kind": "constraint set", "name": c.name, "file": c.source, "sha256": c.sha256,
+            "overrides": {k: v for k, v in c.overrides}} for c in constraint_sets],
     }
     info.update(extra or {})
     return info

@@ -27,11 +27,12 @@ def write_inputs(wb, architectures, constraint_sets, provenance):
         ws.cell(row=r, column=2, value=str(v))
         r += 1
     r += 1
-    header(ws, r, ("input file", "kind", "name", "SHA-256"))
+    header(ws, r, ("input file", "kind", "name", "SHA-256 (of the file as read)", "--set overrides applied on top"))
     r += 1
     for item in provenance.get("inputs", []):
-        for j, key in enumerate(("file", "kind", "name", "sha256")):
-            ws.cell(row=r, column=1 + j, value=item[key])
+        overrides = ", ".join(f"{k} = {v}" for k, v in item.get("overrides", {}).items()) or "none"
+        for j, value in enumerate((item["file"], item["kind"], item["name"], item["sha256"], overrides)):
+            ws.cell(row=r, column=1 + j, value=value)
         r += 1
     r += 1
     header(ws, r, ("source file", "layout", "key", "value (SI)", "unit"))
@@ -57,7 +58,7 @@ def write_inputs(wb, architectures, constraint_sets, provenance):
             for j, v in enumerate((cons.source, cons.name, key, str(value) if isinstance(value, list) else value)):
                 ws.cell(row=r, column=1 + j, value=v)
             r += 1
-    fit_columns(ws, {"A": 44, "B": 40, "C": 46, "D": 70, "E": 10})
+    fit_columns(ws, {"A": 44, "B": 40, "C": 46, "D": 70, "E": 40})
     return ws
 
 
