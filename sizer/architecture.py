@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
-from ._schema import QUANTITIES, Field, Table, TableList, check_value, load_toml, validate
+from ._schema import QUANTITIES, Field, Table, TableList, load_toml, validate
 from .errors import InputError, blame_override
 from .design import derived_geometry, design_of, variables_for
 from .model import MountGeometry, RotorParameters

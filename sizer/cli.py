@@ -8,6 +8,7 @@ import math
 import sys
 from pathlib import Path
 
+from ._counts import check_ceiling, check_starts, check_workers
 from .errors import InputError
 
 EXIT_OK, EXIT_SOLVER_FAILED, EXIT_INPUT, EXIT_INFEASIBLE, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
@@ -96,22 +97,19 @@ def _model_choice(args) -> str:
 
 def _cmd_analyze(args) -> int:
     from .analysis import analyze
-    from .architecture import load_architecture
     from .reports.text import analysis_report, fe_analysis_report
 
     model = _model_choice(args)
     kinds = ("campbell", "response") + (("modes", "bending_moment") if model == "fe" else ())
     paths = _plot_paths(args.plots, args.architecture, kinds, [args.architecture]) if args.plots else None
-    arch = load_architecture(args.architecture)
+    arch, _ = _load_inputs(args)
     if model == "reduced":
         _require_reduced(arch)
         result = analyze(arch, args.convention or "corrected", model="reduced")
     else:
         ceiling = None
         if args.ceiling is not None:
-            if not args.ceiling > 0:
-                raise InputError("--ceiling", "ceiling", args.ceiling, "a multiple of the FBO speed > 0")
-            ceiling = args.ceiling * float(arch.rotor.operating_speed_rad_s)
+            ceiling = check_ceiling(args.ceiling) * float(arch.rotor.operating_speed_rad_s)
         result = analyze(arch, model="fe", ceiling_rad_s=ceiling)
     data = checked_result(result.to_dict(), [arch])
     if paths:
@@ -138,6 +136,49 @@ def _plot_paths(folder, architecture, kinds, inputs) -> dict:
         raise InputError(folder, allowed="--plots needs a folder, and this is a file")
     stem = Path(architecture).stem
     return {k: check_output_path(folder / f"{stem}_{k}.png", "plot", inputs=inputs) for k in kinds}
+
+
+def _file_kind(path) -> str | None:
+    """ "layout" or "constraints" by the tables a TOML file has, or None."""
+    from ._schema import load_toml
+
+    try:
+        tree = load_toml(path)
+    except InputError:
+        return None
+    if "fan" in tree or "rotor" in tree or "shaft" in tree:
+        return "layout"
+    if any(k in tree for k in ("objective", "limits", "critical_speed", "strength", "design", "load_cases")):
+        return "constraints"
+    return None
+
+
+def _load_inputs(args, arch_over=None, cons_over=None):
+    """The layout and (if given) constraint set of a command; a layout and a constraint file
+    given the wrong way round get a hint instead of the first unknown key."""
+    from .architecture import load_architecture
+    from .constraints import load_constraints
+
+    cons_path = getattr(args, "constraints", None)
+    try:
+        arch = load_architecture(args.architecture, arch_over)
+    except InputError:
+        if _file_kind(args.architecture) == "constraints":
+            usage = f"sizer {args.command} ARCH.toml" + ("" if args.command == "analyze" else " -c CONS.toml")
+            if cons_path and _file_kind(cons_path) == "layout":
+                raise InputError(args.architecture, allowed=f"is a constraint file, and -c {cons_path} is a layout: "
+                                 f"the two are swapped; use {usage}") from None
+            raise InputError(args.architecture, allowed=f"is a constraint file; the layout file comes first: {usage}"
+                             ) from None
+        raise
+    try:
+        cons = load_constraints(cons_path, cons_over) if cons_path else None
+    except InputError:
+        if _file_kind(cons_path) == "layout":
+            raise InputError(cons_path, allowed="is a layout file; -c takes a constraint file (constraints/*.toml)"
+                             ) from None
+        raise
+    return arch, cons
 
 
 def _require_reduced(arch):
@@ -177,16 +218,12 @@ def _split_overrides(pairs):
 
 
 def _cmd_size(args) -> int:
-    from .architecture import load_architecture
-    from .constraints import load_constraints
     from .reports.text import sizing_report
     from .sizing import size
 
-    if args.starts < 1:
-        raise InputError("--starts", "starts", args.starts, "a whole number >= 1")
+    check_starts(args.starts)
     cons_over, arch_over = _split_overrides(args.set)
-    arch = load_architecture(args.architecture, arch_over)
-    cons = load_constraints(args.constraints, cons_over)
+    arch, cons = _load_inputs(args, arch_over, cons_over)
     model = args.model
     if model == "reduced":
         _require_reduced(arch)
@@ -246,20 +283,18 @@ def _check_output(path, inputs=(), what="workbook"):
 
 
 def _cmd_trade(args) -> int:
-    from .architecture import load_architecture
-    from .constraints import load_constraints
     from .studies import default_inputs, trade_study
 
-    if args.starts < 1:
-        raise InputError("--starts", "starts", args.starts, "a whole number >= 1")
+    check_starts(args.starts)
     default_layouts, default_sets = (None, None)
     if not args.architectures or not args.constraints:
         default_layouts, default_sets = default_inputs()
     layout_paths = args.architectures or default_layouts
     set_paths = args.constraints or default_sets
     out = _check_output(args.output, [*layout_paths, *set_paths])
-    layouts = [load_architecture(p) for p in layout_paths]
-    sets = [load_constraints(p) for p in set_paths]
+    layouts = [_load_inputs(argparse.Namespace(command="trade", architecture=p))[0] for p in layout_paths]
+    sets = [_load_inputs(argparse.Namespace(command="trade", architecture=layout_paths[0], constraints=p))[1]
+            for p in set_paths]
     study = trade_study(layouts, sets, starts=args.starts, progress=Progress("trade study"), model=args.model,
                         compare_reduced=not args.no_reduced)
     from .reports.excel import write_trade_workbook
@@ -278,8 +313,6 @@ def _cmd_trade(args) -> int:
 
 
 def _cmd_whatif(args) -> int:
-    from .architecture import load_architecture
-    from .constraints import load_constraints
     from .studies import parse_vary, whatif_study
 
     out = _check_output(args.output, [args.architecture, args.constraints]) if args.output else None
@@ -287,11 +320,9 @@ def _cmd_whatif(args) -> int:
         raise InputError("--vary", allowed="give at least one --vary KEY=START:STOP:N", has_value=False)
     if len(args.vary) > 2:
         raise InputError("--vary", allowed="at most two --vary keys (a grid)", has_value=False)
-    if args.workers < 1:
-        raise InputError("--workers", "workers", args.workers, "a whole number >= 1")
+    check_workers(args.workers)
     cons_over, arch_over = _split_overrides(args.set)
-    arch = load_architecture(args.architecture, arch_over)
-    cons = load_constraints(args.constraints, cons_over)
+    arch, cons = _load_inputs(args, arch_over, cons_over)
     axes = [parse_vary(v, arch) for v in args.vary]
     if args.model == "reduced":
         _require_reduced(arch)
@@ -339,8 +370,6 @@ def load_design(path, architecture) -> dict:
 
 
 def _cmd_transient(args) -> int:
-    from .architecture import load_architecture
-    from .constraints import load_constraints
     from .design import apply_design
     from .reports.text import transient_report
     from .transient import event_from_constraints, simulate
@@ -349,8 +378,7 @@ def _cmd_transient(args) -> int:
     out = _check_output(args.output, inputs) if args.output else None
     png = _plot_paths(args.plots, args.architecture, ("transient",), inputs)["transient"] if args.plots else None
     cons_over, arch_over = _split_overrides(args.set)
-    arch = load_architecture(args.architecture, arch_over)
-    cons = load_constraints(args.constraints, cons_over) if args.constraints else None
+    arch, cons = _load_inputs(args, arch_over, cons_over)
     if cons is None and cons_over:
         raise InputError("--set", next(iter(cons_over)), allowed="a constraint-file key needs -c CONS.toml",
                          has_value=False)

@@ -39,6 +39,7 @@ from .fe_transient import (TRANSIENT_ITERATIONS, TRANSIENT_TOLERANCE, factor_cha
 from .result import ConstraintResult, SizingResult
 from .variables import check_design_keys, resolve_bounds
 from .. import _interrupt
+from .._counts import check_starts
 
 ACTIVE_TOLERANCE = 1e-6
 FEASIBILITY_TOLERANCE = 1e-6
@@ -445,8 +446,7 @@ def size_fe(architecture, constraints: ConstraintSet, starts: int = 4, cache: FE
     """Size one layout against one constraint set on the FE rotor (see :func:`sizer.sizing.size`)."""
     from ..analysis.fe import analyze_fe
 
-    if starts < 1:
-        raise InputError("--starts", "starts", starts, "a whole number >= 1")
+    check_starts(starts)
     check_fe_inputs(architecture, constraints)
     variables = architecture.variables("fe")
     cache = cache or FEProblemCache()

@@ -23,6 +23,7 @@ from .result import ConstraintResult, SizingResult
 from .rows import bounds_of, fe_only_keys, limit_of, margin_fraction, objective_value, reported_value
 from .variables import check_design_keys
 from .. import _interrupt
+from .._counts import check_starts
 
 #: relative distance to a limit under which a constraint counts as active
 ACTIVE_TOLERANCE = 1e-6
@@ -316,8 +317,7 @@ def size(architecture: Architecture, constraints: ConstraintSet, starts: int = D
     -------
     SizingResult (status "optimal", "infeasible" or "failed")
     """
-    if starts < 1:
-        raise InputError("--starts", "starts", starts, "a whole number >= 1")
+    check_starts(starts)
     if not architecture.has_reduced_model:
         raise InputError(architecture.source, "rotor", allowed="the reduced (thesis) model describes the two-part "
                          "overhung rotor only ([shaft.a], [shaft.b], two bearings); size this layout with --model fe",

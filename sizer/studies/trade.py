@@ -12,6 +12,7 @@ from pathlib import Path
 from ..architecture import Architecture
 from ..constraints import LOAD_CASE_DEFAULTS, ConstraintSet
 from .. import _interrupt
+from .._counts import check_starts, check_workers
 from ..errors import InputError
 from ..sizing import ProblemCache, SizingResult, size
 from ..sizing.fe_solve import recheck_on_fe
@@ -172,7 +173,8 @@ def trade_study(architectures: list[Architecture], constraint_sets: list[Constra
     study = TradeStudy(list(architectures), list(constraint_sets), model=model)
     pairs = [(a, c) for c in constraint_sets for a in architectures]
     total = len(pairs)
-    workers = default_workers(total) if workers is None else max(1, min(workers, total))
+    check_starts(starts)
+    workers = default_workers(total) if workers is None else max(1, min(check_workers(workers), total))
     results = {}
     if workers == 1:
         for k, pair in enumerate(pairs):

@@ -20,6 +20,7 @@ from ..architecture import Architecture, _top_schema, apply_overrides, architect
 from ..constraints import SCHEMA as CONSTRAINT_SCHEMA
 from ..constraints import ConstraintSet, constraints_from_dict
 from .. import _interrupt
+from .._counts import MAX_POINTS_PER_KEY, MAX_SWEEP_POINTS, check_sweep_size, check_workers
 from ..errors import InputError
 from ..sizing import ProblemCache, size
 
@@ -78,13 +79,19 @@ def parse_vary(text: str, architecture: Architecture) -> SweepAxis:
         raise InputError(src, key, spec, "expected START:STOP:N")
     try:
         start, stop = float(parts[0]), float(parts[1])
-        n = int(parts[2])
     except ValueError:
         raise InputError(src, key, spec, "START and STOP must be numbers and N a whole number") from None
+    n_text = parts[2].strip().lstrip("+")
+    if not n_text.isdigit():
+        raise InputError(src, key, spec, f"N must be a whole number of points, from 2 to {MAX_POINTS_PER_KEY}")
     if not (math.isfinite(start) and math.isfinite(stop)):
         raise InputError(src, key, spec, "START and STOP must be finite")
+    n = int(n_text) if len(n_text) <= 9 else MAX_POINTS_PER_KEY + 1
     if n < 2:
         raise InputError(src, key, spec, "N must be at least 2 points")
+    if n > MAX_POINTS_PER_KEY:
+        raise InputError(src, key, spec, f"N must be at most {MAX_POINTS_PER_KEY} points per key "
+                         f"({MAX_SWEEP_POINTS} in a grid)")
     if start == stop:
         raise InputError(src, key, spec, "START and STOP must differ for a sweep")
     values = tuple(float(v) for v in np.linspace(start, stop, n))
@@ -152,6 +159,14 @@ def _inputs_at(base_arch_data, base_cons_data, arch, cons, axes, index):
     return a, c, values
 
 
+def _point_error(axes, index, exc: InputError) -> InputError:
+    """An error at one point of a sweep, naming --vary and the point."""
+    number = (index[0] * len(axes[1].values) + index[1] if len(axes) == 2 else index[0]) + 1
+    total = math.prod(len(a.values) for a in axes)
+    where = ", ".join(f"{a.key} = {a.values[i]:g}" for a, i in zip(axes, index))
+    return InputError("--vary", allowed=f"at point {number} of {total} ({where}): {exc.message}")
+
+
 def _neighbour(previous: dict, index: tuple):
     """The solved grid neighbour to warm-start from: the previous point on the row, else
     the point below it in the previous row."""
@@ -168,10 +183,13 @@ def _solve_block(arch, cons, axes, indices, progress=None, model="fe"):
     out = []
     previous = {}
     for k, index in enumerate(indices):
-        a, c, values = _inputs_at(base_arch, base_cons, arch, cons, axes, index)
-        neighbour = _neighbour(previous, index)
-        result = size(a, c, cache=cache, warm_start=neighbour if neighbour and neighbour.optimal else None,
-                      model=model)
+        try:
+            a, c, values = _inputs_at(base_arch, base_cons, arch, cons, axes, index)
+            neighbour = _neighbour(previous, index)
+            result = size(a, c, cache=cache, warm_start=neighbour if neighbour and neighbour.optimal else None,
+                          model=model)
+        except InputError as exc:
+            raise _point_error(axes, index, exc) from None
         previous[index] = result
         out.append(WhatIfPoint(values, result, index))
         if progress:
@@ -202,12 +220,16 @@ def whatif_study(architecture: Architecture, constraints: ConstraintSet, axes: l
         raise InputError("--vary", allowed="give one --vary for a sweep or two for a grid")
     if len(axes) == 2 and axes[0].key == axes[1].key:
         raise InputError("--vary", axes[1].key, allowed="the two --vary keys must differ", has_value=False)
-    if workers < 1:
-        raise InputError("--workers", "workers", workers, "a whole number >= 1")
+    check_workers(workers)
+    check_sweep_size([len(a.values) for a in axes])
     indices = _grid(axes)
-    # the first point validates the inputs (a bad value gives exit 2 before any solve)
-    for corner in (indices[0], indices[-1]):
-        _inputs_at(architecture.raw, constraints.data, architecture, constraints, axes, corner)
+    # every point's inputs are validated before any solve (0.3 ms a point): a bad value is exit 2
+    # at once, naming --vary and the point
+    for index in indices:
+        try:
+            _inputs_at(architecture.raw, constraints.data, architecture, constraints, axes, index)
+        except InputError as exc:
+            raise _point_error(axes, index, exc) from None
     t0 = time.perf_counter()
     study = WhatIfStudy(architecture, constraints, list(axes), workers=workers, model=model)
     total = len(indices)
