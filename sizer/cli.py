@@ -118,8 +118,7 @@ def _cmd_analyze(args) -> int:
         if model == "fe":
             result.mode_shapes_plot(paths["modes"])
             result.bending_moment_plot(paths["bending_moment"])
-        if not args.json:
-            print("plots: " + ", ".join(str(p) for p in paths.values()), file=sys.stderr)
+        print("plots: " + ", ".join(str(p) for p in paths.values()), file=sys.stderr)
     if args.json:
         print_json(data)
     else:
@@ -254,6 +253,18 @@ class Progress:
         self.start = time.perf_counter()
         self.shown = False
         self._time = time.perf_counter
+        self._first = None          # (elapsed, done) at the first report with work done
+
+    def _eta(self, elapsed: float, done: int, total: int) -> float:
+        """Seconds left at the rate since the first finished item: the first is not typical
+        (it builds the NLP and starts cold from several points; the next are warm-started)."""
+        if not done:
+            return 0.0
+        if self._first is None:
+            self._first = (elapsed, done)
+        t0, d0 = self._first
+        rate = (elapsed - t0) / (done - d0) if done > d0 else elapsed / done
+        return rate * (total - done)
 
     def __call__(self, done: int, total: int) -> None:
         if not self.enabled:
@@ -265,7 +276,7 @@ class Progress:
             return
         width = 30
         filled = int(width * done / total)
-        eta = elapsed / done * (total - done) if done else 0.0
+        eta = self._eta(elapsed, done, total)
         self.stream.write(f"\r{self.label} [{'#' * filled}{'.' * (width - filled)}] {done}/{total} "
                           f"{elapsed:5.1f} s, {eta:4.1f} s left ")
         self.stream.flush()
@@ -303,6 +314,7 @@ def _cmd_trade(args) -> int:
     write_trade_workbook(study, out, embed_plots=args.embed_plots)
     if args.json:
         print_json(data)
+        print(f"Workbook: {out}", file=sys.stderr)     # stdout holds the JSON alone
     else:
         from .reports.text import trade_report
 
@@ -334,6 +346,8 @@ def _cmd_whatif(args) -> int:
         write_whatif_workbook(study, out)
     if args.json:
         print_json(data)
+        if out is not None:
+            print(f"Workbook: {out}", file=sys.stderr)     # stdout holds the JSON alone
     else:
         from .reports.text import whatif_report
 
@@ -392,8 +406,7 @@ def _cmd_transient(args) -> int:
     data = checked_result(result.to_dict(), [arch])
     if png is not None:
         result.plot(png)
-        if not args.json:
-            print(f"plots: {png}", file=sys.stderr)
+        print(f"plots: {png}", file=sys.stderr)
     if out is not None:
         from .reports.excel.transient import write_transient_workbook
         from .studies.trade import provenance
@@ -401,6 +414,8 @@ def _cmd_transient(args) -> int:
         write_transient_workbook(result, out, arch, cons, provenance([arch], [cons] if cons else []))
     if args.json:
         print_json(data)
+        if out is not None:
+            print(f"Workbook: {out}", file=sys.stderr)     # stdout holds the JSON alone
     else:
         print(transient_report(result))
         if out is not None:
