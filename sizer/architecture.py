@@ -585,7 +585,9 @@ def architecture_from_dict(data: Mapping, source: str = "<dict>", sha256: str = 
         raise InputError(source, allowed="expected a TOML table at the top level")
     fan_raw = data.get("fan")
     method = fan_raw.get("method") if isinstance(fan_raw, Mapping) else None
-    if method not in FAN_SCHEMAS:
+    if not isinstance(method, str) or method not in FAN_SCHEMAS:
+        if "fan" in data and not isinstance(fan_raw, Mapping):
+            raise InputError(source, "fan", fan_raw, "a table: [fan]")
         if not isinstance(fan_raw, Mapping):
             raise InputError(source, "fan", allowed="missing; required: a [fan] table", has_value=False)
         if "method" not in fan_raw:

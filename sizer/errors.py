@@ -3,13 +3,23 @@
 from __future__ import annotations
 
 
+def _escape(char: str) -> str:
+    if char in '"\\':
+        return "\\" + char
+    if char.isprintable():
+        return char
+    return {"\n": "\\n", "\t": "\\t", "\r": "\\r"}.get(char, f"\\u{ord(char):04X}" if ord(char) < 0x10000
+                                                     else f"\\U{ord(char):08X}")
+
+
 def _toml_text(value) -> str:
     """A value as it is written in TOML: true/false, "text", numbers, [lists], { inline tables },
     dates -- never a Python repr such as ``datetime.date(...)`` or ``{'value': 1.63}``."""
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, str):
-        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+        # escaped as TOML escapes them: a message stays on one line whatever the text holds
+        return '"' + "".join(_escape(c) for c in value) + '"'
     if isinstance(value, float):
         if value != value:
             return "nan"
@@ -20,12 +30,17 @@ def _toml_text(value) -> str:
         text = str(value) if abs(value) < 10**30 else f"a {len(str(abs(value)))}-digit whole number"
         return text
     if isinstance(value, dict):
-        return "{ " + ", ".join(f"{k} = {_toml_text(v)}" for k, v in value.items()) + " }" if value else "{}"
+        return "{ " + ", ".join(f"{_toml_key(k)} = {_toml_text(v)}" for k, v in value.items()) + " }" if value else "{}"
     if isinstance(value, (list, tuple)):
         return "[" + ", ".join(_toml_text(v) for v in value) + "]"
     if hasattr(value, "isoformat"):       # TOML dates, times and date-times
         return value.isoformat()
     return str(value)
+
+
+def _toml_key(key) -> str:
+    key = str(key)
+    return key if key and all(c.isalnum() or c in "_-" for c in key) and key.isascii() else _toml_text(key)
 
 
 def _toml_repr(value) -> str:
@@ -52,7 +67,9 @@ class InputError(Exception):
             where += f": {self.key}"
             if self.has_value:
                 where += f" = {_toml_repr(self.value)}"
-        return f"{where}: {self.allowed}" if self.allowed else where
+        text = f"{where}: {self.allowed}" if self.allowed else where
+        # one line, whatever a file's keys or text hold
+        return "".join(c if c.isprintable() else _escape(c) for c in text)
 
 
 def _touches(key: str, overridden: str) -> bool:
