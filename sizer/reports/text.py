@@ -172,7 +172,10 @@ def sizing_report(result) -> str:
         lines.append(f"Model: FE rotor ({r.baseline_metrics.rotor.theory} elements"
                      + (", " + " + ".join(f"{n} {k}" for k, n in mesh.items()) if mesh else "") + ")")
     converged = f"{s['converged_starts']} of {s['starts']} start(s) converged"
-    lines.append(f"Status: {r.status.upper()}  (IPOPT {s['return_status']}, {s['iterations']} iterations, "
+    ipopt = s["return_status"]
+    if not r.optimal and ipopt == "Solve_Succeeded":
+        ipopt += " but its answer was rejected, see why below"
+    lines.append(f"Status: {r.status.upper()}  (IPOPT {ipopt}, {s['iterations']} iterations, "
                  f"{1e3 * s['solve_wall_time_s']:.1f} ms for the chosen solve, {1e3 * s['wall_time_s']:.0f} ms "
                  f"in all; {converged})")
     if s.get("objective_spread") is not None and s["starts"] > 1:
