@@ -417,3 +417,27 @@ def test_quantity_table_is_consistent():
     for name, (lo, hi, unit, what) in QUANTITIES.items():
         assert lo < hi and math.isfinite(lo) and math.isfinite(hi), name
         assert what.startswith(("a ", "an ")), name
+
+
+# ---------------------------------------------------------------------------------------------
+# --set overrides are recorded wherever the inputs are
+
+def test_overrides_are_recorded(in_repo, run_main, tmp_path):
+    import openpyxl
+
+    book = tmp_path / "w.xlsx"
+    rc, out, err = run_main(["whatif", L1, "-c", RSET, "--model", "reduced", "--vary", "limits.mount_rear_N=1.5e5:2e5:2",
+                             "--set", "rotor.lp_shaft_torque_Nm=40e3", "--set", "limits.fan_orbit_m=0.06",
+                             "-o", str(book), "--json"])
+    assert rc == 0, err
+    rows = [[c for c in row if c is not None] for row in openpyxl.load_workbook(book)["Inputs"].iter_rows(values_only=True)]
+    layout_row = next(r for r in rows if r and r[0] == L1 and len(r) >= 5)
+    assert layout_row[4] == "rotor.lp_shaft_torque_Nm = 40000.0"
+    set_row = next(r for r in rows if r and r[0] == RSET and len(r) >= 5)
+    assert set_row[4] == "limits.fan_orbit_m = 0.06"
+    rc, out, err = run_main(SIZE_R + ["--set", "rotor.lp_shaft_torque_Nm=40e3", "--json"])
+    sources = json.loads(out)["sources"]
+    assert sources["architecture"] == f"{L1} (with --set rotor.lp_shaft_torque_Nm=40000.0)"
+    assert sources["constraint_set"] == RSET
+    rc, out, err = run_main(SIZE_R + ["--set", "rotor.lp_shaft_torque_Nm=40e3"])
+    assert out.splitlines()[0].endswith(f"({L1} (with --set rotor.lp_shaft_torque_Nm=40000.0), {RSET})")
