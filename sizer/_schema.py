@@ -117,7 +117,7 @@ class Field:
             if self.maximum is not None:
                 parts.append(f"{'<' if self.exclusive_maximum else '<='} {self.maximum:g}")
         if parts:
-            what += " " + " and ".join(parts)
+            what += (", each " if self.kind in ("float_pair", "float_pairs") else " ") + " and ".join(parts)
         if self.unit:
             what += f" [{self.unit}]"
         if self.quantity is not None:
