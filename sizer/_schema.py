@@ -3,13 +3,16 @@
 A schema is a mapping from key to :class:`Field` or :class:`Table`. Validation
 rejects unknown keys (a typo must not pass silently), missing required keys,
 non-numbers, booleans where numbers belong, non-positive physical quantities
-and values outside their allowed range, each with an :class:`InputError` that
-names the file, the dotted key, the value and what is allowed.
+and values outside the physical range of their quantity class (:data:`QUANTITIES`),
+each with an :class:`InputError` that names the file, the dotted key, the value and
+what is allowed.
 """
 
 from __future__ import annotations
 
+import json
 import math
+import re
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -18,14 +21,50 @@ from typing import Any, Mapping
 from .errors import InputError
 
 
+#: The physical range of each quantity class [SI, inclusive]: (lowest, highest, unit, what).
+#: Wide enough for any turbofan LP rotor, from a business-jet engine to the largest fan, with
+#: an order of magnitude to spare; a unit slip (mm for m, GPa for Pa), a typo or an absurd
+#: number (1e308, 5e-324) is exit 2 here instead of an overflow or a NaN in the model. One
+#: table for every input file; a field names its class with ``Field(quantity=...)``.
+QUANTITIES = {
+    "length": (1e-4, 100.0, "m", "a length"),
+    "offset": (-100.0, 100.0, "m", "an axial distance or offset"),
+    "radius": (1e-3, 10.0, "m", "a shaft or hub radius"),
+    "bore": (0.0, 10.0, "m", "a bore radius"),
+    "clearance": (1e-7, 10.0, "m", "a deflection, orbit or wall limit"),
+    "angle": (1e-7, 3.2, "rad", "a tilt"),
+    "mass": (1e-3, 1e5, "kg", "a mass"),
+    "inertia": (1e-6, 1e5, "kg m^2", "a mass moment of inertia"),
+    "modulus": (1e9, 1e12, "Pa", "a Young's modulus"),
+    "density": (100.0, 3e4, "kg/m^3", "a density"),
+    "stress": (1e5, 1e11, "Pa", "an allowable stress"),
+    "stiffness": (1e3, 1e12, "N/m", "a support stiffness"),
+    "damping": (0.0, 1e8, "N s/m", "a damping coefficient"),
+    "speed": (1.0, 1e5, "rad/s", "a rotational speed"),
+    "torque": (0.0, 1e8, "N m", "a shaft torque"),
+    "force": (0.0, 1e10, "N", "a force"),
+    "force_limit": (1e-3, 1e10, "N", "a load limit"),
+    "gravity": (0.1, 100.0, "m/s^2", "an acceleration of gravity"),
+    "time": (1e-4, 1e5, "s", "a time"),
+    "ratio": (1e-4, 100.0, "-", "a ratio"),
+    "count": (1, 1000, "-", "a count"),
+}
+
+
+def _g(x) -> str:
+    return f"{x:g}"
+
+
 @dataclass(frozen=True)
 class Field:
     """One scalar input.
 
-    kind : "float" | "int" | "str" | "bool" | "float_pair"
+    kind : "float" | "int" | "str" | "bool" | "float_pair" | "float_pairs"
     unit : shown in the documentation and error messages
     positive : must be > 0 (lengths, masses, moduli, stiffnesses)
     minimum, maximum : inclusive bounds; ``exclusive_maximum`` makes the upper strict
+    quantity : a class of :data:`QUANTITIES`; its physical range applies on top of the
+        other bounds (to each number of a pair)
     choices : allowed strings
     """
 
@@ -40,6 +79,22 @@ class Field:
     maximum: float | None = None
     exclusive_maximum: bool = False
     choices: tuple = ()
+    quantity: str | None = None
+
+    def __post_init__(self):
+        if self.quantity is not None and self.quantity not in QUANTITIES:
+            raise ValueError(f"unknown quantity class {self.quantity!r}")
+
+    def physical_range(self) -> tuple | None:
+        """(lowest, highest) of the field's quantity class, tightened by minimum/maximum."""
+        if self.quantity is None:
+            return None
+        lo, hi = QUANTITIES[self.quantity][:2]
+        if self.minimum is not None:
+            lo = max(lo, self.minimum)
+        if self.maximum is not None:
+            hi = min(hi, self.maximum)
+        return lo, hi
 
     def allowed(self) -> str:
         if self.kind == "str" and self.choices:
@@ -56,14 +111,21 @@ class Field:
             parts.append("> 0")
         if self.nonnegative:
             parts.append(">= 0")
-        if self.minimum is not None:
-            parts.append(f">= {self.minimum:g}")
-        if self.maximum is not None:
-            parts.append(f"{'<' if self.exclusive_maximum else '<='} {self.maximum:g}")
+        if self.quantity is None:
+            if self.minimum is not None:
+                parts.append(f">= {self.minimum:g}")
+            if self.maximum is not None:
+                parts.append(f"{'<' if self.exclusive_maximum else '<='} {self.maximum:g}")
         if parts:
-            what += " " + " and ".join(parts)
+            what += (", each " if self.kind in ("float_pair", "float_pairs") else " ") + " and ".join(parts)
         if self.unit:
             what += f" [{self.unit}]"
+        if self.quantity is not None:
+            lo, hi = self.physical_range()
+            unit = QUANTITIES[self.quantity][2]
+            top = f"below {_g(hi)}" if self.exclusive_maximum and self.maximum == hi else _g(hi)
+            what += (f", from {_g(lo)} to {top}{'' if unit == '-' else ' ' + unit} "
+                     f"({QUANTITIES[self.quantity][3]})")
         return what
 
 
@@ -113,11 +175,53 @@ def load_toml(path) -> dict:
     except OSError as exc:
         raise InputError(path, allowed=f"cannot be read ({exc.strerror})") from None
     try:
-        return tomllib.loads(text.decode("utf-8"))
+        # "utf-8-sig": a byte-order mark, as some Windows editors write, is not an error
+        content = text.decode("utf-8-sig")
     except UnicodeDecodeError:
-        raise InputError(path, allowed="is not UTF-8 text; expected a TOML file") from None
+        raise InputError(path, allowed="is not UTF-8 text; expected a TOML file (save it as UTF-8)") from None
+    try:
+        return tomllib.loads(content)
     except tomllib.TOMLDecodeError as exc:
-        raise InputError(path, allowed=f"not valid TOML: {exc}") from None
+        raise InputError(path, allowed=_toml_error(content, exc)) from None
+
+
+def _toml_error(content: str, exc) -> str:
+    """tomllib's message, with what it leaves out: the key written twice, or that the file
+    is JSON (or another format) rather than TOML."""
+    message = str(exc)
+    stripped = content.lstrip()
+    if stripped[:1] in "{[" and not re.match(r"\[\[?\s*[A-Za-z0-9_.\"' -]+\]\]?\s*(#.*)?$",
+                                          stripped.splitlines()[0] if stripped else ""):
+        try:
+            json.loads(content)
+        except ValueError:
+            pass
+        else:
+            return ("is JSON, not TOML: write it as TOML (key = value lines under [table] headers, as in "
+                    "architectures/*.toml and constraints/*.toml)")
+    found = re.search(r"\(at line (\d+), column (\d+)\)", message)
+    line_no = int(found.group(1)) if found else None
+    line = content.splitlines()[line_no - 1].strip() if line_no and line_no <= len(content.splitlines()) else ""
+    if message.startswith("Cannot overwrite a value") and "=" in line:
+        key = line.split("=", 1)[0].strip()
+        table = _table_at(content, line_no)
+        dotted = f"{table}.{key}" if table else key
+        return f"key {dotted} is given twice (line {line_no}); remove one of them"
+    twice = re.match(r"Cannot declare \((.*)\) twice", message)
+    if twice:
+        name = ".".join(part.strip().strip("'\"") for part in twice.group(1).split(",") if part.strip())
+        return f"table [{name}] is declared twice (line {line_no}); merge the two tables"
+    return f"not valid TOML: {message}" + (f": {line[:60]}" if line else "")
+
+
+def _table_at(content: str, line_no: int) -> str:
+    """The [table] header in force at a line (for naming a duplicated key)."""
+    table = ""
+    for text in content.splitlines()[:line_no - 1]:
+        header = re.match(r"\s*\[\[?\s*([^\]]+?)\s*\]\]?\s*(#.*)?$", text)
+        if header:
+            table = header.group(1).replace('"', "").replace("'", "").replace(" ", "")
+    return table
 
 
 def _is_number(value) -> bool:
@@ -138,13 +242,16 @@ def check_value(source, key, value, spec: Field):
     if spec.kind == "float_pairs":
         if not isinstance(value, list):
             raise bad
-        pair = Field(kind="float_pair", unit=spec.unit, positive=spec.positive, nonnegative=spec.nonnegative)
+        pair = Field(kind="float_pair", unit=spec.unit, positive=spec.positive, nonnegative=spec.nonnegative,
+                     quantity=spec.quantity, minimum=spec.minimum, maximum=spec.maximum)
         return [check_value(source, f"{key}[{i}]", v, pair) for i, v in enumerate(value)]
     if spec.kind == "float_pair":
         if (not isinstance(value, list) or len(value) != 2 or not all(_is_number(v) for v in value)
                 or not all(math.isfinite(v) for v in value) or not value[0] < value[1]):
             raise bad
         if (spec.positive and value[0] <= 0) or (spec.nonnegative and value[0] < 0):
+            raise bad
+        if spec.quantity is not None and not all(_in_range(v, spec) for v in value):
             raise bad
         return [float(v) for v in value]
     try:
@@ -163,7 +270,14 @@ def check_value(source, key, value, spec: Field):
         raise bad
     if spec.maximum is not None and (value >= spec.maximum if spec.exclusive_maximum else value > spec.maximum):
         raise bad
+    if spec.quantity is not None and not _in_range(value, spec):
+        raise bad
     return int(value) if spec.kind == "int" else float(value)
+
+
+def _in_range(value, spec: Field) -> bool:
+    lo, hi = spec.physical_range()
+    return lo <= value <= hi
 
 
 def validate(source, data: Mapping, schema: Mapping, prefix: str = "") -> dict:

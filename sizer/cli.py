@@ -4,12 +4,14 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from pathlib import Path
 
+from ._counts import check_ceiling, check_starts, check_workers
 from .errors import InputError
 
-EXIT_OK, EXIT_SOLVER_FAILED, EXIT_INPUT, EXIT_INFEASIBLE = 0, 1, 2, 3
+EXIT_OK, EXIT_SOLVER_FAILED, EXIT_INPUT, EXIT_INFEASIBLE, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
 
 class _Parser(argparse.ArgumentParser):
@@ -31,6 +33,56 @@ def print_json(obj) -> None:
     sys.stdout.write(json.dumps(obj, indent=2, default=_json_default, allow_nan=False) + "\n")
 
 
+def _non_finite(obj, path=""):
+    """The dotted path of the first NaN or infinity in a result tree, or None."""
+    if isinstance(obj, float):
+        return None if math.isfinite(obj) else path or "result"
+    if hasattr(obj, "dtype") and hasattr(obj, "shape"):          # numpy scalars and arrays
+        import numpy as np
+
+        values = np.asarray(obj)
+        if values.dtype.kind in "fc" and not np.all(np.isfinite(values)):
+            return path or "result"
+        return None
+    if isinstance(obj, dict):
+        items = obj.items()
+    elif isinstance(obj, (list, tuple)):
+        items = ((f"[{i}]", v) for i, v in enumerate(obj))
+    else:
+        return None
+    for key, value in items:
+        key = str(key)
+        found = _non_finite(value, f"{path}{key}" if key.startswith("[") or not path else f"{path}.{key}")
+        if found:
+            return found
+    return None
+
+
+def checked_result(data: dict, architectures) -> dict:
+    """``data`` (a result's JSON tree) if every number in it is finite, else InputError (exit 2)
+    naming the layout and, where one stands out, the input at the end of its range that
+    caused it. Nothing non-finite is ever printed or written."""
+    where = _non_finite(data)
+    if where is None:
+        return data
+    from .errors import describe_source
+
+    for arch in architectures:
+        suspects = arch.extreme_inputs()
+        source = describe_source(arch.source, arch.overrides)
+        if len(suspects) == 1:
+            key, value, why = suspects[0]
+            raise InputError(source, key, value, f"{why}: the model gives a non-finite result with it ({where}); "
+                             "bring it towards the middle of its range")
+        if suspects:
+            listed = ", ".join(f"{k} = {v:g} ({why})" for k, v, why in suspects)
+            raise InputError(source, allowed=f"the model gives a non-finite result ({where}); the inputs nearest the "
+                             f"ends of their ranges: {listed}")
+    names = ", ".join(describe_source(a.source, a.overrides) for a in architectures) or "the inputs"
+    raise InputError(names, allowed=f"the model gives a non-finite result ({where}); check the magnitudes of "
+                     "the inputs")
+
+
 def _model_choice(args) -> str:
     """--model, with --convention alone selecting the reduced model (the thesis's)."""
     model = getattr(args, "model", None)
@@ -45,42 +97,87 @@ def _model_choice(args) -> str:
 
 def _cmd_analyze(args) -> int:
     from .analysis import analyze
-    from .architecture import load_architecture
     from .reports.text import analysis_report, fe_analysis_report
 
     model = _model_choice(args)
-    arch = load_architecture(args.architecture)
+    kinds = ("campbell", "response") + (("modes", "bending_moment") if model == "fe" else ())
+    paths = _plot_paths(args.plots, args.architecture, kinds, [args.architecture]) if args.plots else None
+    arch, _ = _load_inputs(args)
     if model == "reduced":
         _require_reduced(arch)
         result = analyze(arch, args.convention or "corrected", model="reduced")
     else:
         ceiling = None
         if args.ceiling is not None:
-            if not args.ceiling > 0:
-                raise InputError("--ceiling", "ceiling", args.ceiling, "a multiple of the FBO speed > 0")
-            ceiling = args.ceiling * float(arch.rotor.operating_speed_rad_s)
+            ceiling = check_ceiling(args.ceiling) * float(arch.rotor.operating_speed_rad_s)
         result = analyze(arch, model="fe", ceiling_rad_s=ceiling)
-    if args.plots:
-        from .reports._atomic import check_output_path
-
-        folder = Path(args.plots)
-        if folder.exists() and not folder.is_dir():
-            raise InputError(folder, allowed="--plots needs a folder, and this is a file")
-        stem = Path(args.architecture).stem
-        kinds = ("campbell", "response") + (("modes", "bending_moment") if model == "fe" else ())
-        paths = {k: check_output_path(folder / f"{stem}_{k}.png", "plot") for k in kinds}
+    data = checked_result(result.to_dict(), [arch])
+    if paths:
         result.campbell().plot(paths["campbell"])
         result.unbalance_response().plot(paths["response"])
         if model == "fe":
             result.mode_shapes_plot(paths["modes"])
             result.bending_moment_plot(paths["bending_moment"])
-        if not args.json:
-            print("plots: " + ", ".join(str(p) for p in paths.values()), file=sys.stderr)
+        print("plots: " + ", ".join(str(p) for p in paths.values()), file=sys.stderr)
     if args.json:
-        print_json(result.to_dict())
+        print_json(data)
     else:
         print(analysis_report(result) if model == "reduced" else fe_analysis_report(result))
     return EXIT_OK
+
+
+def _plot_paths(folder, architecture, kinds, inputs) -> dict:
+    """``<folder>/<layout stem>_<kind>.png`` for each kind, checked before any work (exit 2)."""
+    from .reports._atomic import check_output_path
+
+    folder = Path(folder)
+    if folder.exists() and not folder.is_dir():
+        raise InputError(folder, allowed="--plots needs a folder, and this is a file")
+    stem = Path(architecture).stem
+    return {k: check_output_path(folder / f"{stem}_{k}.png", "plot", inputs=inputs) for k in kinds}
+
+
+def _file_kind(path) -> str | None:
+    """ "layout" or "constraints" by the tables a TOML file has, or None."""
+    from ._schema import load_toml
+
+    try:
+        tree = load_toml(path)
+    except InputError:
+        return None
+    if "fan" in tree or "rotor" in tree or "shaft" in tree:
+        return "layout"
+    if any(k in tree for k in ("objective", "limits", "critical_speed", "strength", "design", "load_cases")):
+        return "constraints"
+    return None
+
+
+def _load_inputs(args, arch_over=None, cons_over=None):
+    """The layout and (if given) constraint set of a command; a layout and a constraint file
+    given the wrong way round get a hint instead of the first unknown key."""
+    from .architecture import load_architecture
+    from .constraints import load_constraints
+
+    cons_path = getattr(args, "constraints", None)
+    try:
+        arch = load_architecture(args.architecture, arch_over)
+    except InputError:
+        if _file_kind(args.architecture) == "constraints":
+            usage = f"sizer {args.command} ARCH.toml" + ("" if args.command == "analyze" else " -c CONS.toml")
+            if cons_path and _file_kind(cons_path) == "layout":
+                raise InputError(args.architecture, allowed=f"is a constraint file, and -c {cons_path} is a layout: "
+                                 f"the two are swapped; use {usage}") from None
+            raise InputError(args.architecture, allowed=f"is a constraint file; the layout file comes first: {usage}"
+                             ) from None
+        raise
+    try:
+        cons = load_constraints(cons_path, cons_over) if cons_path else None
+    except InputError:
+        if _file_kind(cons_path) == "layout":
+            raise InputError(cons_path, allowed="is a layout file; -c takes a constraint file (constraints/*.toml)"
+                             ) from None
+        raise
+    return arch, cons
 
 
 def _require_reduced(arch):
@@ -120,22 +217,19 @@ def _split_overrides(pairs):
 
 
 def _cmd_size(args) -> int:
-    from .architecture import load_architecture
-    from .constraints import load_constraints
     from .reports.text import sizing_report
     from .sizing import size
 
-    if args.starts < 1:
-        raise InputError("--starts", "starts", args.starts, "a whole number >= 1")
+    check_starts(args.starts)
     cons_over, arch_over = _split_overrides(args.set)
-    arch = load_architecture(args.architecture, arch_over)
-    cons = load_constraints(args.constraints, cons_over)
+    arch, cons = _load_inputs(args, arch_over, cons_over)
     model = args.model
     if model == "reduced":
         _require_reduced(arch)
     result = size(arch, cons, starts=args.starts, model=model)
+    data = checked_result(result.to_dict(), [arch])
     if args.json:
-        print_json(result.to_dict())
+        print_json(data)
     else:
         print(sizing_report(result))
     return {"optimal": EXIT_OK, "infeasible": EXIT_INFEASIBLE}.get(result.status, EXIT_SOLVER_FAILED)
@@ -159,6 +253,18 @@ class Progress:
         self.start = time.perf_counter()
         self.shown = False
         self._time = time.perf_counter
+        self._first = None          # (elapsed, done) at the first report with work done
+
+    def _eta(self, elapsed: float, done: int, total: int) -> float:
+        """Seconds left at the rate since the first finished item: the first is not typical
+        (it builds the NLP and starts cold from several points; the next are warm-started)."""
+        if not done:
+            return 0.0
+        if self._first is None:
+            self._first = (elapsed, done)
+        t0, d0 = self._first
+        rate = (elapsed - t0) / (done - d0) if done > d0 else elapsed / done
+        return rate * (total - done)
 
     def __call__(self, done: int, total: int) -> None:
         if not self.enabled:
@@ -170,7 +276,7 @@ class Progress:
             return
         width = 30
         filled = int(width * done / total)
-        eta = elapsed / done * (total - done) if done else 0.0
+        eta = self._eta(elapsed, done, total)
         self.stream.write(f"\r{self.label} [{'#' * filled}{'.' * (width - filled)}] {done}/{total} "
                           f"{elapsed:5.1f} s, {eta:4.1f} s left ")
         self.stream.flush()
@@ -180,32 +286,35 @@ class Progress:
             self.stream.flush()
 
 
-def _check_output(path):
+def _check_output(path, inputs=(), what="workbook"):
+    """The output path checked before any work (exit 2): writable, and not an input file."""
     from .reports._atomic import check_output_path
 
-    return check_output_path(path, "workbook")
+    return check_output_path(path, what, inputs=[p for p in inputs if p])
 
 
 def _cmd_trade(args) -> int:
-    from .architecture import load_architecture
-    from .constraints import load_constraints
     from .studies import default_inputs, trade_study
 
-    out = _check_output(args.output)
-    if args.starts < 1:
-        raise InputError("--starts", "starts", args.starts, "a whole number >= 1")
+    check_starts(args.starts)
     default_layouts, default_sets = (None, None)
     if not args.architectures or not args.constraints:
         default_layouts, default_sets = default_inputs()
-    layouts = [load_architecture(p) for p in (args.architectures or default_layouts)]
-    sets = [load_constraints(p) for p in (args.constraints or default_sets)]
+    layout_paths = args.architectures or default_layouts
+    set_paths = args.constraints or default_sets
+    out = _check_output(args.output, [*layout_paths, *set_paths])
+    layouts = [_load_inputs(argparse.Namespace(command="trade", architecture=p))[0] for p in layout_paths]
+    sets = [_load_inputs(argparse.Namespace(command="trade", architecture=layout_paths[0], constraints=p))[1]
+            for p in set_paths]
     study = trade_study(layouts, sets, starts=args.starts, progress=Progress("trade study"), model=args.model,
                         compare_reduced=not args.no_reduced)
     from .reports.excel import write_trade_workbook
 
+    data = checked_result(study.to_dict(), layouts)
     write_trade_workbook(study, out, embed_plots=args.embed_plots)
     if args.json:
-        print_json(study.to_dict())
+        print_json(data)
+        print(f"Workbook: {out}", file=sys.stderr)     # stdout holds the JSON alone
     else:
         from .reports.text import trade_report
 
@@ -216,30 +325,29 @@ def _cmd_trade(args) -> int:
 
 
 def _cmd_whatif(args) -> int:
-    from .architecture import load_architecture
-    from .constraints import load_constraints
     from .studies import parse_vary, whatif_study
 
-    out = _check_output(args.output) if args.output else None
+    out = _check_output(args.output, [args.architecture, args.constraints]) if args.output else None
     if not args.vary:
         raise InputError("--vary", allowed="give at least one --vary KEY=START:STOP:N", has_value=False)
     if len(args.vary) > 2:
         raise InputError("--vary", allowed="at most two --vary keys (a grid)", has_value=False)
-    if args.workers < 1:
-        raise InputError("--workers", "workers", args.workers, "a whole number >= 1")
+    check_workers(args.workers)
     cons_over, arch_over = _split_overrides(args.set)
-    arch = load_architecture(args.architecture, arch_over)
-    cons = load_constraints(args.constraints, cons_over)
+    arch, cons = _load_inputs(args, arch_over, cons_over)
     axes = [parse_vary(v, arch) for v in args.vary]
     if args.model == "reduced":
         _require_reduced(arch)
     study = whatif_study(arch, cons, axes, workers=args.workers, progress=Progress("what-if"), model=args.model)
+    data = checked_result(study.to_dict(), [arch])
     if out is not None:
         from .reports.excel import write_whatif_workbook
 
         write_whatif_workbook(study, out)
     if args.json:
-        print_json(study.to_dict())
+        print_json(data)
+        if out is not None:
+            print(f"Workbook: {out}", file=sys.stderr)     # stdout holds the JSON alone
     else:
         from .reports.text import whatif_report
 
@@ -276,16 +384,15 @@ def load_design(path, architecture) -> dict:
 
 
 def _cmd_transient(args) -> int:
-    from .architecture import load_architecture
-    from .constraints import load_constraints
     from .design import apply_design
     from .reports.text import transient_report
     from .transient import event_from_constraints, simulate
 
-    out = _check_output(args.output) if args.output else None
+    inputs = [args.architecture, args.constraints, args.design]
+    out = _check_output(args.output, inputs) if args.output else None
+    png = _plot_paths(args.plots, args.architecture, ("transient",), inputs)["transient"] if args.plots else None
     cons_over, arch_over = _split_overrides(args.set)
-    arch = load_architecture(args.architecture, arch_over)
-    cons = load_constraints(args.constraints, cons_over) if args.constraints else None
+    arch, cons = _load_inputs(args, arch_over, cons_over)
     if cons is None and cons_over:
         raise InputError("--set", next(iter(cons_over)), allowed="a constraint-file key needs -c CONS.toml",
                          has_value=False)
@@ -296,23 +403,19 @@ def _cmd_transient(args) -> int:
         raise InputError("--duration", "duration", args.duration, "seconds, > 0 and <= 600")
     event = event_from_constraints(arch, cons, constant_speed=args.constant_speed, duration_s=args.duration)
     result = simulate(arch, rotor=rotor, event=event, check_convergence=not args.no_check)
-    if args.plots:
-        from .reports._atomic import check_output_path
-
-        folder = Path(args.plots)
-        if folder.exists() and not folder.is_dir():
-            raise InputError(folder, allowed="--plots needs a folder, and this is a file")
-        png = check_output_path(folder / f"{Path(args.architecture).stem}_transient.png", "plot")
+    data = checked_result(result.to_dict(), [arch])
+    if png is not None:
         result.plot(png)
-        if not args.json:
-            print(f"plots: {png}", file=sys.stderr)
+        print(f"plots: {png}", file=sys.stderr)
     if out is not None:
         from .reports.excel.transient import write_transient_workbook
         from .studies.trade import provenance
 
         write_transient_workbook(result, out, arch, cons, provenance([arch], [cons] if cons else []))
     if args.json:
-        print_json(result.to_dict())
+        print_json(data)
+        if out is not None:
+            print(f"Workbook: {out}", file=sys.stderr)     # stdout holds the JSON alone
     else:
         print(transient_report(result))
         if out is not None:
@@ -412,18 +515,33 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    try:
-        return args.func(args)
-    except InputError as exc:
-        sys.stderr.write(f"sizer {args.command}: error: {exc.message}\n")
-        return EXIT_INPUT
-    except BrokenPipeError:
-        # the reader (head, less) went away; nothing left to say
-        sys.stderr.close()
-        return EXIT_OK
-    except KeyboardInterrupt:
-        sys.stderr.write(f"sizer {args.command}: interrupted; no output file was changed\n")
-        return 130
+    from . import _interrupt
+    from .reports._atomic import staged_outputs
+
+    with _interrupt.sigint_guard():
+        try:
+            with staged_outputs():      # output files are renamed into place only at the end
+                return args.func(args)
+        except InputError as exc:
+            sys.stderr.write(f"sizer {args.command}: error: {exc.message}\n")
+            return EXIT_INPUT
+        except BrokenPipeError:
+            # the reader (head, less) went away; nothing left to say
+            sys.stderr.close()
+            return EXIT_OK
+        except KeyboardInterrupt:
+            return _interrupted(args)
+        except BaseException:
+            # an interrupt that surfaced as another error inside a C extension (CasADi's
+            # "DM.__array__ returned a result with an exception set" SystemError)
+            if _interrupt.interrupted():
+                return _interrupted(args)
+            raise
+
+
+def _interrupted(args) -> int:
+    sys.stderr.write(f"sizer {args.command}: interrupted; no output file was changed\n")
+    return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":

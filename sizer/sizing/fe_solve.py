@@ -27,7 +27,7 @@ import numpy as np
 
 from ..constraints import ConstraintSet
 from ..design import derived_geometry
-from ..errors import InputError
+from ..errors import InputError, describe_source
 from ..model.fe import modes as fe_modes
 from ..model.fe.modes import mac
 from ..model.fe import response as fe_response
@@ -38,6 +38,8 @@ from .fe_transient import (TRANSIENT_ITERATIONS, TRANSIENT_TOLERANCE, factor_cha
                            transient_factors, transient_summary)
 from .result import ConstraintResult, SizingResult
 from .variables import check_design_keys, resolve_bounds
+from .. import _interrupt
+from .._counts import check_starts
 
 ACTIVE_TOLERANCE = 1e-6
 FEASIBILITY_TOLERANCE = 1e-6
@@ -421,6 +423,7 @@ def _diagnose(nlp, architecture, constraints, params, bounds, lbx, ubx, lbg, ubg
         state = evaluate_design(architecture, nlp.variables, seed, params, spec=nlp.eval_spec)
         x0 = np.concatenate([np.clip(nlp.start_point(state), lbx, ubx), np.zeros(n_sl)])
         sol = solver(x0=x0, **args)
+        _interrupt.check()
         if solver.stats().get("success", False):
             solutions.append((float(sol["f"]), np.array(sol["x"]).ravel()))
     if not solutions:
@@ -455,8 +458,7 @@ def size_fe(architecture, constraints: ConstraintSet, starts: int = 4, cache: FE
     """Size one layout against one constraint set on the FE rotor (see :func:`sizer.sizing.size`)."""
     from ..analysis.fe import analyze_fe
 
-    if starts < 1:
-        raise InputError("--starts", "starts", starts, "a whole number >= 1")
+    check_starts(starts)
     check_fe_inputs(architecture, constraints)
     variables = architecture.variables("fe")
     cache = cache or FEProblemCache()
@@ -604,8 +606,8 @@ def size_fe(architecture, constraints: ConstraintSet, starts: int = 4, cache: FE
                            "objective_value": min(b.objectives) if b.objectives else None,
                            "note": b.note, "chosen": b is chosen} for b in branches]
     result = SizingResult(
-        architecture=architecture.name, architecture_source=architecture.source,
-        constraint_set=constraints.name, constraint_source=constraints.source,
+        architecture=architecture.name, architecture_source=describe_source(architecture.source, architecture.overrides),
+        constraint_set=constraints.name, constraint_source=describe_source(constraints.source, constraints.overrides),
         status=status, objective_name=constraints.objective, objective_unit=constraints.objective_unit,
         objective_value=objective, baseline_objective=objective_value(constraints.objective, state0.ctx),
         baseline_feasible=baseline_feasible,

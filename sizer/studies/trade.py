@@ -11,6 +11,8 @@ from pathlib import Path
 
 from ..architecture import Architecture
 from ..constraints import LOAD_CASE_DEFAULTS, ConstraintSet
+from .. import _interrupt
+from .._counts import check_starts, check_workers
 from ..errors import InputError
 from ..sizing import ProblemCache, SizingResult, size
 from ..sizing.fe_solve import recheck_on_fe
@@ -50,8 +52,11 @@ def provenance(architectures, constraint_sets, extra=None) -> dict:
         "numpy": numpy.__version__,
         "solver": "IPOPT via CasADi nlpsol (exact Hessian)",
         "solver_options": dict(IPOPT_OPTIONS),
-        "inputs": [{"kind": "layout", "name": a.name, "file": a.source, "sha256": a.sha256} for a in architectures]
-        + [{"kind": "constraint set", "name": c.name, "file": c.source, "sha256": c.sha256} for c in constraint_sets],
+        # the SHA-256 is of the file as read; "overrides" are the --set keys applied on top of it
+        "inputs": [{"kind": "layout", "name": a.name, "file": a.source, "sha256": a.sha256,
+                    "overrides": {k: v for k, v in a.overrides}} for a in architectures]
+        + [{"kind": "constraint set", "name": c.name, "file": c.source, "sha256": c.sha256,
+            "overrides": {k: v for k, v in c.overrides}} for c in constraint_sets],
     }
     info.update(extra or {})
     return info
@@ -168,7 +173,8 @@ def trade_study(architectures: list[Architecture], constraint_sets: list[Constra
     study = TradeStudy(list(architectures), list(constraint_sets), model=model)
     pairs = [(a, c) for c in constraint_sets for a in architectures]
     total = len(pairs)
-    workers = default_workers(total) if workers is None else max(1, min(workers, total))
+    check_starts(starts)
+    workers = default_workers(total) if workers is None else max(1, min(check_workers(workers), total))
     results = {}
     if workers == 1:
         for k, pair in enumerate(pairs):
@@ -185,7 +191,7 @@ def trade_study(architectures: list[Architecture], constraint_sets: list[Constra
             min(blocks, key=len).extend(g)
         blocks = [b for b in blocks if b]
         ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else mp.get_context()
-        with ctx.Pool(len(blocks)) as pool:
+        with ctx.Pool(len(blocks), initializer=_interrupt.worker_init) as pool:
             jobs = [(b, pool.apply_async(_worker, (([(pairs[k][0], pairs[k][1]) for k in b], starts, model,
                                                     compare_reduced),))) for b in blocks]
             for b, job in jobs:
