@@ -85,6 +85,14 @@ def test_readme_command_runs_as_printed(in_repo, run_main, argv, expected):
         return
     cons_over, arch_over = _split_overrides(getattr(args, "set", None))
     arch = load_architecture(args.architecture, arch_over)
+    if argv[0] == "transient":
+        # the event is built as the command builds it (a --design file is the output of a sizing)
+        from sizer.transient import event_from_constraints
+
+        cons = load_constraints(args.constraints, cons_over) if args.constraints else None
+        event = event_from_constraints(arch, cons, constant_speed=args.constant_speed, duration_s=args.duration)
+        assert event.duration_s > 0
+        return
     cons = load_constraints(args.constraints, cons_over)
     check_case(arch, cons, args.model)
     for vary in getattr(args, "vary", None) or ():
