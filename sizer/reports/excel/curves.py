@@ -203,7 +203,7 @@ def write_fe_campbell(wb, cases, bands, points=61):
             for c in (c for c in a.critical_speeds if c.whirl == whirl):
                 ws.cell(row=mrow, column=col, value=c.speed_rad_s)
                 ws.cell(row=mrow, column=col + 1, value=c.speed_rad_s)
-                ws.cell(row=mrow, column=col + 2, value=round(c.speed_rad_s * RAD_S_TO_RPM))
+                ws.cell(row=mrow, column=col + 2, value=c.speed_rad_s * RAD_S_TO_RPM).number_format = "#,##0"
                 ws.cell(row=mrow, column=col + 3, value=f"{c.whirl} {c.index}")
                 mrow += 1
             if mrow > first_row:
