@@ -34,7 +34,7 @@ from sizer.analysis import analyze
 from sizer.architecture import load_architecture
 from sizer.reports.excel.curves import (write_fe_campbell, write_fe_response, write_reduced_campbell,
                                         write_reduced_response)
-from sizer.reports.excel.summary import fe_rows, write_summary
+from sizer.reports.excel.summary import fe_rows, reduced_rows, write_summary
 from sizer.reports.text import fe_analysis_report
 
 REL = 1e-9
@@ -44,10 +44,10 @@ CAMPBELL_POINTS = 61    # write_fe_campbell's default
 RESPONSE_POINTS = 150   # write_fe_response's default
 
 
-def _analyze_json(repo_root, layout):
+def _analyze_json(repo_root, layout, *extra):
     out, err = io.StringIO(), io.StringIO()
     with contextlib.chdir(repo_root), contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        rc = cli.main(["analyze", layout, "--json"])
+        rc = cli.main(["analyze", layout, "--json", *extra])
     assert rc == 0, err.getvalue()
     return json.loads(out.getvalue())
 
@@ -281,8 +281,11 @@ def test_fe_summary_rows_equal_analyze_json(fe_book, fe):
 @pytest.fixture(scope="module")
 def reduced_book(repo_root, tmp_path_factory):
     results = [analyze(load_architecture(repo_root / lay), "corrected", model="reduced") for lay in LAYOUTS]
-    cases = [_case(r, r, r.architecture) for r in results]
+    cases = [_case(results[0], results[1], results[0].architecture),
+             _case(results[1], results[0], results[1].architecture)]
     wb = Workbook()
+    study = SimpleNamespace(cases=cases, architectures=[SimpleNamespace(name=c.architecture) for c in cases])
+    write_summary(wb, study, reduced_rows(cases), [])
     write_reduced_campbell(wb, cases)
     write_reduced_response(wb, cases)
     path = tmp_path_factory.mktemp("report_values") / "reduced.xlsx"
@@ -320,6 +323,31 @@ def test_reduced_campbell_marker_cells_equal_analysis(reduced_book):
                             ("operating speed line", a.operating_speed_rad_s)):
             (r, c), = [rc for rc in _find(ws, label) if rc[1] == col]
             assert ws.cell(row=r + 1, column=c).value == pytest.approx(want, rel=REL)
+
+
+def test_reduced_summary_rows_equal_analyze_json(reduced_book, repo_root):
+    wb, _ = reduced_book
+    rows = _summary_rows(wb["Summary"])
+    jsons = [_analyze_json(repo_root, lay, "--model", "reduced") for lay in LAYOUTS]
+    for which, order in (("at the optimum", (0, 1)), ("layout design", (1, 0))):
+        js = [jsons[k] for k in order]
+        g = f"Critical speeds ({which})"
+        for key, label in (("critical_speed_rad_s", "forward critical speed"),
+                           ("backward_critical_speed_rad_s", "backward critical speed")):
+            _check_row(rows, g, label, "rad/s", [d[key] for d in js])
+            _check_row(rows, g, label, "rpm", [d[key] * TO_RPM for d in js])
+        _check_row(rows, g, "critical speed / FBO speed", "-", [d["critical_speed_fraction_of_operating"] for d in js])
+        g = f"FBO loads ({which}), signed"
+        for case in ("static", "dynamic"):
+            for key, label in (("bearing_front_N", "front bearing"), ("bearing_rear_N", "rear bearing"),
+                               ("mount_front_N", "front mount"), ("mount_rear_N", "rear mount")):
+                _check_row(rows, g, f"{label}, {case} unbalance", "kN", [d["loads"][case][key] / 1e3 for d in js])
+        for part in ("a", "b"):
+            _check_row(rows, g, f"part {part.upper()} von Mises (dynamic)", "MPa",
+                       [d["shaft_stress"]["dynamic"][f"shaft_{part}_von_mises_Pa"] / 1e6 for d in js])
+        _check_row(rows, g, "fan orbit r0", "mm", [d["response"]["displacement_m"] * 1e3 for d in js])
+        _check_row(rows, g, "fan tilt phi0", "mrad", [d["response"]["tilt_rad"] * 1e3 for d in js])
+        _check_row(rows, g, "shaft mass", "kg", [d["shaft_mass_kg"] for d in js])
 
 
 # ----------------------------------------------------------------------------- text report
