@@ -30,15 +30,15 @@ def _save(fig, path):
     return path
 
 
-def _campbell_axes(ax, diagram, ymax, annotate):
+def _campbell_axes(ax, diagram, ymax, annotate, top=None):
     w = diagram.speeds_rad_s
     lam = diagram.whirl_rad_s
+    top = w[-1] if top is None else top
     ax.plot(w, lam[:, 0], color=_FORWARD[0], lw=2, label="forward whirl, upper ($\\to \\omega J_p/J_t$)")
     ax.plot(w, lam[:, 1], color=_FORWARD[1], lw=2, label="forward whirl, lower")
     ax.plot(w, -lam[:, 2], color=_BACKWARD[0], lw=2, ls="--", label="backward whirl, lower")
     ax.plot(w, -lam[:, 3], color=_BACKWARD[1], lw=2, ls="--", label="backward whirl, upper")
     ax.plot(w, w, color="k", lw=1, ls=":", label="1x (synchronous) line")
-    top = w[-1]
     for i, wc in enumerate(c for c in diagram.critical_speeds_rad_s if c <= top):
         ax.plot([wc], [wc], "o", ms=9, mfc="none", mec="tab:red", mew=2,
                 label="forward critical speed" if i == 0 else None)
@@ -53,6 +53,7 @@ def _campbell_axes(ax, diagram, ymax, annotate):
                         color="tab:blue")
     ax.axvline(diagram.operating_speed_rad_s, color="tab:green", lw=1.5,
                label=f"operating speed {diagram.operating_speed_rad_s:.1f} rad/s")
+    _off_plot_note(ax, sorted([*diagram.critical_speeds_rad_s, *diagram.backward_critical_speeds_rad_s]), top)
     ax.set_ylim(0, ymax)
     ax.set_xlim(0, top)
     ax.set_xlabel("spin speed $\\omega$ [rad/s]")
@@ -65,14 +66,15 @@ def plot_campbell(diagram, path=None):
     """Campbell diagram: the four whirl branches of eq. 115 as whirl-frequency magnitudes,
     forward solid and backward dashed, with the 1x line, the forward and backward
     synchronous critical speeds and the operating speed marked. Left: every branch;
-    right: the same diagram zoomed on the 1x line."""
+    right: the same diagram zoomed on the 1x line, 0 .. 1.2 x the operating speed on both
+    axes. Critical speeds beyond a panel's range are listed in a note on it."""
     fig, (full, zoom) = plt.subplots(1, 2, figsize=(13, 5.8), constrained_layout=True)
     lam = diagram.whirl_rad_s
-    top = diagram.speeds_rad_s[-1]
+    top = min(1.2 * diagram.operating_speed_rad_s, diagram.speeds_rad_s[-1])
     _campbell_axes(full, diagram, 1.05 * float(np.max(np.abs(lam))), annotate=False)
     full.set_title("all four whirl branches")
-    _campbell_axes(zoom, diagram, 1.25 * top, annotate=True)
-    zoom.set_title("zoom on the 1x line")
+    _campbell_axes(zoom, diagram, top, annotate=True, top=top)
+    zoom.set_title("zoom on the 1x line: 0 to 1.2 x the operating speed")
     handles, labels = full.get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside lower center", ncol=4, fontsize=9)
     fig.suptitle(f"Campbell diagram, {diagram.architecture} (post-fuse rotor, eq. 115)")
@@ -103,6 +105,7 @@ def plot_response(curve, path=None):
         ax.set_ylabel(label)
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(loc="lower right", fontsize=8)
+    _off_plot_note(axes[-1], curve.critical_speeds_rad_s, w[-1])
     axes[-1].set_xlabel("spin speed $\\omega$ [rad/s]")
     axes[-1].set_xlim(0, w[-1])
     axes[0].set_title(f"Unbalance response, {curve.architecture} ({curve.convention} convention)")
