@@ -101,3 +101,16 @@ def test_no_note_when_every_critical_is_on_the_plot(arch):
         assert not [n for ax in fig.axes for n in _notes(ax)]
     finally:
         plt.close(fig)
+
+
+def test_fe_plots_of_an_analysis_draw_its_windmill_band(arch):
+    """`sizer analyze --plots` draws the band the analysis evaluated (the layout's)."""
+    a = analyze(arch, model="fe")
+    lo, hi = a.windmill.band_rad_s
+    label = f"windmill band {lo:.0f}-{hi:.0f} rad/s"
+    for fig in (a.campbell(points=41).plot(), a.unbalance_response(points=60).plot()):
+        try:
+            for ax in _panels(fig) or fig.axes[:1]:
+                assert label in ax.get_legend_handles_labels()[1], ax.get_title()
+        finally:
+            plt.close(fig)

@@ -270,13 +270,17 @@ class FEAnalysisResult:
     def campbell(self, max_speed_rad_s: float | None = None, points: int = 121):
         """Damped whirl frequencies of every mode up to the ceiling, spin 0 .. ``max_speed_rad_s``."""
         return campbell_diagram(self.rotor, self.architecture, max_speed_rad_s or self.ceiling_rad_s,
-                                self.ceiling_rad_s, points, self.critical_speeds)
+                                self.ceiling_rad_s, points, self.critical_speeds, self._band())
 
     def unbalance_response(self, max_speed_rad_s: float | None = None, points: int = 600):
         """Damped synchronous response (fan orbit and tilt, every bearing force) against speed."""
         top = max_speed_rad_s or 1.2 * self.operating_speed_rad_s
         return response_curve(self.rotor, self.architecture, np.linspace(top / points, top, points),
-                              self.critical_speeds)
+                              self.critical_speeds, self._band())
+
+    def _band(self):
+        """The windmill band this analysis evaluated (drawn on its Campbell and response plots)."""
+        return tuple(self.windmill.band_rad_s) if self.windmill is not None else None
 
     def mode_shapes_plot(self, path=None):
         from ..reports.plots import plot_mode_shapes
