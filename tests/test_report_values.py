@@ -286,8 +286,9 @@ def reduced_book(repo_root, tmp_path_factory):
     wb = Workbook()
     study = SimpleNamespace(cases=cases, architectures=[SimpleNamespace(name=c.architecture) for c in cases])
     write_summary(wb, study, reduced_rows(cases), [])
-    write_reduced_campbell(wb, cases)
-    write_reduced_response(wb, cases)
+    bands = {id(cases[0]): (90.0, 150.0)}   # the first case's set has a windmill band, the second's none
+    write_reduced_campbell(wb, cases, bands=bands)
+    write_reduced_response(wb, cases, bands=bands)
     path = tmp_path_factory.mktemp("report_values") / "reduced.xlsx"
     wb.save(path)
     return openpyxl.load_workbook(path), cases
@@ -379,3 +380,28 @@ def test_fe_text_report_rows_equal_json(fe):
             m = re.search(rf"^  {name}\s+([\d.]+)\s+([\d.]+)\s+([\d.]+)\s+([\d.]+)$", text, re.M)
             assert m, name
             assert float(m.group(3)) == pytest.approx(s["max_von_mises_Pa"] / 1e6, abs=0.05 + 1e-9)
+
+
+def _series_titles(ws):
+    return [[s.tx.v if s.tx.strRef is None else s.tx.strRef.f for s in chart.series] for chart in ws._charts]
+
+
+def test_reduced_charts_draw_the_windmill_band(reduced_book):
+    """The case whose set has a band gets it on both charts (cells and series); the other none."""
+    wb, cases = reduced_book
+    for sheet in ("Campbell", "Response"):
+        ws = wb[sheet]
+        titles = _series_titles(ws)
+        assert len(titles) == len(cases)
+        assert any("windmill band" in t for t in titles[0]), (sheet, titles[0])
+        assert not any("windmill band" in t for t in titles[1]), (sheet, titles[1])
+    ws = wb["Campbell"]
+    _, _, col = _blocks(ws)[_title(cases[0])]
+    (r, c), = [rc for rc in _find(ws, "windmill band outline") if rc[1] == col]
+    xs = [ws.cell(row=r + 1 + m, column=c).value for m in range(4)]
+    assert xs == [90.0, 90.0, 150.0, 150.0]
+    ws = wb["Response"]
+    _, _, col = _blocks(ws)[_title(cases[0])]
+    for label, x in (("windmill band low edge", 90.0), ("windmill band high edge", 150.0)):
+        (r, c), = [rc for rc in _find(ws, label) if rc[1] == col]
+        assert ws.cell(row=r + 1, column=c).value == ws.cell(row=r + 2, column=c).value == x

@@ -3,7 +3,8 @@
 The reduced model's four whirl branches (eq. 115) and its response (eqs. 119-122), or the FE
 rotor's damped modes up to the ceiling and its damped response, at the optimum of each case
 (the layout design where there is none). The windmill band, where the case has one, is drawn
-as two vertical lines; criticals above a chart's range are listed under it.
+as an outline on the Campbell charts and two vertical lines on the response charts; criticals
+above a chart's range are listed under it.
 """
 
 from __future__ import annotations
@@ -36,11 +37,22 @@ def _point(ws, row, col, x, label):
     return row + 1
 
 
-def write_reduced_campbell(wb, cases, points=121):
+def _band_outline(ws, row, col, band, top):
+    """The windmill band as one series: up its low edge, across the top, down its high edge;
+    returns the rows of its four points."""
+    ws.cell(row=row, column=col, value="windmill band outline").font = BOLD
+    for m, (x, y) in enumerate(((band[0], 0.0), (band[0], top), (band[1], top), (band[1], 0.0))):
+        ws.cell(row=row + 1 + m, column=col, value=float(x))
+        ws.cell(row=row + 1 + m, column=col + 1, value=float(y))
+    return row + 1, row + 4
+
+
+def write_reduced_campbell(wb, cases, points=121, bands=None):
     ws = wb.create_sheet("Campbell")
     ws["A1"] = ("Campbell diagram per case at the optimum (layout design where there is none): whirl frequency "
                 "|lambda| of the four branches of eq. 115 against spin speed, with the 1x line. The upper branches "
-                "(above 1000 rad/s) are off the charts' scale; their values are in the tables below.")
+                "(above 1000 rad/s) are off the charts' scale; their values are in the tables below. The windmill band, "
+                "where the constraint set has one, is outlined in olive.")
     ws["A1"].font = BOLD
     row0 = data_start_row(len(cases))
     col = 1
@@ -70,6 +82,9 @@ def write_reduced_campbell(wb, cases, points=121):
         back = a.backward_critical_speed_rad_s or 0.0
         ws.cell(row=mrow + 6, column=col, value=back)
         ws.cell(row=mrow + 6, column=col + 1, value=back)
+        band = (bands or {}).get(id(case))
+        y_top = float(np.ceil(ymax / 50.0) * 50.0)
+        band_rows = _band_outline(ws, mrow + 8, col, band, y_top) if band is not None else None
 
         chart = ScatterChart()
         chart.title = f"Campbell: {case.architecture}, {case.constraint_set} ({state})"
@@ -90,10 +105,13 @@ def write_reduced_campbell(wb, cases, points=121):
                                          f"forward critical speed {crit:.1f} rad/s", "C00000", marker="circle"))
         chart.series.append(line_series(ws, col, col + 1, mrow + 6, mrow + 6,
                                          f"backward critical speed {back:.1f} rad/s", "1F77B4", marker="square"))
+        if band_rows is not None:
+            chart.series.append(line_series(ws, col, col + 1, *band_rows, f"windmill band {band[0]:.0f}-{band[1]:.0f} "
+                                            "rad/s", "808000", dash="dash", width=15000))
         chart.x_axis.scaling.min = 0
         chart.x_axis.scaling.max = float(diagram.speeds_rad_s[-1])
         chart.y_axis.scaling.min = 0
-        chart.y_axis.scaling.max = float(np.ceil(ymax / 50.0) * 50.0)
+        chart.y_axis.scaling.max = y_top
         ws.add_chart(chart, chart_anchor(k))
         for j in range(6):
             ws.column_dimensions[get_column_letter(col + j)].width = 14
@@ -102,10 +120,11 @@ def write_reduced_campbell(wb, cases, points=121):
     return ws
 
 
-def write_reduced_response(wb, cases, points=240):
+def write_reduced_response(wb, cases, points=240, bands=None):
     ws = wb.create_sheet("Response")
     ws["A1"] = ("Unbalance response per case at the optimum (layout design where there is none): |r0|, |phi0| "
-                "(eqs. 119-120) and |F_dyn| (eq. 122) against spin speed; log axes.")
+                "(eqs. 119-120) and |F_dyn| (eq. 122) against spin speed; log axes; the windmill band's edges, where the "
+                "constraint set has one, in olive.")
     ws["A1"].font = BOLD
     row0 = data_start_row(len(cases))
     col = 1
@@ -130,6 +149,11 @@ def write_reduced_response(wb, cases, points=240):
         for m, y in enumerate((lo, hi)):
             ws.cell(row=mrow + 4 + m, column=col, value=a.operating_speed_rad_s)
             ws.cell(row=mrow + 4 + m, column=col + 1, value=y)
+        band = (bands or {}).get(id(case))
+        band_lines = []
+        if band is not None:
+            for e, (x, label) in enumerate(((band[0], "windmill band low edge"), (band[1], "windmill band high edge"))):
+                band_lines.append((x, label, _vertical_line(ws, mrow + 7 + 3 * e, col, x, lo, hi, label)))
         chart = ScatterChart()
         chart.title = f"Unbalance response: {case.architecture}, {case.constraint_set} ({state})"
         chart.style = 13
@@ -142,6 +166,9 @@ def write_reduced_response(wb, cases, points=240):
                                          "C00000", dash="dash", width=12000))
         chart.series.append(line_series(ws, col, col + 1, mrow + 4, mrow + 5,
                                          f"operating speed {a.operating_speed_rad_s:.1f} rad/s", "00A000"))
+        for x, label, rr in band_lines:
+            chart.series.append(line_series(ws, col, col + 1, *rr, f"{label} {x:.1f} rad/s", "808000", dash="dash",
+                                            width=12000))
         chart.y_axis.scaling.logBase = 10
         chart.y_axis.scaling.min = lo
         chart.y_axis.scaling.max = hi
@@ -185,12 +212,7 @@ def write_fe_campbell(wb, cases, bands, points=61):
         mrow += 3
         band_rows = None
         if band is not None:
-            # one series tracing the band: up its low edge, across the top, down its high edge
-            ws.cell(row=mrow, column=col, value="windmill band outline").font = BOLD
-            for m, (x, y) in enumerate(((band[0], 0.0), (band[0], top), (band[1], top), (band[1], 0.0))):
-                ws.cell(row=mrow + 1 + m, column=col, value=float(x))
-                ws.cell(row=mrow + 1 + m, column=col + 1, value=float(y))
-            band_rows = (mrow + 1, mrow + 4)
+            band_rows = _band_outline(ws, mrow, col, band, top)
             mrow += 6
         crit_rows = {}
         ws.cell(row=mrow, column=col, value="critical speed [rad/s]").font = BOLD

@@ -107,8 +107,9 @@ def write_trade_workbook(study, path, embed_plots=False) -> str:
         write_summary(wb, study, reduced_rows(study.cases), REDUCED_NOTES)
         write_constraints(wb, study.cases)
         write_design(wb, study.cases)
-        write_reduced_campbell(wb, study.cases)
-        write_reduced_response(wb, study.cases)
+        bands = _bands(study)
+        write_reduced_campbell(wb, study.cases, bands=bands)
+        write_reduced_response(wb, study.cases, bands=bands)
     else:
         write_summary(wb, study, fe_rows(study.cases, study.reduced, study.rechecks), _fe_notes(study))
         write_constraints(wb, study.cases)
