@@ -405,3 +405,25 @@ def test_reduced_charts_draw_the_windmill_band(reduced_book):
     for label, x in (("windmill band low edge", 90.0), ("windmill band high edge", 150.0)):
         (r, c), = [rc for rc in _find(ws, label) if rc[1] == col]
         assert ws.cell(row=r + 1, column=c).value == ws.cell(row=r + 2, column=c).value == x
+
+
+def test_fe_summary_windmill_rows_readable_and_equal_json(fe_book, fe):
+    """The windmill-band maxima: readable row names (no raw keys), values and speeds as in the JSON."""
+    wb, _, _ = fe_book
+    rows = _summary_rows(wb["Summary"])
+    names = {"fan_orbit_m": ("fan orbit |r|", "mm", 1e3), "fan_tilt_rad": ("fan tilt |phi|", "mrad", 1e3)}
+    jsons = [fe[layout][1] for layout in LAYOUTS]
+    for b in jsons[0]["bearings"]:
+        names[f"bearing_{b}_N"] = (f"bearing {b}: force amplitude", "kN", 1e-3)
+        names[f"bearing_{b}_deflection_m"] = (f"bearing {b}: orbit |x|", "mm", 1e3)
+    for m in jsons[0]["mounts"]:
+        names[f"mount_{m}_N"] = (f"{m} mount: load", "kN", 1e-3)
+    for which, order in (("at the optimum", (0, 1)), ("layout design", (1, 0))):
+        js = [jsons[k]["windmill"] for k in order]
+        g = f"Windmilling: largest damped response over the band ({which})"
+        labels = [a for (grp, a, _) in rows if grp == g]
+        assert not [a for a in labels if "_" in a], labels
+        assert set(k for k in js[0] if k not in ("band_rad_s", "points")) == set(names)
+        for key, (label, unit, f) in names.items():
+            _check_row(rows, g, label, unit, [d[key]["value"] * f for d in js])
+            _check_row(rows, g, f"{label}: at speed", "rad/s", [d[key]["speed_rad_s"] for d in js])

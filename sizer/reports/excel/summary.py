@@ -207,6 +207,26 @@ def fe_rows(cases, reduced=None, rechecks=None):
     return rows.rows
 
 
+def readable(key: str) -> str:
+    """A response key (``fan_orbit_m``, ``bearing_front_N``, ``mount_rear_N``, ...) as a row name,
+    worded like the FBO-load rows; the unit sits in the unit column."""
+    import re
+
+    m = re.fullmatch(r"bearing_(.+)_deflection_m", key)
+    if m:
+        return f"bearing {m.group(1)}: orbit |x|"
+    m = re.fullmatch(r"bearing_(.+)_N", key)
+    if m:
+        return f"bearing {m.group(1)}: force amplitude"
+    m = re.fullmatch(r"mount_(.+)_N", key)
+    if m:
+        return f"{m.group(1)} mount: load"
+    fixed = {"fan_orbit_m": "fan orbit |r|", "fan_tilt_rad": "fan tilt |phi|"}
+    if key in fixed:
+        return fixed[key]
+    return re.sub(r"_(m|rad|N|Pa|kg)$", "", key).replace("_", " ")
+
+
 def _windmill_rows(rows, cases):
     """The largest damped response over the windmill band (hours of windmilling), and where."""
     keys = []
@@ -218,10 +238,10 @@ def _windmill_rows(rows, cases):
         g = f"Windmilling: largest damped response over the band ({'at the optimum' if which == 'optimum' else 'layout design'})"
         for key in keys:
             unit, f = (("mrad", 1e3) if key.endswith("_rad") else ("mm", 1e3) if key.endswith("_m") else ("kN", 1e-3))
-            rows.add(g, key, unit, lambda c, w=which, k=key, f=f: _metric(
+            rows.add(g, readable(key), unit, lambda c, w=which, k=key, f=f: _metric(
                 c, w, lambda m: m.windmill.maxima[k][0] * f if m.windmill is not None and k in m.windmill.maxima
                 else None), "lower")
-            rows.add(g, f"{key}: at speed", "rad/s", lambda c, w=which, k=key: _metric(
+            rows.add(g, f"{readable(key)}: at speed", "rad/s", lambda c, w=which, k=key: _metric(
                 c, w, lambda m: m.windmill.maxima[k][1] if m.windmill is not None and k in m.windmill.maxima
                 else None), fmt="0.0")
 
@@ -244,15 +264,15 @@ def _transient_rows(rows, cases):
                                         + f"; fuse {tr(c)['fuse']['state']}") if tr(c) else "-")
     for key in keys:
         unit, f = ("mm", 1e3) if key.endswith("_m") else ("kN", 1e-3)
-        rows.add(g, f"{key}: peak", unit,
+        rows.add(g, f"{readable(key)}: peak", unit,
                  lambda c, k=key, f=f: tr(c)["peaks"][k]["value"] * f if tr(c) and k in tr(c)["peaks"] else None,
                  "lower")
-        rows.add(g, f"{key}: peak / steady at redline", "-",
+        rows.add(g, f"{readable(key)}: peak / steady at redline", "-",
                  lambda c, k=key: _ratio(tr(c)["peaks"][k]["value"], tr(c)["steady_redline"].get(k))
                  if tr(c) and k in tr(c)["peaks"] else None, fmt="0.00")
-        rows.add(g, f"{key}: time of the peak", "s",
+        rows.add(g, f"{readable(key)}: time of the peak", "s",
                  lambda c, k=key: tr(c)["peaks"][k]["time_s"] if tr(c) and k in tr(c)["peaks"] else None, fmt="0.0000")
-        rows.add(g, f"{key}: peak while crossing a critical", unit,
+        rows.add(g, f"{readable(key)}: peak while crossing a critical", unit,
                  lambda c, k=key, f=f: max((x["peaks"][k]["value"] * f for x in tr(c)["crossing_peaks"]), default=None)
                  if tr(c) else None, "lower")
     rows.add(g, "transient limits", "",
