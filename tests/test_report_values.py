@@ -389,12 +389,14 @@ def _series_titles(ws):
 def test_reduced_charts_draw_the_windmill_band(reduced_book):
     """The case whose set has a band gets it on both charts (cells and series); the other none."""
     wb, cases = reduced_book
-    for sheet in ("Campbell", "Response"):
+    for sheet, per_case in (("Campbell", 1), ("Response", 3)):
         ws = wb[sheet]
         titles = _series_titles(ws)
-        assert len(titles) == len(cases)
-        assert any("windmill band" in t for t in titles[0]), (sheet, titles[0])
-        assert not any("windmill band" in t for t in titles[1]), (sheet, titles[1])
+        assert len(titles) == per_case * len(cases)
+        for t in titles[:per_case]:
+            assert any("windmill band" in x for x in t), (sheet, t)
+        for t in titles[per_case:]:
+            assert not any("windmill band" in x for x in t), (sheet, t)
     ws = wb["Campbell"]
     _, _, col = _blocks(ws)[_title(cases[0])]
     (r, c), = [rc for rc in _find(ws, "windmill band outline") if rc[1] == col]
@@ -403,8 +405,24 @@ def test_reduced_charts_draw_the_windmill_band(reduced_book):
     ws = wb["Response"]
     _, _, col = _blocks(ws)[_title(cases[0])]
     for label, x in (("windmill band low edge", 90.0), ("windmill band high edge", 150.0)):
-        (r, c), = [rc for rc in _find(ws, label) if rc[1] == col]
-        assert ws.cell(row=r + 1, column=c).value == ws.cell(row=r + 2, column=c).value == x
+        for unit in ("|r0| [mm]", "|phi0| [mrad]", "|F_dyn| [kN]"):
+            (r, c), = [rc for rc in _find(ws, f"{label} line ({unit})") if rc[1] == col]
+            assert ws.cell(row=r + 1, column=c).value == ws.cell(row=r + 2, column=c).value == x
+
+
+def test_reduced_response_one_chart_per_unit(reduced_book):
+    """Three charts per case, each drawing one data column: mm, mrad and kN never share an axis."""
+    wb, cases = reduced_book
+    ws = wb["Response"]
+    assert len(ws._charts) == 3 * len(cases)
+    for chart in ws._charts:
+        heads = set()
+        for s in chart.series:
+            m = re.fullmatch(r"'?Response'?!\$([A-Z]+)\$(\d+):\$[A-Z]+\$(\d+)", s.yVal.numRef.f)
+            head = ws[f"{m.group(1)}{int(m.group(2)) - 1}"].value
+            if isinstance(head, str) and head.startswith("|"):
+                heads.add(head)
+        assert len(heads) == 1, heads
 
 
 def test_fe_summary_windmill_rows_readable_and_equal_json(fe_book, fe):

@@ -123,12 +123,13 @@ def _chart_title(chart) -> str:
 
 @pytest.mark.parametrize("sheet", ["Campbell", "Response"])
 def test_native_chart_per_case(wb, cases, sheet):
+    per_case = {"Campbell": 1, "Response": 3}[sheet]     # Response: one chart per unit (mm, mrad, kN)
     charts = wb[sheet]._charts
-    assert len(charts) == N_CASES
+    assert len(charts) == per_case * N_CASES
     titles = [_chart_title(ch) for ch in charts]
-    for c in cases:      # one chart per case, named after it
+    for c in cases:      # per_case charts per case, named after it
         tag = f"{c['architecture']}, {c['constraint_set']}"
-        assert sum(tag in t for t in titles) == 1, (tag, titles)
+        assert sum(tag in t for t in titles) == per_case, (tag, titles)
     # every chart draws from cells of its own sheet
     for ch in charts:
         assert len(ch.series) >= 3

@@ -121,13 +121,19 @@ def write_reduced_campbell(wb, cases, points=121, bands=None):
 
 
 def write_reduced_response(wb, cases, points=240, bands=None):
+    """Reduced-model unbalance response per case, one chart per unit: |r0| [mm], |phi0| [mrad]
+    and |F_dyn| [kN] against spin speed, log axes, with the critical and operating speeds and
+    the windmill band's edges (``bands``: case -> (lo, hi)) marked."""
     ws = wb.create_sheet("Response")
-    ws["A1"] = ("Unbalance response per case at the optimum (layout design where there is none): |r0|, |phi0| "
-                "(eqs. 119-120) and |F_dyn| (eq. 122) against spin speed; log axes; the windmill band's edges, where the "
-                "constraint set has one, in olive.")
+    ws["A1"] = ("Unbalance response per case at the optimum (layout design where there is none), one chart per unit: "
+                "|r0| [mm] and |phi0| [mrad] (eqs. 119-120), |F_dyn| [kN] (eq. 122), against spin speed; log axes; "
+                "the windmill band's edges, where the constraint set has one, in olive.")
     ws["A1"].font = BOLD
-    row0 = data_start_row(len(cases))
+    n_charts = 3 * len(cases)
+    row0 = data_start_row(n_charts)
     col = 1
+    units = (("|r0| [mm]", "fan displacement", "1F77B4"), ("|phi0| [mrad]", "fan tilt", "7030A0"),
+             ("|F_dyn| [kN]", "dynamic unbalance force", "C00000"))
     for k, case in enumerate(cases):
         a = case_analysis(case)
         curve = a.unbalance_response(points=points)
@@ -135,50 +141,39 @@ def write_reduced_response(wb, cases, points=240, bands=None):
         data = np.column_stack([curve.speeds_rad_s, np.abs(curve.displacement_m) * 1e3, np.abs(curve.tilt_rad) * 1e3,
                                 np.abs(curve.dynamic_force_N) / 1e3])
         r1 = data_block(ws, row0, col, f"{case.architecture} | {case.constraint_set} ({state})",
-                         ["spin speed [rad/s]", "|r0| [mm]", "|phi0| [mrad]", "|F_dyn| [kN]"], data, "0.000")
+                         ["spin speed [rad/s]", *(u[0] for u in units)], data, "0.000")
         mrow = r1 + 2
-        finite = data[:, 3][np.isfinite(data[:, 3]) & (data[:, 3] > 0)]
-        lo = float(10 ** np.floor(np.log10(max(np.percentile(finite, 2), 1e-6))))
-        hi = float(10 ** np.ceil(np.log10(np.percentile(finite, 99.5))))
         crit = a.critical_speed_rad_s or 0.0
-        ws.cell(row=mrow, column=col, value="critical speed line").font = BOLD
-        for m, y in enumerate((lo, hi)):
-            ws.cell(row=mrow + 1 + m, column=col, value=crit)
-            ws.cell(row=mrow + 1 + m, column=col + 1, value=y)
-        ws.cell(row=mrow + 3, column=col, value="operating speed line").font = BOLD
-        for m, y in enumerate((lo, hi)):
-            ws.cell(row=mrow + 4 + m, column=col, value=a.operating_speed_rad_s)
-            ws.cell(row=mrow + 4 + m, column=col + 1, value=y)
         band = (bands or {}).get(id(case))
-        band_lines = []
-        if band is not None:
-            for e, (x, label) in enumerate(((band[0], "windmill band low edge"), (band[1], "windmill band high edge"))):
-                band_lines.append((x, label, _vertical_line(ws, mrow + 7 + 3 * e, col, x, lo, hi, label)))
-        chart = ScatterChart()
-        chart.title = f"Unbalance response: {case.architecture}, {case.constraint_set} ({state})"
-        chart.style = 13
-        chart.height, chart.width = 12.5, 19
-        axis_titles(chart, "spin speed [rad/s]", "amplitude (log)")
-        chart.series.append(line_series(ws, col, col + 1, row0 + 1, r1, "|r0| [mm]", "1F77B4"))
-        chart.series.append(line_series(ws, col, col + 2, row0 + 1, r1, "|phi0| [mrad]", "7030A0"))
-        chart.series.append(line_series(ws, col, col + 3, row0 + 1, r1, "|F_dyn| [kN]", "C00000"))
-        chart.series.append(line_series(ws, col, col + 1, mrow + 1, mrow + 2, f"critical speed {crit:.1f} rad/s",
-                                         "C00000", dash="dash", width=12000))
-        chart.series.append(line_series(ws, col, col + 1, mrow + 4, mrow + 5,
-                                         f"operating speed {a.operating_speed_rad_s:.1f} rad/s", "00A000"))
-        for x, label, rr in band_lines:
-            chart.series.append(line_series(ws, col, col + 1, *rr, f"{label} {x:.1f} rad/s", "808000", dash="dash",
-                                            width=12000))
-        chart.y_axis.scaling.logBase = 10
-        chart.y_axis.scaling.min = lo
-        chart.y_axis.scaling.max = hi
-        chart.x_axis.scaling.min = 0
-        chart.x_axis.scaling.max = float(curve.speeds_rad_s[-1])
-        ws.add_chart(chart, chart_anchor(k))
+        for i, (name, what, colour) in enumerate(units):
+            values = data[:, 1 + i]
+            finite = values[np.isfinite(values) & (values > 0)]
+            lo = float(10 ** np.floor(np.log10(max(np.percentile(finite, 2), 1e-6))))
+            hi = float(10 ** np.ceil(np.log10(np.percentile(finite, 99.5))))
+            lines = [(crit, "critical speed", "C00000"), (a.operating_speed_rad_s, "operating speed", "00A000")]
+            if band is not None:
+                lines += [(band[0], "windmill band low edge", "808000"), (band[1], "windmill band high edge", "808000")]
+            chart = ScatterChart()
+            chart.title = f"{what.capitalize()}: {case.architecture}, {case.constraint_set} ({state})"
+            chart.style = 13
+            chart.height, chart.width = 12.5, 19
+            axis_titles(chart, "spin speed [rad/s]", f"{name} (log)")
+            chart.series.append(line_series(ws, col, col + 1 + i, row0 + 1, r1, name, colour))
+            for x, label, line_colour in lines:
+                rr = _vertical_line(ws, mrow, col, x, lo, hi, f"{label} line ({name})")
+                mrow += 3
+                chart.series.append(line_series(ws, col, col + 1, *rr, f"{label} {x:.1f} rad/s", line_colour,
+                                                dash=None if label == "operating speed" else "dash", width=12000))
+            chart.y_axis.scaling.logBase = 10
+            chart.y_axis.scaling.min = lo
+            chart.y_axis.scaling.max = hi
+            chart.x_axis.scaling.min = 0
+            chart.x_axis.scaling.max = float(curve.speeds_rad_s[-1])
+            ws.add_chart(chart, chart_anchor(3 * k + i))
         for j in range(4):
             ws.column_dimensions[get_column_letter(col + j)].width = 14
         col += 6
-    chart_print_setup(ws, len(cases))
+    chart_print_setup(ws, n_charts)
     return ws
 
 
