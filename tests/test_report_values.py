@@ -445,3 +445,20 @@ def test_fe_summary_windmill_rows_readable_and_equal_json(fe_book, fe):
         for key, (label, unit, f) in names.items():
             _check_row(rows, g, label, unit, [d[key]["value"] * f for d in js])
             _check_row(rows, g, f"{label}: at speed", "rad/s", [d[key]["speed_rad_s"] for d in js])
+
+
+def test_reduced_campbell_lists_criticals_above_the_chart(reduced_book):
+    wb, cases = reduced_book
+    ws = wb["Campbell"]
+    for case in cases:
+        a = case.metrics
+        _, _, col = _blocks(ws)[_title(case)]
+        top = a.campbell(points=121).speeds_rad_s[-1]
+        off = sorted(c for c in [*a.critical_speeds_rad_s, *a.backward_critical_speeds_rad_s] if c > top)
+        notes = [ws.cell(row=r, column=c).value for r, c in
+                 ((c.row, c.column) for row in ws.iter_rows() for c in row
+                  if isinstance(c.value, str) and c.value.startswith("critical speeds above the chart"))
+                 if c == col]
+        assert off and len(notes) == 1
+        listed = [float(x.split(" rad/s")[0]) for x in notes[0].split(": ", 1)[1].split(", ") if "rad/s" in x]
+        assert listed == pytest.approx(off, abs=0.05)

@@ -85,6 +85,11 @@ def write_reduced_campbell(wb, cases, points=121, bands=None):
         band = (bands or {}).get(id(case))
         y_top = float(np.ceil(ymax / 50.0) * 50.0)
         band_rows = _band_outline(ws, mrow + 8, col, band, y_top) if band is not None else None
+        off = sorted(c for c in [*a.critical_speeds_rad_s, *a.backward_critical_speeds_rad_s]
+                     if c > diagram.speeds_rad_s[-1])
+        if off:
+            ws.cell(row=mrow + 14, column=col, value="critical speeds above the chart: "
+                    + ", ".join(f"{c:.1f} rad/s ({c * RAD_S_TO_RPM:,.0f} rpm)" for c in off))
 
         chart = ScatterChart()
         chart.title = f"Campbell: {case.architecture}, {case.constraint_set} ({state})"
