@@ -3,7 +3,8 @@
 The reduced model's four whirl branches (eq. 115) and its response (eqs. 119-122), or the FE
 rotor's damped modes up to the ceiling and its damped response, at the optimum of each case
 (the layout design where there is none). The windmill band, where the case has one, is drawn
-as two vertical lines; criticals above a chart's range are listed under it.
+as an outline on the Campbell charts and two vertical lines on the response charts; criticals
+above a chart's range are listed under it.
 """
 
 from __future__ import annotations
@@ -36,11 +37,22 @@ def _point(ws, row, col, x, label):
     return row + 1
 
 
-def write_reduced_campbell(wb, cases, points=121):
+def _band_outline(ws, row, col, band, top):
+    """The windmill band as one series: up its low edge, across the top, down its high edge;
+    returns the rows of its four points."""
+    ws.cell(row=row, column=col, value="windmill band outline").font = BOLD
+    for m, (x, y) in enumerate(((band[0], 0.0), (band[0], top), (band[1], top), (band[1], 0.0))):
+        ws.cell(row=row + 1 + m, column=col, value=float(x))
+        ws.cell(row=row + 1 + m, column=col + 1, value=float(y))
+    return row + 1, row + 4
+
+
+def write_reduced_campbell(wb, cases, points=121, bands=None):
     ws = wb.create_sheet("Campbell")
     ws["A1"] = ("Campbell diagram per case at the optimum (layout design where there is none): whirl frequency "
                 "|lambda| of the four branches of eq. 115 against spin speed, with the 1x line. The upper branches "
-                "(above 1000 rad/s) are off the charts' scale; their values are in the tables below.")
+                "(above 1000 rad/s) are off the charts' scale; their values are in the tables below. The windmill band, "
+                "where the constraint set has one, is outlined in olive.")
     ws["A1"].font = BOLD
     row0 = data_start_row(len(cases))
     col = 1
@@ -70,6 +82,14 @@ def write_reduced_campbell(wb, cases, points=121):
         back = a.backward_critical_speed_rad_s or 0.0
         ws.cell(row=mrow + 6, column=col, value=back)
         ws.cell(row=mrow + 6, column=col + 1, value=back)
+        band = (bands or {}).get(id(case))
+        y_top = float(np.ceil(ymax / 50.0) * 50.0)
+        band_rows = _band_outline(ws, mrow + 8, col, band, y_top) if band is not None else None
+        off = sorted(c for c in [*a.critical_speeds_rad_s, *a.backward_critical_speeds_rad_s]
+                     if c > diagram.speeds_rad_s[-1])
+        if off:
+            ws.cell(row=mrow + 14, column=col, value="critical speeds above the chart: "
+                    + ", ".join(f"{c:.1f} rad/s ({c * RAD_S_TO_RPM:,.0f} rpm)" for c in off))
 
         chart = ScatterChart()
         chart.title = f"Campbell: {case.architecture}, {case.constraint_set} ({state})"
@@ -90,10 +110,13 @@ def write_reduced_campbell(wb, cases, points=121):
                                          f"forward critical speed {crit:.1f} rad/s", "C00000", marker="circle"))
         chart.series.append(line_series(ws, col, col + 1, mrow + 6, mrow + 6,
                                          f"backward critical speed {back:.1f} rad/s", "1F77B4", marker="square"))
+        if band_rows is not None:
+            chart.series.append(line_series(ws, col, col + 1, *band_rows, f"windmill band {band[0]:.0f}-{band[1]:.0f} "
+                                            "rad/s", "808000", dash="dash", width=15000))
         chart.x_axis.scaling.min = 0
         chart.x_axis.scaling.max = float(diagram.speeds_rad_s[-1])
         chart.y_axis.scaling.min = 0
-        chart.y_axis.scaling.max = float(np.ceil(ymax / 50.0) * 50.0)
+        chart.y_axis.scaling.max = y_top
         ws.add_chart(chart, chart_anchor(k))
         for j in range(6):
             ws.column_dimensions[get_column_letter(col + j)].width = 14
@@ -102,13 +125,20 @@ def write_reduced_campbell(wb, cases, points=121):
     return ws
 
 
-def write_reduced_response(wb, cases, points=240):
+def write_reduced_response(wb, cases, points=240, bands=None):
+    """Reduced-model unbalance response per case, one chart per unit: |r0| [mm], |phi0| [mrad]
+    and |F_dyn| [kN] against spin speed, log axes, with the critical and operating speeds and
+    the windmill band's edges (``bands``: case -> (lo, hi)) marked."""
     ws = wb.create_sheet("Response")
-    ws["A1"] = ("Unbalance response per case at the optimum (layout design where there is none): |r0|, |phi0| "
-                "(eqs. 119-120) and |F_dyn| (eq. 122) against spin speed; log axes.")
+    ws["A1"] = ("Unbalance response per case at the optimum (layout design where there is none), one chart per unit: "
+                "|r0| [mm] and |phi0| [mrad] (eqs. 119-120), |F_dyn| [kN] (eq. 122), against spin speed; log axes; "
+                "the windmill band's edges, where the constraint set has one, in olive.")
     ws["A1"].font = BOLD
-    row0 = data_start_row(len(cases))
+    n_charts = 3 * len(cases)
+    row0 = data_start_row(n_charts)
     col = 1
+    units = (("|r0| [mm]", "fan displacement", "1F77B4"), ("|phi0| [mrad]", "fan tilt", "7030A0"),
+             ("|F_dyn| [kN]", "dynamic unbalance force", "C00000"))
     for k, case in enumerate(cases):
         a = case_analysis(case)
         curve = a.unbalance_response(points=points)
@@ -116,42 +146,39 @@ def write_reduced_response(wb, cases, points=240):
         data = np.column_stack([curve.speeds_rad_s, np.abs(curve.displacement_m) * 1e3, np.abs(curve.tilt_rad) * 1e3,
                                 np.abs(curve.dynamic_force_N) / 1e3])
         r1 = data_block(ws, row0, col, f"{case.architecture} | {case.constraint_set} ({state})",
-                         ["spin speed [rad/s]", "|r0| [mm]", "|phi0| [mrad]", "|F_dyn| [kN]"], data, "0.000")
+                         ["spin speed [rad/s]", *(u[0] for u in units)], data, "0.000")
         mrow = r1 + 2
-        finite = data[:, 3][np.isfinite(data[:, 3]) & (data[:, 3] > 0)]
-        lo = float(10 ** np.floor(np.log10(max(np.percentile(finite, 2), 1e-6))))
-        hi = float(10 ** np.ceil(np.log10(np.percentile(finite, 99.5))))
         crit = a.critical_speed_rad_s or 0.0
-        ws.cell(row=mrow, column=col, value="critical speed line").font = BOLD
-        for m, y in enumerate((lo, hi)):
-            ws.cell(row=mrow + 1 + m, column=col, value=crit)
-            ws.cell(row=mrow + 1 + m, column=col + 1, value=y)
-        ws.cell(row=mrow + 3, column=col, value="operating speed line").font = BOLD
-        for m, y in enumerate((lo, hi)):
-            ws.cell(row=mrow + 4 + m, column=col, value=a.operating_speed_rad_s)
-            ws.cell(row=mrow + 4 + m, column=col + 1, value=y)
-        chart = ScatterChart()
-        chart.title = f"Unbalance response: {case.architecture}, {case.constraint_set} ({state})"
-        chart.style = 13
-        chart.height, chart.width = 12.5, 19
-        axis_titles(chart, "spin speed [rad/s]", "amplitude (log)")
-        chart.series.append(line_series(ws, col, col + 1, row0 + 1, r1, "|r0| [mm]", "1F77B4"))
-        chart.series.append(line_series(ws, col, col + 2, row0 + 1, r1, "|phi0| [mrad]", "7030A0"))
-        chart.series.append(line_series(ws, col, col + 3, row0 + 1, r1, "|F_dyn| [kN]", "C00000"))
-        chart.series.append(line_series(ws, col, col + 1, mrow + 1, mrow + 2, f"critical speed {crit:.1f} rad/s",
-                                         "C00000", dash="dash", width=12000))
-        chart.series.append(line_series(ws, col, col + 1, mrow + 4, mrow + 5,
-                                         f"operating speed {a.operating_speed_rad_s:.1f} rad/s", "00A000"))
-        chart.y_axis.scaling.logBase = 10
-        chart.y_axis.scaling.min = lo
-        chart.y_axis.scaling.max = hi
-        chart.x_axis.scaling.min = 0
-        chart.x_axis.scaling.max = float(curve.speeds_rad_s[-1])
-        ws.add_chart(chart, chart_anchor(k))
+        band = (bands or {}).get(id(case))
+        for i, (name, what, colour) in enumerate(units):
+            values = data[:, 1 + i]
+            finite = values[np.isfinite(values) & (values > 0)]
+            lo = float(10 ** np.floor(np.log10(max(np.percentile(finite, 2), 1e-6))))
+            hi = float(10 ** np.ceil(np.log10(np.percentile(finite, 99.5))))
+            lines = [(crit, "critical speed", "C00000"), (a.operating_speed_rad_s, "operating speed", "00A000")]
+            if band is not None:
+                lines += [(band[0], "windmill band low edge", "808000"), (band[1], "windmill band high edge", "808000")]
+            chart = ScatterChart()
+            chart.title = f"{what.capitalize()}: {case.architecture}, {case.constraint_set} ({state})"
+            chart.style = 13
+            chart.height, chart.width = 12.5, 19
+            axis_titles(chart, "spin speed [rad/s]", f"{name} (log)")
+            chart.series.append(line_series(ws, col, col + 1 + i, row0 + 1, r1, name, colour))
+            for x, label, line_colour in lines:
+                rr = _vertical_line(ws, mrow, col, x, lo, hi, f"{label} line ({name})")
+                mrow += 3
+                chart.series.append(line_series(ws, col, col + 1, *rr, f"{label} {x:.1f} rad/s", line_colour,
+                                                dash=None if label == "operating speed" else "dash", width=12000))
+            chart.y_axis.scaling.logBase = 10
+            chart.y_axis.scaling.min = lo
+            chart.y_axis.scaling.max = hi
+            chart.x_axis.scaling.min = 0
+            chart.x_axis.scaling.max = float(curve.speeds_rad_s[-1])
+            ws.add_chart(chart, chart_anchor(3 * k + i))
         for j in range(4):
             ws.column_dimensions[get_column_letter(col + j)].width = 14
         col += 6
-    chart_print_setup(ws, len(cases))
+    chart_print_setup(ws, n_charts)
     return ws
 
 
@@ -185,12 +212,7 @@ def write_fe_campbell(wb, cases, bands, points=61):
         mrow += 3
         band_rows = None
         if band is not None:
-            # one series tracing the band: up its low edge, across the top, down its high edge
-            ws.cell(row=mrow, column=col, value="windmill band outline").font = BOLD
-            for m, (x, y) in enumerate(((band[0], 0.0), (band[0], top), (band[1], top), (band[1], 0.0))):
-                ws.cell(row=mrow + 1 + m, column=col, value=float(x))
-                ws.cell(row=mrow + 1 + m, column=col + 1, value=float(y))
-            band_rows = (mrow + 1, mrow + 4)
+            band_rows = _band_outline(ws, mrow, col, band, top)
             mrow += 6
         crit_rows = {}
         ws.cell(row=mrow, column=col, value="critical speed [rad/s]").font = BOLD
@@ -203,7 +225,7 @@ def write_fe_campbell(wb, cases, bands, points=61):
             for c in (c for c in a.critical_speeds if c.whirl == whirl):
                 ws.cell(row=mrow, column=col, value=c.speed_rad_s)
                 ws.cell(row=mrow, column=col + 1, value=c.speed_rad_s)
-                ws.cell(row=mrow, column=col + 2, value=round(c.speed_rad_s * RAD_S_TO_RPM))
+                ws.cell(row=mrow, column=col + 2, value=c.speed_rad_s * RAD_S_TO_RPM).number_format = "#,##0"
                 ws.cell(row=mrow, column=col + 3, value=f"{c.whirl} {c.index}")
                 mrow += 1
             if mrow > first_row:
