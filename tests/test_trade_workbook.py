@@ -189,6 +189,8 @@ def test_inputs_sheet_keys_hashes_version_solver(wb, repo_root):
             assert key in by_layout[name], (name, key)
             if isinstance(value, (int, float)) and not isinstance(value, bool):
                 assert by_layout[name][key] == pytest.approx(value, rel=1e-12), (name, key)
+            elif isinstance(value, list):            # a list cell holds its text
+                assert by_layout[name][key] == str(value), (name, key)
             else:
                 assert by_layout[name][key] == value, (name, key)
 
