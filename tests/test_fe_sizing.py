@@ -240,14 +240,19 @@ def test_wrong_mode_is_caught(repo_root, nsa_architectures):
 
 def test_wrong_mode_start_is_retracked(repo_root, nsa_architectures):
     """Started with the wrong mode, the driver re-seeds the modes from a dense solve and ends
-    with a verified optimum no worse than the one from a right start (the windmill rows give
-    this set two local optima, 163.5 and 169.7 kN; the re-seeded path may reach either)."""
+    with a verified optimum whose tracked modes are the intended ones (MAC > 0.99 against the
+    dense solve)."""
     arch = nsa_architectures["NSA-1HPT"]
-    cons = load_constraints(repo_root / "constraints" / "windmill_below.toml")
+    # the mode tracking alone: without the windmilling-load and damping rows (with them the
+    # wrong-mode start is locally infeasible, and what is tested here is the re-seeding)
+    tree = tomllib.loads((repo_root / "constraints" / "baseline.toml").read_text(encoding="utf-8"))
+    del tree["limits"]["windmill"]
+    del tree["critical_speed"]["min_damping_ratio"]
+    cons = constraints_from_dict(tree, source="tracking.toml", default_name="tracking")
     params, nlp = _branch_and_nlp(arch, cons)
     bounds = fe_solve.resolve_bounds(arch.variables("fe"), arch.design("fe"), cons)
     run = fe_solve.BranchRun(nlp, arch, cons, params, bounds)
-    state = fe_problem.evaluate_design(arch, nlp.variables, arch.design("fe"), params)
+    state = fe_problem.evaluate_design(arch, nlp.variables, arch.design("fe"), params, spec=nlp.eval_spec)
     x0 = nlp.start_point(state)
     modes, _, _ = nlp._offsets()
     i_s, sl = modes[1]
@@ -255,9 +260,9 @@ def test_wrong_mode_start_is_retracked(repo_root, nsa_architectures):
     phi = state.forward_modes[:, 2] / nlp.dof_scale
     x0[sl] = phi * np.sqrt(nlp.n / np.dot(phi, phi))
     run.cold(x0)
-    assert run.verified, [r[2]["failures"] for r in run.rejected]
-    right = size(arch, cons, starts=1, transient=False)
-    assert run.best[4] <= right.objective_value * (1 + 1e-6)
+    assert run.verified, ([r[2]["failures"] for r in run.rejected], [(k, a.return_status, a.iterations) for k, a in run.attempts])
+    info = run.best[2]
+    assert info["passed"] and all(m["ok"] and m["mac_nlp_vs_dense"] > 0.99 for m in info["modes_checked"])
     if run.rejected:
         assert any(kind == "re-tracked" for kind, _ in run.attempts)
 
@@ -276,6 +281,9 @@ def test_exclusion_band_is_respected(repo_root, nsa_architectures):
     arch = nsa_architectures["NSA-2HPT"]
     tree = tomllib.loads((repo_root / "constraints" / "baseline.toml").read_text(encoding="utf-8"))
     tree["critical_speed"]["exclusion_bands_fraction_of_redline"] = [[0.5, 1.9]]
+    # the band alone: no windmilling-load or damping limits (with them this band has no design)
+    del tree["limits"]["windmill"]
+    del tree["critical_speed"]["min_damping_ratio"]
     cons = constraints_from_dict(tree, source="band.toml", default_name="band")
     res = size(arch, cons, transient=False)
     assert res.optimal and res.verification["passed"]
