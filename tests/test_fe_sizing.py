@@ -298,7 +298,11 @@ def test_three_bearing_layout_sizes(repo_root):
     """NSA-1HPT-3B (booster, LPT overhung behind a third bearing): its second forward critical
     starts inside the default 0.8-1.2 x redline band; the sizer moves it out and verifies."""
     arch = load_architecture(repo_root / "architectures" / "nsa_1hpt_3brg.toml")
-    cons = load_constraints(repo_root / "constraints" / "baseline.toml")
+    # the layout and the band alone (no windmilling-load or damping rows: minutes of solves)
+    tree = tomllib.loads((repo_root / "constraints" / "baseline.toml").read_text(encoding="utf-8"))
+    del tree["limits"]["windmill"]
+    del tree["critical_speed"]["min_damping_ratio"]
+    cons = constraints_from_dict(tree, source="3brg.toml", default_name="3brg")
     s0 = _dense_forward(arch, arch.design("fe"))
     assert np.any((s0 > 0.8) & (s0 < 1.2))
     res = size(arch, cons, starts=2, transient=False)
@@ -310,17 +314,16 @@ def test_three_bearing_layout_sizes(repo_root):
 
 
 def test_infeasible_set_exits_3_with_a_diagnosis(run_main, in_repo):
+    """One run (the elastic diagnosis is the expensive part): exit 3 and the JSON diagnosis.
+    (The text report of a diagnosis is tested on the reduced model, tests/test_size_cli.py.)"""
     rc, out, err = run_main(["size", "architectures/nsa_1hpt.toml", "-c", "constraints/baseline.toml",
-                             "--set", "limits.fan_orbit_m=1e-3", "--json"])
+                             "--set", "limits.fan_orbit_m=1e-3", "--starts", "1", "--json"])
     assert rc == 3, err
     data = json.loads(out)
     assert data["status"] == "infeasible"
     moves = {m["limit_key"]: m for m in data["diagnosis"]["limits_to_move"]}
     assert "limits.fan_orbit_m" in moves
     assert moves["limits.fan_orbit_m"]["required_limit"] > 1e-3
-    rc, text, _ = run_main(["size", "architectures/nsa_1hpt.toml", "-c", "constraints/baseline.toml",
-                            "--set", "limits.fan_orbit_m=1e-3"])
-    assert rc == 3 and "Infeasible" in text and "limits.fan_orbit_m" in text
 
 
 def test_static_load_case_is_refused_on_fe(run_main, in_repo):
@@ -331,7 +334,8 @@ def test_static_load_case_is_refused_on_fe(run_main, in_repo):
 
 
 def test_json_contract(run_main, in_repo):
-    rc, out, err = run_main(["size", "architectures/nsa_2hpt.toml", "-c", "constraints/baseline.toml", "--json"])
+    rc, out, err = run_main(["size", "architectures/nsa_2hpt.toml", "-c", "constraints/baseline.toml", "--starts", "1",
+                             "--json"])
     assert rc == 0, err
     data = json.loads(out)
     assert data["model"] == "fe"

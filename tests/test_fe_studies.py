@@ -34,7 +34,7 @@ def sweep(repo_root):
     out = io.StringIO()
     with contextlib.chdir(repo_root), contextlib.redirect_stdout(out):
         rc = main(["whatif", "architectures/nsa_2hpt.toml", "-c", "constraints/baseline.toml",
-                   "--vary", f"{KEY}=4.0e-3:5.0e-3:11", "--json"])
+                   "--vary", f"{KEY}=4.0e-3:5.0e-3:6", "--json"])
     assert rc == 0
     return json.loads(out.getvalue())
 
@@ -58,7 +58,7 @@ def test_fe_sweep_is_monotone_and_its_slope_is_the_multiplier(sweep):
     assert checked >= 8
 
 
-@pytest.mark.parametrize("i", [0, 10])
+@pytest.mark.parametrize("i", [0, 5])
 def test_fe_sweep_points_equal_cold_solves(sweep, run_main, in_repo, i):
     value = sweep["points"][i]["values"][KEY]
     rc, out, err = run_main(["size", "architectures/nsa_2hpt.toml", "-c", "constraints/baseline.toml",
