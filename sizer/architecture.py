@@ -16,6 +16,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
+import numpy as np
+
 from ._schema import Field, Table, TableList, load_toml, validate
 from .errors import InputError
 from .design import derived_geometry, design_of, variables_for
@@ -346,6 +348,8 @@ class Architecture:
 
 
 def _check(condition, source, key, value, allowed):
+    if isinstance(condition, np.ndarray):       # a batch of samples (sizer.uncertainty): every one
+        condition = bool(condition.all())
     if not condition:
         raise InputError(source, key, value, allowed)
 
@@ -372,7 +376,7 @@ def _resolve_fan(source, data):
         _check(2 * (hub["D2_m"] + hub["D4_m"]) < hub["D1_m"], source, "fan.hub.D1_m", hub["D1_m"],
                "hub length must exceed the four recesses, 2 (D2 + D4)")
         props = fan_model.geometry_fan(hub=dict(hub), airfoil_width_m=fan["airfoil_width_m"], **common)
-        if not (props.hub_mass_kg > 0 and props.transverse_inertia_kg_m2 > 0):
+        if not (np.all(props.hub_mass_kg > 0) and np.all(props.transverse_inertia_kg_m2 > 0)):
             raise InputError(source, "fan.hub", allowed=f"the recesses remove more than the hub: hub mass "
                              f"{props.hub_mass_kg:.4g} kg; check R1..R3 and D1..D4", has_value=False)
         return props, None
@@ -493,9 +497,15 @@ def _explicit_rotor(source, tree: Mapping, fan_props) -> tuple[RotorModel, dict]
     return model, length_variables
 
 
-def architecture_from_dict(data: Mapping, source: str = "<dict>", sha256: str = "", overrides=()) -> Architecture:
+def architecture_from_dict(data: Mapping, source: str = "<dict>", sha256: str = "", overrides=(),
+                           validated: bool = False) -> Architecture:
     """Validate a layout tree (as parsed from TOML) and resolve the fan, the FE rotor and,
-    for the two-part form, the parameters of the reduced (thesis) model."""
+    for the two-part form, the parameters of the reduced (thesis) model.
+
+    validated : ``data`` is an already validated tree (``Architecture.data``), possibly with
+        numpy arrays in its numeric leaves (a batch of samples, see :mod:`sizer.uncertainty`);
+        the schema is not applied again, the cross-checks between keys are (on every sample)
+    """
     if not isinstance(data, Mapping):
         raise InputError(source, allowed="expected a TOML table at the top level")
     fan_raw = data.get("fan")
@@ -511,7 +521,7 @@ def architecture_from_dict(data: Mapping, source: str = "<dict>", sha256: str = 
     if form == "explicit" and method == "scaled":
         raise InputError(source, "fan.method", method, 'the "scaled" method scales part B from part A (eq. 108) '
                          'and needs the two-part [shaft.a]/[shaft.b] form; use "direct" or "geometry"')
-    tree = validate(source, data, _top_schema(method, form))
+    tree = copy.deepcopy(dict(data)) if validated else validate(source, data, _top_schema(method, form))
     if form == "explicit":
         fan_props, _ = _resolve_fan(source, tree)
         rotor_model, length_variables = _explicit_rotor(source, tree, fan_props)

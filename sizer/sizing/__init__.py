@@ -25,7 +25,7 @@ class ProblemCache:
 
 
 def size(architecture, constraints, starts: int = 4, cache: ProblemCache | None = None, warm_start=None,
-         model: str = "fe", transient: bool = True) -> SizingResult:
+         model: str = "fe", transient: bool = True, backoffs: dict | None = None) -> SizingResult:
     """Size one layout against one constraint set.
 
     Parameters
@@ -38,6 +38,7 @@ def size(architecture, constraints, starts: int = 4, cache: ProblemCache | None 
     model : "fe" (default) or "reduced"
     transient : FE: simulate the optimum through the set's blade-off event and report its peaks
         (``SizingResult.transient``); with ``[transient.limits]`` always (they are constraints)
+    backoffs : FE only: row name -> how far that row's limit is moved inward (robust sizing)
 
     Returns
     -------
@@ -49,7 +50,7 @@ def size(architecture, constraints, starts: int = 4, cache: ProblemCache | None 
     if model == "reduced":
         return size_reduced(architecture, constraints, starts=starts, cache=cache.reduced, warm_start=warm_start)
     return size_fe(architecture, constraints, starts=starts, cache=cache.fe, warm_start=warm_start,
-                   transient=transient)
+                   transient=transient, backoffs=backoffs)
 
 
 __all__ = ["ConstraintResult", "MODELS", "ProblemCache", "SizingResult", "size", "size_fe", "size_reduced"]

@@ -244,6 +244,26 @@ def evaluate_design(architecture, variables, design: dict, params: dict, rotor: 
     return DesignState(r, mats, fwd, modes[:, :max_modes], intact, intact_modes, q, ctx, dm)
 
 
+# ------------------------------------------------------------------------------ robust backoffs
+BACKOFF_PREFIX = "backoff."
+
+
+def backoff_name(row) -> str:
+    """The solve-time parameter that moves ``row``'s limit (robust sizing; 0 otherwise)."""
+    return BACKOFF_PREFIX + row.name
+
+
+def backed_off(params: dict, row) -> dict:
+    """``params`` with ``row``'s limit moved by its backoff b: U - b (upper), L + b (lower)."""
+    name = backoff_name(row)
+    if not row.limit_key or name not in params:
+        return params
+    out = dict(params)
+    b = params[name]
+    out[row.param] = params[row.param] - b if row.kind == "upper" else params[row.param] + b
+    return out
+
+
 # ------------------------------------------------------------------------------ the NLP
 def _pow2(values) -> np.ndarray:
     """Scales rounded to powers of two: layouts of one topology and similar size share an NLP."""
@@ -304,7 +324,10 @@ class FESizingNLP:
         self.n = n
         self.leaf_names = [k for k, _ in rotor_leaves(ref)]
         params0 = solve_parameters(architecture, constraints, self.rows)
-        self.param_names = sorted(params0) + ["objective_scale"]
+        # a per-row backoff (0 unless a robust sizing sets it, see sizer.uncertainty.robust): the
+        # row's limit moves by it, U - b for an upper limit, L + b for a lower one (row units)
+        self.backoff_names = [backoff_name(row) for row in self.rows if row.limit_key]
+        self.param_names = sorted(params0) + ["objective_scale"] + self.backoff_names
         self.p_names = self.leaf_names + self.param_names
         self.peak = self.objective in PEAK_OBJECTIVES
         scales = nlp_scales(architecture)
@@ -399,13 +422,16 @@ class FESizingNLP:
             eq.append((ca.dot(pr, pr) + ca.dot(pim, pim)) / n - 1.0)
             eq.append(ca.dot(pim, phi_f[0]) / n)          # the phase: imaginary part orthogonal to phi_1
             damped_mode = (sigma, w_d)
-        ctx = FEContext(rotor, mats, omega, qr, qi, s_f, s_i, {k: pv[k] for k in self.param_names}, design, wind,
+        base_params = {k: pv[k] for k in self.param_names}
+        ctx = FEContext(rotor, mats, omega, qr, qi, s_f, s_i, base_params, design, wind,
                         [ph * self.dof_scale for ph in phi_f], cross, damped_mode)
         row_g, self.row_slices = [], []
         for row in self.rows:
+            ctx.params = backed_off(base_params, row)
             res = row.residuals(ctx)
             self.row_slices.append(slice(len(row_g), len(row_g) + len(res)))
             row_g += res
+        ctx.params = base_params
         self.n_row_g = len(row_g)
         obj_g = []
         obj_scale = pv["objective_scale"]
@@ -482,7 +508,9 @@ class FESizingNLP:
         leaves = dict(rotor_leaves(architecture.rotor))
         params = solve_parameters(architecture, constraints, self.rows)
         params["objective_scale"] = self.set_objective_scale(architecture, params)
-        return np.array([float(leaves[n]) for n in self.leaf_names] + [float(params[n]) for n in self.param_names])
+        return np.array([float(leaves[n]) for n in self.leaf_names]
+                        + [float(params.get(n, 0.0) if n.startswith(BACKOFF_PREFIX) else params[n])
+                           for n in self.param_names])
 
     def numeric_bounds(self, bounds: dict):
         lbx = np.full(self.nx, -np.inf)

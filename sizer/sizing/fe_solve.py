@@ -31,8 +31,8 @@ from ..errors import InputError
 from ..model.fe import modes as fe_modes
 from ..model.fe.modes import mac
 from ..model.fe import response as fe_response
-from .fe_problem import (WINDMILL_CHECK_POINTS, WINDMILL_GRID, FESizingNLP, branches_for, damped_structure,
-                         evaluate_design, solve_parameters, structure_key)
+from .fe_problem import (BACKOFF_PREFIX, WINDMILL_CHECK_POINTS, WINDMILL_GRID, FESizingNLP, branches_for,
+                         damped_structure, evaluate_design, solve_parameters, structure_key)
 from .fe_rows import FEContext, objective_value
 from .fe_transient import (TRANSIENT_ITERATIONS, TRANSIENT_TOLERANCE, factor_change, simulate_design,
                            transient_factors, transient_summary)
@@ -285,6 +285,7 @@ class BranchRun:
         self.lbx, self.ubx, self.lbg, self.ubg = nlp.numeric_bounds(bounds)
         self.p = nlp.parameter_vector(architecture, constraints)
         self.params = dict(params)
+        self.p = self._parameter_vector()
         self.attempts, self.verified, self.rejected = [], [], []
         self.diagnosis = None
         self.note = ""
@@ -300,6 +301,8 @@ class BranchRun:
         for i, name in enumerate(self.nlp.p_names):
             if name.startswith("windmill_") or name.startswith("transient_beta."):
                 p[i] = self.params[name]
+            elif name.startswith(BACKOFF_PREFIX):
+                p[i] = self.params.get(name, 0.0)
         return p
 
     def _relaxed_p(self):
@@ -439,8 +442,13 @@ def _diagnose(nlp, architecture, constraints, params, bounds, lbx, ubx, lbg, ubg
 
 # ------------------------------------------------------------------------------ size
 def size_fe(architecture, constraints: ConstraintSet, starts: int = 4, cache: FEProblemCache | None = None,
-            warm_start: SizingResult | None = None, transient: bool = True) -> SizingResult:
-    """Size one layout against one constraint set on the FE rotor (see :func:`sizer.sizing.size`)."""
+            warm_start: SizingResult | None = None, transient: bool = True,
+            backoffs: dict | None = None) -> SizingResult:
+    """Size one layout against one constraint set on the FE rotor (see :func:`sizer.sizing.size`).
+
+    backoffs : row name -> b [row units]: the NLP holds that row to U - b (upper limits) or L + b
+        (lower limits) instead of its limit (robust sizing, :mod:`sizer.uncertainty.robust`); the
+        reported margins stay against the set's own limits"""
     from ..analysis.fe import analyze_fe
 
     if starts < 1:
@@ -451,6 +459,8 @@ def size_fe(architecture, constraints: ConstraintSet, starts: int = 4, cache: FE
     baseline = architecture.design("fe")
     bounds = resolve_bounds(variables, baseline, constraints)
     params = solve_parameters(architecture, constraints, None)
+    for name, b in (backoffs or {}).items():
+        params[BACKOFF_PREFIX + name] = float(b)
     damped = damped_structure(architecture, bounds)
     t_start = time.perf_counter()
     candidates = branches_for(architecture, constraints, params)

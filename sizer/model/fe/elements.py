@@ -40,10 +40,19 @@ THEORIES = ("timoshenko", "rayleigh", "euler-bernoulli")
 
 
 def matrix(rows):
-    """A matrix from nested lists of floats or CasADi expressions."""
+    """A matrix from nested lists of floats, numpy arrays or CasADi expressions.
+
+    Entries that are numpy arrays of one shape (a batch of samples, see
+    :mod:`sizer.uncertainty`) give a stack of matrices, shape (*batch, rows, columns);
+    floats broadcast against them.
+    """
     flat = [v for row in rows for v in row]
     if is_symbolic(*flat):
         return ca.vertcat(*[ca.horzcat(*row) for row in rows])
+    if any(np.ndim(v) for v in flat):
+        entries = np.broadcast_arrays(*[np.asarray(v, dtype=float) for v in flat])
+        stacked = np.stack(entries, axis=-1)
+        return stacked.reshape(stacked.shape[:-1] + (len(rows), len(rows[0])))
     return np.array(rows, dtype=float)
 
 

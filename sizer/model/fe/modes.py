@@ -44,6 +44,13 @@ def _cholesky_inverse(K):
     return np.linalg.inv(L)
 
 
+def _standard_form(Linv, B):
+    """L^-1 B L^-T, symmetrised; works on one matrix and on stacks (*batch, n, n)."""
+    Lt = np.swapaxes(Linv, -1, -2)
+    A = Linv @ np.asarray(B, dtype=float) @ Lt
+    return 0.5 * (A + np.swapaxes(A, -1, -2))
+
+
 def synchronous_eigenpairs(K, M, P, whirl="forward"):
     """All positive eigenvalues omega^2 of K phi = omega^2 (M -+ P) phi, ascending, with modes.
 
@@ -55,14 +62,34 @@ def synchronous_eigenpairs(K, M, P, whirl="forward"):
         raise ValueError(f"whirl must be one of {WHIRLS}")
     B = M - P if whirl == "forward" else M + P
     Linv = _cholesky_inverse(np.asarray(K, dtype=float))
-    A = Linv @ np.asarray(B, dtype=float) @ Linv.T
-    A = 0.5 * (A + A.T)
+    A = _standard_form(Linv, B)
     mu, v = np.linalg.eigh(A)
     keep = mu > 1e-300
     mu, v = mu[keep], v[:, keep]
     order = np.argsort(-mu)          # largest mu = lowest speed
     mu, v = mu[order], v[:, order]
     return 1.0 / mu, Linv.T @ v
+
+
+def synchronous_eigenvalues(K, M, P, whirls=WHIRLS) -> dict:
+    """omega^2 of the synchronous pencils for a stack of rotors (*batch, n, n), no modes.
+
+    The batched counterpart of :func:`synchronous_eigenpairs` (the same Cholesky standard
+    form, one factorisation shared by both whirl directions). Returns ``{whirl: omega_sq}``
+    with omega_sq of shape (*batch, n) ascending; +inf where the pencil has fewer positive
+    eigenvalues (M - P indefinite).
+    """
+    Linv = _cholesky_inverse(np.asarray(K, dtype=float))
+    M, P = np.asarray(M, dtype=float), np.asarray(P, dtype=float)
+    out = {}
+    for whirl in whirls:
+        if whirl not in WHIRLS:
+            raise ValueError(f"whirl must be one of {WHIRLS}")
+        mu = np.linalg.eigvalsh(_standard_form(Linv, M - P if whirl == "forward" else M + P))
+        with np.errstate(divide="ignore"):
+            w2 = np.where(mu > 1e-300, 1.0 / np.where(mu > 1e-300, mu, 1.0), np.inf)
+        out[whirl] = np.sort(w2, axis=-1)
+    return out
 
 
 def normalise_mode(mode, fan_dof):

@@ -35,11 +35,22 @@ def dynamic_stiffness_parts(mats: Matrices, omega_rad_s):
 
 
 def solve_response(model: RotorModel, mats: Matrices, omega_rad_s) -> np.ndarray:
-    """Complex response q [m, rad] at one speed (numpy)."""
+    """Complex response q [m, rad] at one speed (numpy).
+
+    For a batch of rotors (matrices stacked (S, n, n), see :mod:`sizer.uncertainty`) the
+    stacked systems are solved at once and q is returned DOF first, shape (n, S), so that
+    ``q[i]`` is DOF i of every sample, as the output functions below index it.
+    """
     re, im = dynamic_stiffness_parts(mats, omega_rad_s)
-    rhs = np.zeros(model.dof_count, dtype=complex)
-    rhs[mats.fan_dof] = unbalance_force_N(model, omega_rad_s)
-    return np.linalg.solve(np.asarray(re, float) + 1j * np.asarray(im, float), rhs)
+    D = np.asarray(re, float) + 1j * np.asarray(im, float)
+    force = unbalance_force_N(model, omega_rad_s)
+    if D.ndim == 2:
+        rhs = np.zeros(model.dof_count, dtype=complex)
+        rhs[mats.fan_dof] = force
+        return np.linalg.solve(D, rhs)
+    rhs = np.zeros(D.shape[:-1] + (1,), dtype=complex)
+    rhs[..., mats.fan_dof, 0] = force
+    return np.moveaxis(np.linalg.solve(D, rhs)[..., 0], -1, 0)
 
 
 def response_residual(model: RotorModel, mats: Matrices, omega_rad_s, q_re, q_im):
@@ -129,8 +140,12 @@ def element_end_forces(model: RotorModel, mats: Matrices, omega_rad_s, q_re, q_i
         if de is None:
             de = dynamic[id(ke)] = ke - omega_rad_s**2 * (me - pe)
         sl = slice(2 * e, 2 * e + 4)
-        f_re = de @ q_re[sl]
-        f_im = de @ q_im[sl]
+        if getattr(de, "ndim", 2) == 3:       # a batch of rotors: D_e (S, 4, 4), q (n, S)
+            f_re = np.einsum("sij,js->is", de, q_re[sl])
+            f_im = np.einsum("sij,js->is", de, q_im[sl])
+        else:
+            f_re = de @ q_re[sl]
+            f_im = de @ q_im[sl]
         out.append(((f_re[0], f_im[0], f_re[1], f_im[1]), (f_re[2], f_im[2], f_re[3], f_im[3])))
     return out
 

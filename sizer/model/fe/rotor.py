@@ -207,6 +207,29 @@ class RotorModel:
         area, _ = section_properties(segment.inner_radius_m, segment.outer_radius_m)
         return segment.density_kg_per_m3 * area * segment.length_m
 
+    def numeric_fields(self) -> list:
+        """Every numeric field of the rotor (floats, numpy arrays or CasADi symbols)."""
+        g = self.mounts
+        values = [self.eccentricity_m, self.operating_speed_rad_s, self.lp_shaft_torque_Nm,
+                  g.thrust_offset_m, g.thrust_angle_rad, g.net_thrust_N, g.engine_mass_kg, g.gravity_m_per_s2]
+        values += [getattr(g, n).offset_m for n in ("front", "rear", "centre_of_gravity", "thrust_point")]
+        for s in self.segments:
+            values += [s.length_m, s.inner_radius_m, s.outer_radius_m, s.youngs_modulus_Pa, s.poisson_ratio,
+                       s.density_kg_per_m3]
+        for b in self.bearings:
+            values += [b.stiffness_N_per_m, b.damping_Ns_per_m, b.intact_stiffness_N_per_m, b.fuse_load_N]
+        for d in self.disks:
+            values += [d.mass_kg, d.polar_inertia_kg_m2, d.transverse_inertia_kg_m2]
+        return [v for v in values if v is not None]
+
+    def batch_shape(self) -> tuple:
+        """The shape of a batch of rotors whose fields hold numpy arrays (one per sample, see
+        :mod:`sizer.uncertainty`); () for a single rotor."""
+        values = self.numeric_fields()
+        if is_symbolic(*values):
+            return ()
+        return np.broadcast_shapes(*(np.shape(v) for v in values))
+
     def is_symbolic(self) -> bool:
         values = [self.eccentricity_m, self.operating_speed_rad_s]
         for s in self.segments:
@@ -235,8 +258,8 @@ class Matrices:
     element_blocks: list = field(repr=False, default_factory=list)
 
 
-def _zeros(n, symbolic):
-    return ca.SX(n, n) if symbolic else np.zeros((n, n))
+def _zeros(n, symbolic, batch=()):
+    return ca.SX(n, n) if symbolic else np.zeros(tuple(batch) + (n, n))
 
 
 def assemble(model: RotorModel, bearing_stiffness: dict | None = None) -> Matrices:
@@ -250,7 +273,13 @@ def assemble(model: RotorModel, bearing_stiffness: dict | None = None) -> Matric
     """
     symbolic = model.is_symbolic()
     n = model.dof_count
-    K, M, P, C = (_zeros(n, symbolic) for _ in range(4))
+    # a batch of rotors (numpy arrays in the fields) assembles a stack of matrices (*batch, n, n)
+    batch = () if symbolic else model.batch_shape()
+    K, M, P, C = (_zeros(n, symbolic, batch) for _ in range(4))
+
+    def at(a, b):
+        return (a, b) if symbolic else (Ellipsis, a, b)
+
     nodes = model.station_nodes()
     blocks = []
     node = 0
@@ -260,22 +289,22 @@ def assemble(model: RotorModel, bearing_stiffness: dict | None = None) -> Matric
                                    s.density_kg_per_m3, model.theory)
         for _ in range(s.elements):
             sl = slice(2 * node, 2 * node + 4)
-            K[sl, sl] += ke
-            M[sl, sl] += me
-            P[sl, sl] += pe
+            K[at(sl, sl)] += ke
+            M[at(sl, sl)] += me
+            P[at(sl, sl)] += pe
             blocks.append((ke, me, pe))
             node += 1
     for d in model.disks:
         md, pd = disk_element(d.mass_kg, d.polar_inertia_kg_m2, d.transverse_inertia_kg_m2)
         i = 2 * nodes[d.station]
-        M[i:i + 2, i:i + 2] += md
-        P[i:i + 2, i:i + 2] += pd
+        M[at(slice(i, i + 2), slice(i, i + 2))] += md
+        P[at(slice(i, i + 2), slice(i, i + 2))] += pd
     bearing_dofs = {}
     for b in model.bearings:
         i = 2 * nodes[b.station]
         k = (bearing_stiffness or {}).get(b.name, b.stiffness_N_per_m)
-        K[i, i] += k
-        C[i, i] += b.damping_Ns_per_m
+        K[at(i, i)] += k
+        C[at(i, i)] += b.damping_Ns_per_m
         bearing_dofs[b.name] = i
     fan_dof = 2 * nodes[model.fan.station]
     return Matrices(K, M, P, C, fan_dof, bearing_dofs, blocks)
