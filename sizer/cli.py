@@ -1,4 +1,4 @@
-"""Command line: ``sizer analyze | size | trade | whatif``. A thin layer over the API."""
+"""Command line: ``sizer analyze | size | trade | whatif | transient | uncertainty``. A thin layer over the API."""
 
 from __future__ import annotations
 
@@ -133,6 +133,10 @@ def _cmd_size(args) -> int:
     model = args.model
     if model == "reduced":
         _require_reduced(arch)
+    if args.robust is not None or args.uncertainty:
+        from .uncertainty.cli import cmd_size_robust
+
+        return cmd_size_robust(args, arch, cons)
     result = size(arch, cons, starts=args.starts, model=model)
     if args.json:
         print_json(result.to_dict())
@@ -355,6 +359,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--starts", type=int, default=4, metavar="N",
                    help="multistart: the layout design plus N-1 space-filling points (default 4)")
     p.add_argument("--json", action="store_true", help="one JSON object on stdout (SI, signed)")
+    from .uncertainty.cli import add_robust_arguments, add_uncertainty_parser
+
+    add_robust_arguments(p)
     p.set_defaults(func=_cmd_size)
 
     p = sub.add_parser("trade", help="trade study: every layout under every constraint set, to Excel",
@@ -406,6 +413,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plots", metavar="DIR", help="write <layout>_transient.png here")
     p.add_argument("-o", "--output", metavar="OUT.xlsx", help="also write a workbook (Transient, Inputs)")
     p.set_defaults(func=_cmd_transient)
+
+    add_uncertainty_parser(sub)
     return parser
 
 

@@ -71,13 +71,28 @@ def synchronous_eigenpairs(K, M, P, whirl="forward"):
     return 1.0 / mu, Linv.T @ v
 
 
-def synchronous_eigenvalues(K, M, P, whirls=WHIRLS) -> dict:
+@dataclass(frozen=True)
+class StackedSpectra:
+    """The synchronous pencils of a stack of rotors (*batch, n, n).
+
+    omega_sq : {whirl: (*batch, n)} ascending, +inf where the pencil has fewer positive
+        eigenvalues (M - P indefinite)
+    """
+
+    omega_sq: dict
+
+
+def _omega_sq(mu):
+    with np.errstate(divide="ignore"):
+        w2 = np.where(mu > 1e-300, 1.0 / np.where(mu > 1e-300, mu, 1.0), np.inf)
+    return np.sort(w2, axis=-1)
+
+
+def synchronous_eigenvalues(K, M, P, whirls=WHIRLS) -> StackedSpectra:
     """omega^2 of the synchronous pencils for a stack of rotors (*batch, n, n), no modes.
 
-    The batched counterpart of :func:`synchronous_eigenpairs` (the same Cholesky standard
-    form, one factorisation shared by both whirl directions). Returns ``{whirl: omega_sq}``
-    with omega_sq of shape (*batch, n) ascending; +inf where the pencil has fewer positive
-    eigenvalues (M - P indefinite).
+    The batched counterpart of :func:`synchronous_eigenpairs`: the same Cholesky standard
+    form, one factorisation shared by both whirl directions.
     """
     Linv = _cholesky_inverse(np.asarray(K, dtype=float))
     M, P = np.asarray(M, dtype=float), np.asarray(P, dtype=float)
@@ -85,11 +100,8 @@ def synchronous_eigenvalues(K, M, P, whirls=WHIRLS) -> dict:
     for whirl in whirls:
         if whirl not in WHIRLS:
             raise ValueError(f"whirl must be one of {WHIRLS}")
-        mu = np.linalg.eigvalsh(_standard_form(Linv, M - P if whirl == "forward" else M + P))
-        with np.errstate(divide="ignore"):
-            w2 = np.where(mu > 1e-300, 1.0 / np.where(mu > 1e-300, mu, 1.0), np.inf)
-        out[whirl] = np.sort(w2, axis=-1)
-    return out
+        out[whirl] = _omega_sq(np.linalg.eigvalsh(_standard_form(Linv, M - P if whirl == "forward" else M + P)))
+    return StackedSpectra(out)
 
 
 def normalise_mode(mode, fan_dof):

@@ -53,6 +53,99 @@ def solve_response(model: RotorModel, mats: Matrices, omega_rad_s) -> np.ndarray
     return np.moveaxis(np.linalg.solve(D, rhs)[..., 0], -1, 0)
 
 
+def _blocks(A, nb: int):
+    """(diagonal, sub-diagonal, super-diagonal) 2 x 2 node blocks of stacked matrices (..., n, n):
+    shapes (..., nb, 2, 2), (..., nb - 1, 2, 2) [block (k+1, k)] and (..., nb - 1, 2, 2) [(k, k+1)]."""
+    A = np.asarray(A)
+    d = np.stack([A[..., 2 * k:2 * k + 2, 2 * k:2 * k + 2] for k in range(nb)], axis=-3)
+    lo = np.stack([A[..., 2 * k + 2:2 * k + 4, 2 * k:2 * k + 2] for k in range(nb - 1)], axis=-3)
+    up = np.stack([A[..., 2 * k:2 * k + 2, 2 * k + 2:2 * k + 4] for k in range(nb - 1)], axis=-3)
+    return d, lo, up
+
+
+def _inv2(a):
+    """Inverses of stacked 2 x 2 matrices (closed form)."""
+    det = a[..., 0, 0] * a[..., 1, 1] - a[..., 0, 1] * a[..., 1, 0]
+    out = np.empty_like(a)
+    out[..., 0, 0], out[..., 1, 1] = a[..., 1, 1] / det, a[..., 0, 0] / det
+    out[..., 0, 1], out[..., 1, 0] = -a[..., 0, 1] / det, -a[..., 1, 0] / det
+    return out
+
+
+def block_tridiagonal_solve(diag, lower, upper, rhs):
+    """x of stacked block-tridiagonal systems with 2 x 2 blocks (block Thomas algorithm, no
+    pivoting): diag (..., nb, 2, 2), lower/upper (..., nb - 1, 2, 2), rhs (..., nb, 2)."""
+    nb = diag.shape[-3]
+    inv, y = [None] * nb, [None] * nb
+    inv[0], y[0] = _inv2(diag[..., 0, :, :]), rhs[..., 0, :]
+    for k in range(1, nb):
+        m = lower[..., k - 1, :, :] @ inv[k - 1]
+        inv[k] = _inv2(diag[..., k, :, :] - m @ upper[..., k - 1, :, :])
+        y[k] = rhs[..., k, :] - (m @ y[k - 1][..., None])[..., 0]
+    x = [None] * nb
+    x[-1] = (inv[-1] @ y[-1][..., None])[..., 0]
+    for k in range(nb - 2, -1, -1):
+        x[k] = (inv[k] @ (y[k] - (upper[..., k, :, :] @ x[k + 1][..., None])[..., 0])[..., None])[..., 0]
+    return np.stack(x, axis=-2)
+
+
+#: a banded solution whose residual |D q - F| exceeds this fraction of |D| |q| + |F| is
+#: solved again densely (partial pivoting)
+BANDED_RESIDUAL_TOLERANCE = 1e-10
+
+
+def banded_responses(model: RotorModel, mats: Matrices, speeds) -> list:
+    """The forward synchronous unbalance response of a stack of rotors (matrices (S, n, n)) at
+    several speeds at once: the same equations as :func:`solve_response`, solved with the
+    rotor's block-tridiagonal structure (each beam element couples two neighbouring nodes; a
+    node's (r, phi) is a 2 x 2 block), so a solve costs O(n) instead of O(n^3).
+
+    The block elimination does not pivot; each solution's residual is checked and any sample
+    above BANDED_RESIDUAL_TOLERANCE is re-solved densely. Returns one q per speed, DOF first,
+    shape (n, S), as :func:`solve_response` returns it for a stack.
+    """
+    n = mats.K.shape[-1]
+    nb = n // 2
+    parts = Matrices(*(_blocks(a, nb) for a in (mats.K, mats.M, mats.P, mats.C)), mats.fan_dof, mats.bearing_dofs)
+    w = np.asarray(speeds, dtype=float)
+    shape = (w.size,) + (1,) * (np.ndim(parts.K[0]))
+    wb = w.reshape(shape)
+    blocks = []
+    for j in range(3):        # diagonal, lower, upper blocks of D = K - w^2 (M - P) + i w C, every speed
+        sub = Matrices(parts.K[j], parts.M[j], parts.P[j], parts.C[j], mats.fan_dof, mats.bearing_dofs)
+        re, im = dynamic_stiffness_parts(sub, wb)
+        blocks.append(re + 1j * im)
+    d, lo, up = blocks
+    S = d.shape[1]
+    force = np.broadcast_to(unbalance_force_N(model, w.reshape(-1, 1)), (w.size, S))
+    rhs = np.zeros((w.size, S, nb, 2), dtype=complex)
+    rhs[..., mats.fan_dof // 2, mats.fan_dof % 2] = force
+    x = block_tridiagonal_solve(d, lo, up, rhs)
+    # residual check: r = L x_{k-1} + D x_k + U x_{k+1} - b
+    r = (d @ x[..., None])[..., 0] - rhs
+    r[..., 1:, :] += (lo @ x[..., :-1, :, None])[..., 0]
+    r[..., :-1, :] += (up @ x[..., 1:, :, None])[..., 0]
+    scale = (np.abs(d).max(axis=(-3, -2, -1)) * np.abs(x).max(axis=(-2, -1)) + np.abs(force))
+    bad = np.abs(r).max(axis=(-2, -1)) > BANDED_RESIDUAL_TOLERANCE * scale
+    x = x.reshape(w.size, S, n)
+    for i, k in zip(*np.nonzero(bad | ~np.isfinite(x).all(axis=-1))):
+        one = Matrices(*(np.asarray(a)[k] for a in (mats.K, mats.M, mats.P, mats.C)), mats.fan_dof,
+                       mats.bearing_dofs)
+        sample = _sample_model(model, k)
+        x[i, k] = solve_response(sample, one, float(w[i]))
+    return [np.moveaxis(x[i], -1, 0) for i in range(w.size)]
+
+
+def _sample_model(model: RotorModel, k: int) -> RotorModel:
+    """Sample k of a batch of rotors (for the unbalance force of a dense re-solve)."""
+    from dataclasses import replace
+
+    fan = model.fan
+    pick = (lambda v: v[k] if np.ndim(v) else v)
+    disks = tuple(replace(d, mass_kg=pick(d.mass_kg)) if d.name == fan.name else d for d in model.disks)
+    return replace(model, disks=disks, eccentricity_m=pick(model.eccentricity_m))
+
+
 def response_residual(model: RotorModel, mats: Matrices, omega_rad_s, q_re, q_im):
     """D q - F split in real and imaginary parts (the NLP's equality rows)."""
     re, im = dynamic_stiffness_parts(mats, omega_rad_s)

@@ -1,0 +1,155 @@
+"""Where the work of a study runs: in this process, on an embedded Dask LocalCluster, or on an
+existing Dask cluster (``--scheduler tcp://HOST:PORT``).
+
+A study hands an executor a function and a list of work items (chunks of samples, blocks of
+what-if points, groups of trade cases); the executor returns the results in the order of the
+items, whatever order they finish in, so a study's numbers do not depend on where it ran.
+Shared inputs (the evaluator, the layout) are scattered to every worker once. Progress goes to
+a callback (the CLI's bar on stderr). Ctrl-C cancels every task of the study on the cluster
+and re-raises KeyboardInterrupt (the CLI exits 130 and writes nothing).
+
+Workers need ``sizer`` importable (``pip install`` it on every machine of a remote cluster)
+and run one thread each (``--nthreads 1``): the FE batches are numpy-bound and BLAS runs
+single-threaded (see :mod:`sizer`).
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import uuid
+
+from ..errors import InputError
+
+
+class SerialExecutor:
+    """Everything in this process, in order."""
+
+    kind = "serial"
+    workers = 1
+    address = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
+
+    def map(self, fn, items, shared=None, progress=None) -> list:
+        out = []
+        for i, item in enumerate(items):
+            out.append(fn(shared, item))
+            if progress:
+                progress(i + 1, len(items))
+        return out
+
+    def describe(self) -> str:
+        return "1 process (serial)"
+
+
+class DaskExecutor:
+    """A Dask cluster: an embedded LocalCluster of ``workers`` processes (one thread each), or
+    the existing cluster whose scheduler listens at ``scheduler``."""
+
+    kind = "dask"
+
+    def __init__(self, scheduler: str | None = None, workers: int | None = None, timeout_s: float = 20.0):
+        if scheduler is not None and workers is not None:
+            raise InputError("--workers", "workers", workers, "--workers sizes the embedded LocalCluster; an "
+                             "existing cluster (--scheduler) has the workers it was started with")
+        if workers is not None and workers < 1:
+            raise InputError("--workers", "workers", workers, "a whole number >= 1")
+        self.scheduler = scheduler
+        self.requested_workers = workers
+        self.timeout_s = timeout_s
+        self.client = None
+        self.cluster = None
+        self.address = scheduler
+
+    def __enter__(self):
+        try:
+            from distributed import Client, LocalCluster
+        except ImportError:       # pragma: no cover - a dependency
+            raise InputError("--scheduler", allowed="dask.distributed is not installed: pip install "
+                             "\"dask[distributed]\"", has_value=False) from None
+        if self.scheduler is not None:
+            if not (self.scheduler.startswith("tcp://") or self.scheduler.startswith("tls://")
+                    or self.scheduler.startswith("inproc://")):
+                raise InputError("--scheduler", "scheduler", self.scheduler, "a scheduler address, e.g. "
+                                 "tcp://10.0.0.5:8786 (as `dask scheduler` prints it)")
+            try:
+                self.client = Client(self.scheduler, timeout=self.timeout_s)
+            except (OSError, TimeoutError) as exc:
+                raise InputError("--scheduler", "scheduler", self.scheduler, f"no Dask scheduler answers there "
+                                 f"({exc.__class__.__name__}); start one with `dask scheduler` and workers with "
+                                 f"`dask worker {self.scheduler}`") from None
+            self.client.wait_for_workers(1, timeout=self.timeout_s)
+        else:
+            n = self.requested_workers or default_workers()
+            self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                                        silence_logs=logging.ERROR)
+            self.client = Client(self.cluster)
+            self.address = self.cluster.scheduler_address
+        return self
+
+    def __exit__(self, *exc):
+        if self.client is not None:
+            self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+        self.client = self.cluster = None
+        return False
+
+    @property
+    def workers(self) -> int:
+        if self.client is None:
+            return self.requested_workers or default_workers()
+        return len(self.client.scheduler_info(n_workers=-1)["workers"])
+
+    def describe(self) -> str:
+        where = "embedded LocalCluster" if self.cluster is not None else f"Dask cluster at {self.scheduler}"
+        return f"{where}, {self.workers} worker(s)"
+
+    def map(self, fn, items, shared=None, progress=None) -> list:
+        from distributed import as_completed
+
+        client = self.client
+        tag = uuid.uuid4().hex[:8]
+        shared_f = client.scatter(shared, broadcast=True, hash=False) if shared is not None else None
+        futures = [client.submit(fn, shared_f, item, key=f"sizer-{tag}-{i}", pure=False)
+                   for i, item in enumerate(items)]
+        index = {f.key: i for i, f in enumerate(futures)}
+        results = [None] * len(futures)
+        try:
+            done = 0
+            for fut in as_completed(futures):
+                results[index[fut.key]] = fut.result()
+                done += 1
+                if progress:
+                    progress(done, len(futures))
+        except BaseException:
+            # Ctrl-C (or a failed task): nothing of this study keeps running on the cluster
+            client.cancel(futures, force=True)
+            if shared_f is not None:
+                client.cancel([shared_f], force=True)
+            raise
+        return results
+
+
+def default_workers() -> int:
+    """Processes of the embedded LocalCluster: one per core, at most four."""
+    return max(1, min(4, os.cpu_count() or 1))
+
+
+def make_executor(scheduler: str | None = None, workers: int | None = None, serial: bool = False):
+    """The executor a command asked for: serial (``serial`` or --workers 1 without a
+    scheduler... only when asked), else Dask (LocalCluster by default, or --scheduler)."""
+    if serial:
+        return SerialExecutor()
+    return DaskExecutor(scheduler, workers)
+
+
+def chunks(n: int, size: int) -> list[slice]:
+    """Contiguous slices of range(n), ``size`` long (the last one shorter): fixed by n and size
+    alone, so a study cuts its work the same way on any executor."""
+    return [slice(i, min(i + size, n)) for i in range(0, n, size)]

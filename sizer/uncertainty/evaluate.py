@@ -1,0 +1,319 @@
+"""The FE rotor evaluated for a batch of samples at once (numpy on stacked arrays).
+
+Nothing here is new physics. A batch of samples is a layout tree whose uncertain leaves are
+numpy arrays (one entry per sample); the layout builder (:func:`sizer.architecture.
+architecture_from_dict`, ``validated=True``) turns it into one :class:`RotorModel` whose
+fields are arrays, and the FE functions the analysis and the sizing use run on it unchanged:
+:func:`~sizer.model.fe.rotor.assemble` stacks the matrices (S, n, n),
+:func:`~sizer.model.fe.modes.synchronous_eigenvalues` solves the synchronous pencils of every
+sample (the same Cholesky standard form as the scalar path), :func:`~sizer.model.fe.response.
+solve_response` solves the stacked unbalance responses, and the bearing, mount and stress
+functions read them. Every constraint is checked by its own sizing row
+(:mod:`sizer.sizing.fe_rows`) on an :class:`FEContext` that holds arrays, so the Monte-Carlo
+exceedance and the sizing cannot disagree on what a limit means.
+
+The design (the layout's, or a sized one) is written into the layout tree before sampling,
+so a relative spread is relative to the design's value.
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ..architecture import architecture_from_dict
+from ..design import apply_design
+from ..errors import InputError
+from ..model.fe import response as fe_response
+from ..model.fe.modes import synchronous_eigenvalues
+from ..model.fe.rotor import assemble
+from ..sizing.fe_problem import WINDMILL_GRID, intact_stiffness, rotor_leaves, solve_parameters
+from ..sizing.fe_rows import Branch, FEContext, build_rows, exclusion_bands
+from .spec import BoundSpec, tree_set
+
+#: critical speeds reported: those of the nominal design up to this multiple of redline (as analyze)
+CEILING_FRACTION = 2.0
+#: samples per batch: the stacked matrices of 1000 samples of a 25-node rotor take about 100 MB
+DEFAULT_CHUNK = 1000
+
+RESPONSE_METHODS = ("banded", "dense")
+
+#: rows the batched evaluation does not carry, and why
+NOT_EVALUATED = {
+    "damped_mode": "needs the damped eigen-solve of the state-space problem per sample (not batched); "
+                   "checked by sizer size at the nominal design only",
+    "transient": "needs the blade-off transient simulation per sample; checked by sizer transient",
+}
+
+
+def design_tree(architecture, design: dict | None) -> dict:
+    """The validated layout tree with ``design`` (design-variable values, SI) written in."""
+    tree = copy.deepcopy(dict(architecture.data))
+    variables = architecture.variables("fe")
+    names = {v.name for v in variables}
+    values = {k: float(v) for k, v in (design or {}).items() if k in names}
+    rotor = apply_design(architecture.rotor, variables, values)
+    if architecture.form == "two-part":
+        for part in ("a", "b"):
+            s = rotor.segment(f"shaft_{part}")
+            tree["shaft"][part]["outer_radius_m"] = float(s.outer_radius_m)
+            tree["shaft"][part]["inner_radius_m"] = float(s.inner_radius_m)
+        tree["rotor"]["bearing_span_m"] = float(rotor.segment("shaft_a").length_m)
+        for b in rotor.bearings:
+            tree["bearings"][f"{b.name}_stiffness_N_per_m"] = float(b.stiffness_N_per_m)
+            tree["bearings"][f"{b.name}_damping_Ns_per_m"] = float(b.damping_Ns_per_m)
+    else:
+        for i, s in enumerate(rotor.segments):
+            entry = tree["rotor"]["segment"][i]
+            entry.update(outer_radius_m=float(s.outer_radius_m), inner_radius_m=float(s.inner_radius_m),
+                         length_m=float(s.length_m), elements=int(s.elements))
+        for j, b in enumerate(rotor.bearings):
+            entry = tree["rotor"]["bearing"][j]
+            entry.update(stiffness_N_per_m=float(b.stiffness_N_per_m), damping_Ns_per_m=float(b.damping_Ns_per_m))
+    return tree
+
+
+def design_architecture(architecture, design: dict | None):
+    """The layout with the design written in, checked to be the rotor the sizing evaluates."""
+    if not design:
+        return architecture
+    tree = design_tree(architecture, design)
+    arch = architecture_from_dict(tree, architecture.source, architecture.sha256, validated=True)
+    arch = replace(arch, length_variables=architecture.length_variables)
+    expected = dict(rotor_leaves(apply_design(architecture.rotor, architecture.variables("fe"),
+                                              {k: v for k, v in design.items()
+                                               if k in {v.name for v in architecture.variables("fe")}})))
+    for path, value in rotor_leaves(arch.rotor):
+        ref = float(expected[path])
+        if abs(float(value) - ref) > 1e-12 * max(abs(ref), 1e-300) and abs(float(value) - ref) > 1e-15:
+            raise InputError(architecture.source, allowed=f"the design cannot be written into this layout: its "
+                             f"rotor's {path} would be {float(value):.6g}, the sizing's {ref:.6g}", has_value=False)
+    return arch
+
+
+@dataclass
+class BatchResult:
+    """One batch: every quantity and every row's exceedance flag, one entry per sample."""
+
+    quantities: dict        # name -> (S,) float
+    exceeded: dict          # row name -> (S,) bool
+
+    @staticmethod
+    def concatenate(parts: list) -> "BatchResult":
+        q = {k: np.concatenate([p.quantities[k] for p in parts]) for k in parts[0].quantities}
+        e = {k: np.concatenate([p.exceeded[k] for p in parts]) for k in parts[0].exceeded}
+        return BatchResult(q, e)
+
+
+class BatchEvaluator:
+    """Evaluates one design of one layout under one constraint set for batches of samples.
+
+    Parameters
+    ----------
+    architecture : the layout with the design written in (:func:`design_architecture`)
+    constraints : the constraint set whose rows are checked
+    bound : the uncertain inputs, bound to ``architecture`` (:func:`~.spec.bind`)
+    response : "banded" (default: every speed at once with the rotor's block-tridiagonal structure,
+        :func:`~sizer.model.fe.response.banded_responses`) or "dense" (a stacked dense solve per
+        speed, :func:`~sizer.model.fe.response.solve_response`, as the analysis does)
+    """
+
+    def __init__(self, architecture, constraints, bound: BoundSpec, response: str = "banded"):
+        if response not in RESPONSE_METHODS:
+            raise ValueError(f"response must be one of {RESPONSE_METHODS}")
+        self.response = response
+        self.architecture = architecture
+        self.constraints = constraints
+        self.bound = bound
+        self.tree = copy.deepcopy(dict(architecture.data))
+        if architecture.form == "explicit":
+            for i, s in enumerate(architecture.rotor.segments):
+                self.tree["rotor"]["segment"][i]["elements"] = int(s.elements)
+        self.params = solve_parameters(architecture, constraints, None)
+        self.grid = self._windmill_grid()
+        self.omega = float(architecture.rotor.operating_speed_rad_s)
+        self._rows = None
+        self.branch = Branch(None, (), None)
+        self.tracked = 1
+        self._need_intact = True
+        # the nominal design (every input at its nominal value): mode counts and the branch
+        nominal = np.array([[b.nominal for b in bound.inputs]], dtype=float).reshape(1, len(bound.inputs))
+        raw = self._solve(nominal)
+        fwd = raw["forward"][0] / self.omega
+        ceiling = CEILING_FRACTION * self.omega
+        self.n_forward = max(1, int(np.sum(raw["forward"][0] <= ceiling)))
+        self.n_backward = int(np.sum(raw["backward"][0] <= ceiling))
+        intact = raw["intact"][0] / self.omega if raw["intact"] is not None else None
+        self.branch = design_branch(constraints, self.params, fwd, intact, architecture)
+        from ..sizing.fe_rows import tracked_counts
+
+        self.tracked = max(tracked_counts(constraints, self.branch)[0], self.n_forward, 1)
+        self.n_intact = tracked_counts(constraints, self.branch)[1]
+        self._need_intact = self.n_intact > 0
+
+    # ----------------------------------------------------------------- pickling (Dask, processes)
+    def __getstate__(self):
+        state = dict(self.__dict__)
+        state["_rows"] = None       # the rows are closures: rebuilt where they are used
+        return state
+
+    @property
+    def rows(self) -> list:
+        if self._rows is None:
+            self._rows = build_rows(self.constraints, self.architecture.rotor, self.branch, self.architecture.name)
+        return self._rows
+
+    def evaluated_rows(self) -> list:
+        """The physical rows the batch carries (the bore-open geometry rows are not limits)."""
+        return [r for r in self.rows if r.physical and not skipped(r)]
+
+    def skipped_rows(self) -> list:
+        return [{"constraint": r.name, "reason": NOT_EVALUATED[skipped(r)]} for r in self.rows if skipped(r)]
+
+    def _windmill_grid(self):
+        grid = [self.params[f"windmill_grid_{i}"] for i in range(WINDMILL_GRID) if f"windmill_grid_{i}" in self.params]
+        if grid:
+            return grid
+        band = self.constraints.critical_speed.get("windmill_band_rad_s") or self.architecture.windmill_band_rad_s
+        return [float(w) for w in np.linspace(band[0], band[1], WINDMILL_GRID)] if band else []
+
+    # ----------------------------------------------------------------- one batch
+    def _inputs(self, values: np.ndarray):
+        """The batch's rotor and solve-time parameters from sample values (S, d) [SI]."""
+        values = np.asarray(values, dtype=float)
+        S = values.shape[0]
+        tree = copy.deepcopy(self.tree)
+        params = dict(self.params)
+        layout_keys = False
+        for j, b in enumerate(self.bound.inputs):
+            col = np.array(values[:, j], dtype=float)
+            if b.target == "layout":
+                tree_set(tree, list(b.parts), col)
+                layout_keys = True
+            else:
+                params[b.param] = col
+        arch = self.architecture
+        if layout_keys:
+            try:
+                arch = architecture_from_dict(tree, self.bound.spec.source, validated=True)
+            except InputError as exc:
+                raise InputError(self.bound.spec.source, allowed=f"some samples make an invalid layout: "
+                                 f"{exc.key}: {exc.allowed}; narrow or truncate the distributions",
+                                 has_value=False) from None
+        rotor = arch.rotor
+        if rotor.batch_shape() != (S,):      # no layout key varies (or a batch of 1): a stack all the same
+            rotor = replace(rotor, eccentricity_m=rotor.eccentricity_m + np.zeros(S))
+        return rotor, params
+
+    def _solve(self, values):
+        rotor, params = self._inputs(values)
+        mats = assemble(rotor)
+        spectra = synchronous_eigenvalues(mats.K, mats.M, mats.P)
+        intact = None
+        stiff = intact_stiffness(rotor)
+        if stiff and self._need_intact:
+            mi = assemble(rotor, bearing_stiffness=stiff)
+            intact = np.sqrt(synchronous_eigenvalues(mi.K, mi.M, mi.P, ("forward",)).omega_sq["forward"])
+        speeds = [self.omega] + list(self.grid)
+        if self.response == "banded":
+            qs = fe_response.banded_responses(rotor, mats, speeds)
+        else:
+            qs = [fe_response.solve_response(rotor, mats, w) for w in speeds]
+        wind = [(w, qw.real, qw.imag) for w, qw in zip(self.grid, qs[1:])]
+        return {"rotor": rotor, "params": params, "mats": mats, "forward": np.sqrt(spectra.omega_sq["forward"]),
+                "backward": np.sqrt(spectra.omega_sq["backward"]), "intact": intact, "q": qs[0], "windmill": wind}
+
+    def __call__(self, values) -> BatchResult:
+        """Every quantity and every evaluated row's exceedance for the samples ``values`` (S, d)."""
+        raw = self._solve(values)
+        S = np.asarray(values).shape[0]
+        rotor, mats, q = raw["rotor"], raw["mats"], raw["q"]
+        omega = self.omega
+        fwd, bwd = raw["forward"], raw["backward"]
+        n_track = min(self.tracked, fwd.shape[1])
+        intact = raw["intact"]
+        ctx = FEContext(rotor, mats, omega, q.real, q.imag, [fwd[:, j] / omega for j in range(n_track)],
+                        [intact[:, j] / omega for j in range(min(self.n_intact, intact.shape[1]))]
+                        if intact is not None else [], raw["params"], {}, raw["windmill"])
+
+        def full(x):
+            return np.array(np.broadcast_to(np.asarray(x, dtype=float), (S,)))
+
+        out = {"critical_speed_rad_s": full(fwd[:, 0])}
+        for j in range(1, self.n_forward):
+            out[f"critical_speeds.forward_{j + 1}.speed_rad_s"] = full(fwd[:, j])
+        for j in range(self.n_backward):
+            out[f"critical_speeds.backward_{j + 1}.speed_rad_s"] = full(bwd[:, j])
+        out["shaft_mass_kg"] = full(rotor.shaft_mass_kg())
+        out["fan_mass_kg"] = full(rotor.fan.mass_kg)
+        out["eccentricity_m"] = full(rotor.eccentricity_m)
+        out["unbalance_force_N"] = full(fe_response.unbalance_force_N(rotor, omega))
+        f = mats.fan_dof
+        out["response.orbit_m"] = full(np.abs(q[f]))
+        out["response.tilt_amplitude_rad"] = full(np.abs(q[f + 1]))
+        for name, b in ctx.bearings.items():
+            out[f"bearings.{name}.deflection_m"] = full(np.sqrt(b["deflection_sq"]))
+            out[f"bearings.{name}.force_N"] = full(np.sqrt(b["force_sq"]))
+        for name, m in ctx.mounts.items():
+            rot = full(np.sqrt(m["rotating_sq"]))
+            static = full(m["static"])
+            out[f"mounts.{name}.static_N"] = static
+            out[f"mounts.{name}.rotating_N"] = rot
+            out[f"mounts.{name}.peak_N"] = np.abs(static) + rot
+        rows = fe_response.stress_outputs(rotor, mats, omega, q.real, q.imag)
+        for i, s in enumerate(rotor.segments):
+            sel = [r for r in rows if r[0] == i]
+            out[f"stress.{s.name}.max_bending_moment_Nm"] = np.sqrt(np.max([full(r[3]) for r in sel], axis=0))
+            out[f"stress.{s.name}.max_shear_N"] = np.sqrt(np.max([full(r[4]) for r in sel], axis=0))
+            out[f"stress.{s.name}.max_von_mises_Pa"] = np.sqrt(np.max([full(r[5]) for r in sel], axis=0))
+        if ctx.windmill_outputs:
+            wo = ctx.windmill_outputs
+            out["windmill.fan_orbit_m.value"] = np.max([full(np.hypot(*o["fan"])) for o in wo], axis=0)
+            out["windmill.fan_tilt_rad.value"] = np.max([full(np.hypot(*o["tilt"])) for o in wo], axis=0)
+            for name in rotor.bearing_names:
+                out[f"windmill.bearing_{name}_N.value"] = np.max(
+                    [full(np.sqrt(o["bearings"][name]["force_sq"])) for o in wo], axis=0)
+                out[f"windmill.bearing_{name}_deflection_m.value"] = np.max(
+                    [full(np.sqrt(o["bearings"][name]["deflection_sq"])) for o in wo], axis=0)
+            for name in ("front", "rear"):
+                out[f"windmill.mount_{name}_N.value"] = np.max(
+                    [np.abs(full(o["mounts"][name]["static"])) + full(np.sqrt(o["mounts"][name]["rotating_sq"]))
+                     for o in wo], axis=0)
+        exceeded = {}
+        for row in self.evaluated_rows():
+            res = [full(r) for r in row.residuals(ctx)]
+            exceeded[row.name] = np.max(res, axis=0) > 0.0 if res else np.zeros(S, dtype=bool)
+        return BatchResult(out, exceeded)
+
+
+def skipped(row) -> str | None:
+    """Why the batched evaluation does not carry ``row`` (a key of NOT_EVALUATED), or None."""
+    if row.needs_damped_mode:
+        return "damped_mode"
+    if row.load_case == "transient":
+        return "transient"
+    return None
+
+
+def design_branch(constraints, params, forward, intact, architecture) -> Branch:
+    """The branch a design sits on: per band edge, how many forward criticals lie below it
+    (a critical inside a band counts on the side of the band's centre it is on)."""
+    sides = constraints.windmill_sides()
+    omega = float(architecture.rotor.operating_speed_rad_s)
+    windmill = None
+    if sides:
+        mid = 0.5 * (params["windmill_low_rad_s"] + params["windmill_high_rad_s"]) / omega
+        windmill = 1 if sides == ("below",) else 0 if sides == ("above",) else int(forward[0] < mid)
+    bands = tuple(int(np.sum(forward < 0.5 * (lo + hi))) for lo, hi in exclusion_bands(constraints))
+    it = None
+    crit = constraints.critical_speed
+    if intact is not None and "intact_margin" in crit and architecture.idle_speed_rad_s and "intact_low" in params:
+        it = int(np.sum(intact < 0.5 * (params["intact_low"] + params["intact_high"])))
+    return Branch(windmill, bands, it)
+
+
+def evaluate_chunk(evaluator: BatchEvaluator, values) -> BatchResult:
+    """A module-level function for the executors (pickled by reference)."""
+    return evaluator(values)

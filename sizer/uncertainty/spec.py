@@ -1,0 +1,453 @@
+"""Uncertainty files (``uncertainty/*.toml``): which inputs are uncertain, how, and how correlated.
+
+::
+
+    name = "nsa"                              # optional (default: the file name)
+    description = "..."                       # optional
+
+    [inputs."fan.hub_mass_kg"]                # any numeric layout or constraint key, dotted as in --set
+    distribution = "normal"                   # normal | lognormal | uniform | triangular
+    relative = true                           # parameters are factors on the nominal value (default false: SI)
+    mean = 1.0
+    std = 0.05
+    truncate = [0.85, 1.15]                   # optional; inf / -inf for one side
+
+    [correlation]                             # optional
+    method = "gaussian-copula"                # or "iman-conover" (rank reordering of the marginal samples)
+    measure = "rank"                          # the matrix holds rank (Spearman) correlations, or "normal-scores"
+    keys = ["bearings.front_stiffness_N_per_m", "bearings.rear_stiffness_N_per_m"]
+    matrix = [[1.0, 0.5], [0.5, 1.0]]         # symmetric, unit diagonal, positive definite
+
+Every mistake is an :class:`~sizer.errors.InputError` (exit 2) naming the file, the key, the
+value and what is allowed. :func:`bind` then checks the keys against a layout and a constraint
+set: the key must exist there, be a real number, and every sample the distribution can give
+must be a value the key allows (a normal stiffness needs a truncation above 0, or lognormal).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .._schema import Field, PatternTable, Table, TableList, load_toml
+from ..errors import InputError
+from .distributions import KINDS, Distribution
+
+TOP_KEYS = ("name", "description", "inputs", "correlation")
+INPUT_KEYS = ("distribution", "relative", "truncate", "mean", "std", "low", "high", "mode")
+CORRELATION_KEYS = ("method", "measure", "keys", "matrix")
+METHODS = ("gaussian-copula", "iman-conover")
+MEASURES = ("rank", "normal-scores")
+
+#: layout keys that cannot be uncertain, and why
+FIXED_LAYOUT_KEYS = {
+    "rotor.operating_speed_rad_s": "the FBO speed is redline N1, a defined value (every sample runs at it)",
+    "rotor.idle_speed_rad_s": "ground idle is a defined operating point, not an uncertain input",
+    "rotor.windmill_speed_rad_s": "the run-down end belongs to the transient simulation, which sizer "
+                                  "uncertainty does not run",
+}
+
+#: constraint keys that may be uncertain -> the solve-time parameter they set
+_CONSTRAINT_PARAMS = (
+    (re.compile(r"^limits\.windmill\.(\w+)$"), "windmill.{0}"),
+    (re.compile(r"^limits\.(\w+)$"), "{0}"),
+    (re.compile(r"^strength\.(\w+)$"), "{0}"),
+    (re.compile(r"^critical_speed\.(max_fraction_of_redline|windmill_separation|min_damping_ratio)$"), "{0}"),
+    (re.compile(r"^transient\.limits\.(\w+)$"), "transient.{0}"),
+)
+
+
+@dataclass(frozen=True)
+class UncertainInput:
+    key: str
+    distribution: Distribution
+    relative: bool = False
+
+    def describe(self) -> str:
+        return self.distribution.describe() + (" x nominal" if self.relative else "")
+
+
+@dataclass(frozen=True)
+class Correlation:
+    method: str
+    measure: str
+    keys: tuple
+    matrix: np.ndarray = field(repr=False)
+
+
+@dataclass(frozen=True)
+class UncertaintySpec:
+    name: str
+    source: str
+    sha256: str
+    description: str
+    inputs: tuple
+    correlation: Correlation | None = None
+
+    @property
+    def keys(self) -> list:
+        return [i.key for i in self.inputs]
+
+    def to_dict(self) -> dict:
+        out = {"name": self.name, "file": self.source, "sha256": self.sha256,
+               "inputs": [{"key": i.key, "distribution": i.distribution.kind, "relative": i.relative,
+                           "parameters": dict(zip(KINDS[i.distribution.kind], i.distribution.params)),
+                           "truncate": list(i.distribution.truncate) if i.distribution.truncate else None}
+                          for i in self.inputs]}
+        if self.correlation is not None:
+            c = self.correlation
+            out["correlation"] = {"method": c.method, "measure": c.measure, "keys": list(c.keys),
+                                  "matrix": c.matrix.tolist()}
+        return out
+
+
+def _number(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def _allowed_params(kind):
+    return ", ".join(KINDS[kind])
+
+
+def _parse_input(source, key, table) -> UncertainInput:
+    where = f"inputs.{_quote(key)}"
+    if not isinstance(table, dict):
+        raise InputError(source, where, table, "a table with distribution = ... and its parameters")
+    for k in table:
+        if k not in INPUT_KEYS:
+            raise InputError(source, f"{where}.{k}", allowed="unknown key; allowed here: " + ", ".join(INPUT_KEYS),
+                             has_value=False)
+    kind = table.get("distribution")
+    if kind is None:
+        raise InputError(source, f"{where}.distribution", allowed="missing; required: one of "
+                         + ", ".join(f'"{k}"' for k in KINDS), has_value=False)
+    if kind not in KINDS:
+        raise InputError(source, f"{where}.distribution", kind, "one of " + ", ".join(f'"{k}"' for k in KINDS))
+    names = KINDS[kind]
+    for k in ("mean", "std", "low", "high", "mode"):
+        if k in table and k not in names:
+            raise InputError(source, f"{where}.{k}", table[k], f"not a parameter of {kind}; {kind} takes "
+                             f"{_allowed_params(kind)}")
+    values = []
+    for n in names:
+        if n not in table:
+            raise InputError(source, f"{where}.{n}", allowed=f"missing; {kind} needs {_allowed_params(kind)}",
+                             has_value=False)
+        v = table[n]
+        if not _number(v) or not math.isfinite(v):
+            raise InputError(source, f"{where}.{n}", v, "a finite number")
+        values.append(float(v))
+    if kind in ("normal", "lognormal") and values[1] < 0:
+        raise InputError(source, f"{where}.std", values[1], "a number >= 0 (0: no spread)")
+    if kind == "lognormal" and values[0] <= 0:
+        raise InputError(source, f"{where}.mean", values[0], "a number > 0 (a lognormal variable is positive)")
+    if kind == "uniform" and not values[0] <= values[1]:
+        raise InputError(source, f"{where}.low", values[0], f"at most {where}.high = {values[1]:g}")
+    if kind == "triangular" and not values[0] <= values[1] <= values[2]:
+        raise InputError(source, f"{where}.mode", values[1], f"low <= mode <= high (low = {values[0]:g}, "
+                         f"high = {values[2]:g})")
+    relative = table.get("relative", False)
+    if not isinstance(relative, bool):
+        raise InputError(source, f"{where}.relative", relative, "true (parameters are factors on the nominal "
+                         "value) or false (SI values)")
+    truncate = table.get("truncate")
+    if truncate is not None:
+        if (not isinstance(truncate, list) or len(truncate) != 2 or not all(_number(v) for v in truncate)
+                or any(math.isnan(v) for v in truncate) or not truncate[0] < truncate[1]):
+            raise InputError(source, f"{where}.truncate", truncate, "a list [low, high] with low < high "
+                             "(inf or -inf for an open side)")
+        truncate = (float(truncate[0]), float(truncate[1]))
+    dist = Distribution(kind, tuple(values), truncate)
+    if truncate is not None and not dist.degenerate:
+        lo, hi = dist.mass_bounds()
+        if not hi - lo > 1e-12:
+            raise InputError(source, f"{where}.truncate", list(truncate), f"keeps no probability of "
+                             f"{dist.describe()}; the interval must overlap the distribution")
+    if dist.degenerate and truncate is not None and not truncate[0] <= dist.centre <= truncate[1]:
+        raise InputError(source, f"{where}.truncate", list(truncate), f"must contain the constant value "
+                         f"{dist.centre:g}")
+    return UncertainInput(key, dist, relative)
+
+
+def _quote(key: str) -> str:
+    return f'"{key}"' if "." in key or "[" in key else key
+
+
+def _parse_correlation(source, table, keys) -> Correlation:
+    if not isinstance(table, dict):
+        raise InputError(source, "correlation", table, "a table: method, measure, keys, matrix")
+    for k in table:
+        if k not in CORRELATION_KEYS:
+            raise InputError(source, f"correlation.{k}", allowed="unknown key; allowed here: "
+                             + ", ".join(CORRELATION_KEYS), has_value=False)
+    method = table.get("method", "gaussian-copula")
+    if method not in METHODS:
+        raise InputError(source, "correlation.method", method, "one of " + ", ".join(f'"{m}"' for m in METHODS))
+    measure = table.get("measure", "rank")
+    if measure not in MEASURES:
+        raise InputError(source, "correlation.measure", measure, "one of " + ", ".join(f'"{m}"' for m in MEASURES))
+    if method == "iman-conover" and measure != "rank":
+        raise InputError(source, "correlation.measure", measure, 'Iman-Conover imposes rank correlations: "rank"')
+    ck = table.get("keys")
+    if not isinstance(ck, list) or len(ck) < 2 or not all(isinstance(k, str) for k in ck):
+        raise InputError(source, "correlation.keys", ck, "a list of at least two keys of [inputs]")
+    for k in ck:
+        if k not in keys:
+            raise InputError(source, "correlation.keys", k, "a key of [inputs]: " + ", ".join(keys))
+    if len(set(ck)) != len(ck):
+        raise InputError(source, "correlation.keys", ck, "each key once")
+    m = table.get("matrix")
+    n = len(ck)
+    if (not isinstance(m, list) or len(m) != n
+            or not all(isinstance(r, list) and len(r) == n and all(_number(v) for v in r) for r in m)):
+        raise InputError(source, "correlation.matrix", m, f"a {n} x {n} list of lists of numbers (one row per key)")
+    a = np.array(m, dtype=float)
+    if not np.all(np.isfinite(a)) or np.any(np.abs(a) > 1.0):
+        raise InputError(source, "correlation.matrix", m, "entries between -1 and 1")
+    if not np.allclose(np.diag(a), 1.0, atol=1e-12, rtol=0):
+        raise InputError(source, "correlation.matrix", m, "ones on the diagonal")
+    if not np.allclose(a, a.T, atol=1e-12, rtol=0):
+        raise InputError(source, "correlation.matrix", m, "symmetric (matrix[i][j] = matrix[j][i])")
+    target = normal_correlation(a, measure) if method == "gaussian-copula" else a
+    try:
+        np.linalg.cholesky(target)
+    except np.linalg.LinAlgError:
+        what = " (after the rank-to-normal conversion 2 sin(pi r / 6))" if target is not a else ""
+        raise InputError(source, "correlation.matrix", m, f"positive definite{what}: these correlations "
+                         "contradict each other") from None
+    return Correlation(method, measure, tuple(ck), a)
+
+
+def normal_correlation(matrix: np.ndarray, measure: str) -> np.ndarray:
+    """The normal-scores correlation of the Gaussian copula: rank r -> 2 sin(pi r / 6)
+    (Pearson's relation for the bivariate normal), exact on the diagonal."""
+    if measure == "normal-scores":
+        return np.array(matrix, dtype=float)
+    out = 2.0 * np.sin(np.pi * np.asarray(matrix, dtype=float) / 6.0)
+    np.fill_diagonal(out, 1.0)
+    return out
+
+
+def uncertainty_from_dict(data, source="<dict>", sha256="", default_name="uncertainty") -> UncertaintySpec:
+    if not isinstance(data, dict):
+        raise InputError(source, allowed="expected a TOML table at the top level")
+    for k in data:
+        if k not in TOP_KEYS:
+            raise InputError(source, k, allowed="unknown key; allowed here: " + ", ".join(TOP_KEYS), has_value=False)
+    for k in ("name", "description"):
+        if k in data and not isinstance(data[k], str):
+            raise InputError(source, k, data[k], "a string")
+    inputs = data.get("inputs")
+    if not isinstance(inputs, dict) or not inputs:
+        raise InputError(source, "inputs", allowed='missing; required: at least one [inputs."<key>"] table',
+                         has_value=False)
+    parsed = tuple(_parse_input(source, k, v) for k, v in inputs.items())
+    corr = None
+    if "correlation" in data:
+        corr = _parse_correlation(source, data["correlation"], [p.key for p in parsed])
+    return UncertaintySpec(data.get("name", default_name), str(source), sha256, data.get("description", ""),
+                           parsed, corr)
+
+
+def load_uncertainty(path) -> UncertaintySpec:
+    """Read and validate an uncertainty file (InputError naming file, key and value)."""
+    path = Path(path)
+    data = load_toml(path)
+    return uncertainty_from_dict(data, str(path), hashlib.sha256(path.read_bytes()).hexdigest(), path.stem)
+
+
+# ------------------------------------------------------------------------------ against a layout and a set
+_INDEX = re.compile(r"^([a-z_][a-z0-9_]*)\[(\d+)\]$")
+
+
+def split_key(key: str) -> list:
+    """``rotor.segment[1].length_m`` -> ["rotor", "segment", 1, "length_m"]."""
+    out = []
+    for part in key.split("."):
+        m = _INDEX.match(part)
+        if m:
+            out += [m.group(1), int(m.group(2))]
+        else:
+            out.append(part)
+    return out
+
+
+def tree_get(tree, parts):
+    node = tree
+    for p in parts:
+        if isinstance(p, int):
+            if not isinstance(node, list) or p >= len(node):
+                return None
+        elif not isinstance(node, dict) or p not in node:
+            return None
+        node = node[p]
+    return node
+
+
+def tree_set(tree, parts, value):
+    node = tree
+    for p in parts[:-1]:
+        node = node[p]
+    node[parts[-1]] = value
+
+
+def _schema_field(schema, parts):
+    node: Any = schema
+    for p in parts:
+        if isinstance(p, int):
+            if not isinstance(node, TableList):
+                return None
+            node = node.fields
+            continue
+        if isinstance(node, PatternTable):
+            if p in node.fields:
+                node = node.fields[p]
+                continue
+            node = next((spec for rx, spec, _ in node.patterns if rx.match(p)), None)
+            if node is None:
+                return None
+            continue
+        if isinstance(node, (Table, TableList)):
+            node = node.fields
+        if not isinstance(node, dict) or p not in node:
+            return None
+        node = node[p]
+    return node
+
+
+@dataclass(frozen=True)
+class BoundInput:
+    """An uncertain input checked against a layout and a constraint set.
+
+    target : "layout" (a key of the layout tree) or "constraints" (a solve-time limit)
+    nominal : its value in the layout / the set [SI]
+    parts : the key split into tree indices (layout) ; param : the solve-time parameter (constraints)
+    """
+
+    input: UncertainInput
+    target: str
+    nominal: float
+    unit: str
+    parts: tuple = ()
+    param: str = ""
+
+    @property
+    def key(self) -> str:
+        return self.input.key
+
+    def values(self, u) -> np.ndarray:
+        """Samples of the input [SI] from uniform variates u."""
+        x = self.input.distribution.ppf(u)
+        return self.nominal * x if self.input.relative else x
+
+
+@dataclass(frozen=True)
+class BoundSpec:
+    spec: UncertaintySpec
+    inputs: tuple
+
+    @property
+    def keys(self) -> list:
+        return [b.key for b in self.inputs]
+
+    @property
+    def correlation(self):
+        return self.spec.correlation
+
+
+def _check_support(source, b: BoundInput, spec_field: Field):
+    inp = b.input
+    lo, hi = inp.distribution.support()
+    if inp.relative:
+        lo, hi = sorted((lo * b.nominal, hi * b.nominal))
+    where = f"inputs.{_quote(inp.key)}"
+    what = spec_field.allowed()
+    problem = None
+    if spec_field.positive and not lo > 0:
+        problem = "> 0"
+    elif spec_field.nonnegative and not lo >= 0:
+        problem = ">= 0"
+    elif spec_field.minimum is not None and not lo >= spec_field.minimum:
+        problem = f">= {spec_field.minimum:g}"
+    elif spec_field.maximum is not None and not (hi < spec_field.maximum if spec_field.exclusive_maximum
+                                                 else hi <= spec_field.maximum):
+        problem = f"{'<' if spec_field.exclusive_maximum else '<='} {spec_field.maximum:g}"
+    if problem:
+        hint = ("; truncate it (truncate = [low, high]) or use lognormal" if math.isinf(lo) or math.isinf(hi)
+                else "; narrow the distribution or its truncation")
+        raise InputError(source, where, inp.describe(), f"samples can reach [{lo:.6g}, {hi:.6g}] but {inp.key} "
+                         f"must be {problem} ({what}){hint}")
+
+
+def bind(spec: UncertaintySpec, architecture, constraints, layout=None) -> BoundSpec:
+    """Check every uncertain key against the layout and the constraint set (InputError, exit 2).
+
+    architecture : the layout with the evaluated design written in (its values are the nominal
+        ones); layout : the layout as its file gives it, when a design differs from it: a key the
+        design changed must then have a relative spread (an absolute one would ignore the design)
+    """
+    from ..architecture import _top_schema
+    from ..constraints import SCHEMA as CONSTRAINT_SCHEMA
+
+    layout_schema = _top_schema(architecture.fan_method, architecture.form)
+    out = []
+    src = spec.source
+    for inp in spec.inputs:
+        key = inp.key
+        where = f"inputs.{_quote(key)}"
+        parts = split_key(key)
+        root = parts[0]
+        if root in CONSTRAINT_SCHEMA:
+            param = None
+            for rx, fmt in _CONSTRAINT_PARAMS:
+                m = rx.match(key)
+                if m:
+                    param = fmt.format(m.group(1))
+                    break
+            spec_field = _schema_field(CONSTRAINT_SCHEMA, parts)
+            if param is None or not isinstance(spec_field, Field) or spec_field.kind != "float":
+                raise InputError(src, where, allowed="not a numeric limit that can be uncertain; uncertain "
+                                 "constraint keys are limits.*, limits.windmill.*, strength.*, transient.limits.*, "
+                                 "critical_speed.max_fraction_of_redline, critical_speed.windmill_separation and "
+                                 "critical_speed.min_damping_ratio", has_value=False)
+            nominal = tree_get(constraints.data, parts)
+            if nominal is None:
+                raise InputError(src, where, allowed=f"the constraint set '{constraints.name}' has no {key} "
+                                 f"({constraints.source}): only a limit the set checks can be uncertain",
+                                 has_value=False)
+            b = BoundInput(inp, "constraints", float(nominal), spec_field.unit, tuple(parts), param)
+        else:
+            if key in FIXED_LAYOUT_KEYS:
+                raise InputError(src, where, allowed=f"cannot be uncertain: {FIXED_LAYOUT_KEYS[key]}",
+                                 has_value=False)
+            spec_field = _schema_field(layout_schema, parts)
+            nominal = tree_get(architecture.data, parts)
+            if spec_field is None or nominal is None:
+                raise InputError(src, where, allowed=f"not a key of the layout {architecture.name} "
+                                 f"({architecture.source}) nor of a constraint file; give a numeric key as "
+                                 "for --set, e.g. fan.hub_mass_kg, bearings.front_stiffness_N_per_m, "
+                                 "shaft.a.youngs_modulus_Pa, rotor.segment[0].length_m, limits.bearing_front_N",
+                                 has_value=False)
+            if not isinstance(spec_field, Field) or spec_field.kind != "float" or not _number(nominal):
+                kind = getattr(spec_field, "kind", "a table")
+                raise InputError(src, where, allowed=f"is {'a whole number' if kind == 'int' else kind}; only "
+                                 "real-valued keys can be uncertain", has_value=False)
+            b = BoundInput(inp, "layout", float(nominal), spec_field.unit, tuple(parts))
+            if layout is not None and not inp.relative:
+                original = tree_get(layout.data, parts)
+                if original is not None and float(original) != float(nominal):
+                    raise InputError(src, where, inp.describe(), f"the design sets {key} to {float(nominal):.6g} "
+                                     f"(the layout: {float(original):.6g}); a key the design changes needs a spread "
+                                     "relative to the design (relative = true)")
+        _check_support(src, b, spec_field)
+        out.append(b)
+    keys = [b.key for b in out]
+    if len(set(keys)) != len(keys):
+        raise InputError(src, "inputs", allowed="each key once", has_value=False)
+    return BoundSpec(spec, tuple(out))
