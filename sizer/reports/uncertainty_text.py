@@ -98,7 +98,7 @@ def robust_report(robust) -> str:
     r = robust
     lines = ["", f"Robust sizing: P{r.percentile:g} of every evaluated constrained quantity within its limit "
              f"(linearised mean + k sigma, k = {r.k:.4f}); {len(r.history)} pass(es), backoffs "
-             + ("converged" if r.converged else "NOT converged") + f" (last change {100 * r.last_change:.3g} % of a limit)"]
+             + ("converged" if r.converged else "NOT converged") + f" (last change {r.last_change:.3g} sigma)"]
     lines.append(f"  {'constraint':<42} {'sigma':>12} {'backoff':>12} {'limit':>12}  unit")
     for name, b in r.backoffs.items():
         sig = r.sigma.get(name, 0.0)

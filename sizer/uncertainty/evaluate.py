@@ -99,12 +99,15 @@ class BatchResult:
 
     quantities: dict        # name -> (S,) float
     exceeded: dict          # row name -> (S,) bool
+    margins: dict = None    # row name -> (S,) margin [row units]: value - limit (upper), limit - value (lower)
 
     @staticmethod
     def concatenate(parts: list) -> "BatchResult":
         q = {k: np.concatenate([p.quantities[k] for p in parts]) for k in parts[0].quantities}
         e = {k: np.concatenate([p.exceeded[k] for p in parts]) for k in parts[0].exceeded}
-        return BatchResult(q, e)
+        m = ({k: np.concatenate([p.margins[k] for p in parts]) for k in parts[0].margins}
+             if parts[0].margins is not None else None)
+        return BatchResult(q, e, m)
 
 
 class BatchEvaluator:
@@ -225,8 +228,9 @@ class BatchEvaluator:
         return {"rotor": rotor, "params": params, "mats": mats, "forward": np.sqrt(spectra.omega_sq["forward"]),
                 "backward": np.sqrt(spectra.omega_sq["backward"]), "intact": intact, "q": qs[0], "windmill": wind}
 
-    def __call__(self, values) -> BatchResult:
-        """Every quantity and every evaluated row's exceedance for the samples ``values`` (S, d)."""
+    def __call__(self, values, margins: bool = False) -> BatchResult:
+        """Every quantity and every evaluated row's exceedance for the samples ``values`` (S, d);
+        with ``margins`` also each row's margin in row units (:func:`row_margins`)."""
         raw = self._solve(values)
         S = np.asarray(values).shape[0]
         rotor, mats, q = raw["rotor"], raw["mats"], raw["q"]
@@ -285,7 +289,57 @@ class BatchEvaluator:
         for row in self.evaluated_rows():
             res = [full(r) for r in row.residuals(ctx)]
             exceeded[row.name] = np.max(res, axis=0) > 0.0 if res else np.zeros(S, dtype=bool)
-        return BatchResult(out, exceeded)
+        marg = {row.name: row_margins(row, ctx, S) for row in self.evaluated_rows()} if margins else None
+        return BatchResult(out, exceeded, marg)
+
+
+#: bisection steps of :func:`row_margins` (the bracket shrinks by 2^-52: to rounding)
+MARGIN_STEPS = 52
+
+
+def row_margins(row, ctx, S: int) -> np.ndarray:
+    """Each sample's margin of ``row`` in row units, m = value - limit (upper limits) or
+    limit - value (lower limits), from the row's own residuals: the limit is moved by c
+    (U + c, or L - c) and the c at which the row turns from exceeded to met is found by
+    bisection, for every sample at once. Bracket: c > -U for an upper limit U > 0 and c < L for
+    a lower limit L > 0 (the rows divide by their limit); a margin beyond the bracket is
+    clipped to its end."""
+    base = ctx.params
+    limit = np.array(np.broadcast_to(np.asarray(base[row.param], dtype=float), (S,)))
+    upper = row.kind == "upper"
+
+    def exceeded(c):
+        p = dict(base)
+        p[row.param] = limit + c if upper else limit - c
+        ctx.params = p
+        try:
+            res = [np.broadcast_to(np.asarray(r, dtype=float), (S,)) for r in row.residuals(ctx)]
+        finally:
+            ctx.params = base
+        return np.max(res, axis=0) > 0.0 if res else np.zeros(S, dtype=bool)
+
+    span = max(float(np.max(np.abs(limit))), 1e-12)
+    tiny = 1e-12
+    if upper:
+        lo = np.where(limit > 0, -limit * (1 - tiny), -span)
+        hi = np.full(S, span)
+        for _ in range(60):                     # grow the top until no sample exceeds it
+            if not exceeded(hi).any():
+                break
+            hi = hi * 2.0
+    else:
+        hi = np.where(limit > 0, limit * (1 - tiny), span)
+        lo = np.full(S, -span)
+        for _ in range(60):                     # grow the bottom until every sample exceeds it
+            if exceeded(lo).all():
+                break
+            lo = lo * 2.0
+    for _ in range(MARGIN_STEPS):
+        mid = 0.5 * (lo + hi)
+        e = exceeded(mid)
+        lo = np.where(e, mid, lo)
+        hi = np.where(e, hi, mid)
+    return 0.5 * (lo + hi)
 
 
 def skipped(row) -> str | None:
@@ -317,3 +371,8 @@ def design_branch(constraints, params, forward, intact, architecture) -> Branch:
 def evaluate_chunk(evaluator: BatchEvaluator, values) -> BatchResult:
     """A module-level function for the executors (pickled by reference)."""
     return evaluator(values)
+
+
+def evaluate_chunk_margins(evaluator: BatchEvaluator, values) -> BatchResult:
+    """As :func:`evaluate_chunk`, with every row's margin per sample."""
+    return evaluator(values, margins=True)

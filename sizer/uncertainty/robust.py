@@ -45,8 +45,13 @@ from .evaluate import design_architecture
 from .spec import BoundSpec, normal_correlation, tree_set
 
 DEFAULT_CHECK_SAMPLES = 4000
+#: the calibration draws this many times the check's samples: its quantile error then matters
+#: half as much as the check's own sampling error
+CALIBRATION_FACTOR = 4
 MAX_PASSES = 8
-TOLERANCE = 2e-3
+#: the backoffs have settled when none moves by more than this many standard deviations of its margin
+#: (0.01 sigma moves a 5 % exceedance by phi(1.645) x 0.01 = 0.1 percentage points)
+TOLERANCE = 0.01
 
 
 def parse_percentile(text) -> float:
@@ -81,6 +86,8 @@ class RobustResult:
     summary: str = ""
     skipped: list = field(default_factory=list)
     wall_time_s: float = 0.0
+    linear_backoffs: dict = field(default_factory=dict)
+    sampled_exceedance: dict = field(default_factory=dict)
 
     @property
     def target(self) -> float:
@@ -89,10 +96,14 @@ class RobustResult:
     def to_dict(self) -> dict:
         return {
             "percentile": self.percentile, "k": self.k, "target_exceedance": self.target,
-            "method": "linearised mean + k sigma backoff per row, sensitivities by central differences over +-1 "
-                      "sigma of each input at each optimum, iterated until the backoffs settle",
-            "passes": len(self.history), "converged": self.converged, "last_change": self.last_change,
-            "rows": {name: {"backoff": self.backoffs[name], "sigma": self.sigma.get(name, 0.0),
+            "method": "per-row backoffs: linearised mean + k sigma (central differences over +-1 sigma of each "
+                      "input at each optimum) iterated until they settle, then sampled quantiles of each row's "
+                      "margin at the optimum (fixed draws, one standard error on the safe side) iterated until "
+                      "they settle; an independent Monte-Carlo run checks the answer",
+            "passes": len(self.history), "converged": self.converged, "last_change_sigma": self.last_change,
+            "calibration_exceedance": self.sampled_exceedance,
+            "rows": {name: {"backoff": self.backoffs[name], "linearised_backoff": self.linear_backoffs.get(name),
+                            "sigma": self.sigma.get(name, 0.0),
                             "mean_shift": self.shift.get(name, 0.0), "limit": self.limits.get(name),
                             "unit": self.units.get(name)} for name in self.backoffs},
             "not_backed_off": self.skipped,
@@ -191,10 +202,56 @@ def design_tree_copy(arch):
     return tree
 
 
+def _calibrated_backoffs(architecture, constraints, spec, design, percentile, samples, seed, executor):
+    """Backoffs from sampled quantiles at ``design``: b = Q_(1 - a')(m) - m(theta0) per row the
+    batched evaluation carries, a' = :func:`calibration_level` (the target a = 1 - p/100 less the
+    estimate's sampling error). Returns ({row: b}, {row: sampled exceedance}, {row: std of m})."""
+    from .evaluate import BatchEvaluator, BatchResult, evaluate_chunk_margins
+    from .sampling import monte_carlo
+    from .spec import bind
+    from ..studies.distributed import SerialExecutor, chunks
+    from .evaluate import DEFAULT_CHUNK
+
+    arch_d = design_architecture(architecture, design)
+    bound = bind(spec, arch_d, constraints, layout=architecture)
+    ev = BatchEvaluator(arch_d, constraints, bound)
+    draw = monte_carlo(bound, samples, seed)
+    ex = executor or SerialExecutor()
+    parts = ex.map(evaluate_chunk_margins, [draw.values[sl] for sl in chunks(draw.count, DEFAULT_CHUNK)], shared=ev)
+    res = BatchResult.concatenate(parts)
+    nominal = ev(np.array([[b.nominal for b in bound.inputs]], dtype=float), margins=True)
+    a = 1.0 - percentile / 100.0
+    a_cal = calibration_level(a, samples)
+    out, prob, spread = {}, {}, {}
+    for name, m in res.margins.items():
+        q = float(np.quantile(m, 1.0 - a_cal))
+        out[name] = max(0.0, q - float(nominal.margins[name][0]))
+        prob[name] = float(np.mean(m > 0.0))
+        spread[name] = float(np.std(m))
+    return out, prob, spread
+
+
+#: one-sided 95 % normal quantile: the calibration aims below the target by this many standard errors
+CALIBRATION_Z = 1.6449
+
+
+def calibration_level(a: float, n: int) -> float:
+    """The exceedance the sampled backoff aims at: a - z sqrt(a (1 - a) / n), so that the target a
+    is the upper one-sided 95 % confidence bound of the calibration sample's estimate."""
+    return max(a - CALIBRATION_Z * math.sqrt(a * (1.0 - a) / n), 0.5 / n)
+
+
 def robust_size(architecture, constraints, spec, percentile: float, starts: int = 4,
                 check_samples: int = DEFAULT_CHECK_SAMPLES, seed: int = 0, executor=None, progress=None,
-                max_passes: int = MAX_PASSES, tolerance: float = TOLERANCE, log=None) -> RobustResult:
-    """Size ``architecture`` so that the ``percentile`` of each constrained quantity meets its limit."""
+                max_passes: int = MAX_PASSES, tolerance: float = TOLERANCE, log=None, calibrate: bool = True,
+                calibration_samples: int | None = None) -> RobustResult:
+    """Size ``architecture`` so that the ``percentile`` of each constrained quantity meets its limit.
+
+    The linearised backoffs are iterated to convergence first; with ``calibrate`` they are then
+    replaced, for every row the batched evaluation carries, by sampled quantiles of the row's
+    margin at the current optimum (``calibration_samples`` draws, default 4 x ``check_samples``,
+    seed + 1, the same draws each pass) and the sizing repeated until those settle too. The
+    independent check draws ``check_samples`` with ``seed``."""
     from ..sizing import ProblemCache, size
     from .study import prepare, run_uncertainty
 
@@ -203,15 +260,39 @@ def robust_size(architecture, constraints, spec, percentile: float, starts: int 
     k = float(special.ndtri(percentile / 100.0))
     cache = ProblemCache()
     result = size(architecture, constraints, starts=starts, cache=cache, transient=False)
-    history = [{"pass": 0, "status": result.status, "objective": result.objective_value, "max_backoff_change": None}]
+    history = [{"pass": 0, "kind": "deterministic", "status": result.status, "objective": result.objective_value,
+                "max_backoff_change": None}]
     backoffs, sigma, shift, limits, units = {}, {}, {}, {}, {}
     out = RobustResult(percentile, k, result, backoffs, sigma, shift, limits, units, history)
     if not result.optimal:
         out.summary = f"the deterministic sizing is {result.status}: no robust sizing from it"
         out.wall_time_s = time.perf_counter() - t0
         return out
+    nominal_params = solve_parameters(architecture, constraints, None)
+
+    def resize(kind, change):
+        nonlocal result
+        nxt = size(architecture, constraints, starts=starts, cache=cache, warm_start=result, transient=False,
+                   backoffs=dict(backoffs))
+        if not nxt.optimal:
+            # a warm start from the previous answer may fail where the multistart finds the branch
+            nxt = size(architecture, constraints, starts=max(starts, 4), cache=cache, transient=False,
+                       backoffs=dict(backoffs))
+        history.append({"pass": len(history), "kind": kind, "status": nxt.status, "objective": nxt.objective_value,
+                        "max_backoff_change": change, "backoffs": dict(backoffs)})
+        result = nxt
+        out.sizing = result
+        return result.optimal
+
+    def relative_change(new, spread):
+        """Largest change of a backoff in standard deviations of its margin (1e-9 of the limit when
+        the margin has no spread)."""
+        return max((abs(new[n] - backoffs.get(n, 0.0)) / max(spread.get(n, 0.0), 1e-9 * abs(limits[n]), 1e-300)
+                    for n in new), default=0.0)
+
     change = math.inf
-    for p in range(1, max_passes + 1):
+    ok = True
+    for p in range(1, max_passes + 1):                  # 1. linearised mean + k sigma
         sens = RowSensitivity(architecture, constraints, spec, result.nlp)
         bound, m0, J, dmu, cov = sens.at(result.design)
         var = np.einsum("ij,jk,ik->i", J, cov, J)
@@ -221,28 +302,35 @@ def robust_size(architecture, constraints, spec, percentile: float, starts: int 
             sh = float(J[i] @ dmu)
             new[row.name] = max(0.0, sh + k * s_i)
             sigma[row.name], shift[row.name] = s_i, sh
-            limits[row.name] = float(solve_parameters(architecture, constraints, None)[row.param])
+            limits[row.name] = float(nominal_params[row.param])
             units[row.name] = row.unit
-        change = max((abs(new[n] - backoffs.get(n, 0.0)) / max(abs(limits[n]), 1e-12) for n in new), default=0.0)
-        backoffs.clear()
-        backoffs.update(new)
         out.skipped = sens.skipped
+        change = relative_change(new, sigma)
+        backoffs.update(new)
         if log:
-            log(f"robust pass {p}: largest backoff change {100 * change:.3g} % of its limit")
+            log(f"robust pass {p} (linearised): largest backoff change {change:.3g} sigma")
         if change <= tolerance and p > 1:
             break
-        nxt = size(architecture, constraints, starts=starts, cache=cache, warm_start=result, transient=False,
-                   backoffs=backoffs)
-        if not nxt.optimal and result.optimal:
-            # a warm start from the previous answer may fail where the multistart finds the branch
-            nxt = size(architecture, constraints, starts=max(starts, 4), cache=cache, transient=False,
-                       backoffs=backoffs)
-        history.append({"pass": p, "status": nxt.status, "objective": nxt.objective_value,
-                        "max_backoff_change": change})
-        result = nxt
-        out.sizing = result
-        if not result.optimal:
+        ok = resize("linearised", change)
+        if not ok:
             break
+    out.linear_backoffs = dict(backoffs)
+    if ok and calibrate:                                # 2. sampled quantiles at the optimum
+        n_cal = calibration_samples or CALIBRATION_FACTOR * check_samples
+        for p in range(1, max_passes + 1):
+            new, prob, spread = _calibrated_backoffs(architecture, constraints, spec, result.design, percentile,
+                                                     n_cal, seed + 1, executor)
+            change = relative_change(new, spread)
+            backoffs.update(new)
+            out.sampled_exceedance = prob
+            if log:
+                log(f"robust pass {p} (sampled, {n_cal} draws): largest backoff change {change:.3g} sigma; "
+                    f"largest sampled exceedance {max(prob.values(), default=0.0):.4f}")
+            if change <= tolerance:
+                break
+            ok = resize("sampled", change)
+            if not ok:
+                break
     out.last_change = change
     out.converged = result.optimal and change <= tolerance
     if result.optimal:
