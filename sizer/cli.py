@@ -203,8 +203,11 @@ def _cmd_trade(args) -> int:
         default_layouts, default_sets = default_inputs()
     layouts = [load_architecture(p) for p in (args.architectures or default_layouts)]
     sets = [load_constraints(p) for p in (args.constraints or default_sets)]
-    study = trade_study(layouts, sets, starts=args.starts, progress=Progress("trade study"), model=args.model,
-                        compare_reduced=not args.no_reduced)
+    from .studies.distributed import cluster_or_none
+
+    with cluster_or_none(args.scheduler) as executor:
+        study = trade_study(layouts, sets, starts=args.starts, progress=Progress("trade study"), model=args.model,
+                            compare_reduced=not args.no_reduced, executor=executor)
     from .reports.excel import write_trade_workbook
 
     write_trade_workbook(study, out, embed_plots=args.embed_plots)
@@ -237,7 +240,11 @@ def _cmd_whatif(args) -> int:
     axes = [parse_vary(v, arch) for v in args.vary]
     if args.model == "reduced":
         _require_reduced(arch)
-    study = whatif_study(arch, cons, axes, workers=args.workers, progress=Progress("what-if"), model=args.model)
+    from .studies.distributed import cluster_or_none
+
+    with cluster_or_none(args.scheduler) as executor:
+        study = whatif_study(arch, cons, axes, workers=args.workers, progress=Progress("what-if"), model=args.model,
+                             executor=executor)
     if out is not None:
         from .reports.excel import write_whatif_workbook
 
@@ -381,6 +388,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="with --model fe, skip sizing each case on the reduced model for comparison")
     p.add_argument("--embed-plots", action="store_true", help="add a Plots sheet with the matplotlib figures")
     p.add_argument("--json", action="store_true", help='print {"cases": [one sizer size --json object per case]}')
+    p.add_argument("--scheduler", metavar="ADDRESS", help="run the cases on an existing Dask cluster, e.g. "
+                                                          "tcp://10.0.0.5:8786 (one task per constraint set)")
     p.set_defaults(func=_cmd_trade)
 
     p = sub.add_parser("whatif", help="sweep a constraint or layout key (or a grid of two) with warm starts")
@@ -395,6 +404,8 @@ def build_parser() -> argparse.ArgumentParser:
                         "reduced: the thesis's 4-DoF model")
     p.add_argument("--workers", type=int, default=1, metavar="N", help="processes to run the points in")
     p.add_argument("--json", action="store_true", help='print {"varied": [...], "points": [...]}')
+    p.add_argument("--scheduler", metavar="ADDRESS", help="run the blocks of points on an existing Dask cluster, "
+                                                          "e.g. tcp://10.0.0.5:8786 (a block per worker)")
     p.set_defaults(func=_cmd_whatif)
 
     p = sub.add_parser("transient", help="simulate the blade-off event: release, fuse, run-down, windmilling",

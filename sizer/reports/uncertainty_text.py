@@ -96,24 +96,34 @@ def _limit_text(result, name):
 def robust_report(robust) -> str:
     """The robust part of ``sizer size --robust``: backoffs and the independent check."""
     r = robust
-    lines = ["", f"Robust sizing: P{r.percentile:g} of every evaluated constrained quantity within its limit "
-             f"(linearised mean + k sigma, k = {r.k:.4f}); {len(r.history)} pass(es), backoffs "
-             + ("converged" if r.converged else "NOT converged") + f" (last change {r.last_change:.3g} sigma)"]
-    lines.append(f"  {'constraint':<42} {'sigma':>12} {'backoff':>12} {'limit':>12}  unit")
+    kinds = [h["kind"] for h in r.history[1:]]
+    lines = ["", f"Robust sizing: P{r.percentile:g} of every constrained quantity within its limit "
+             f"(target P(exceeded) <= {r.target:.4g} per limit); {kinds.count('linearised')} linearised pass(es) "
+             f"(mean + k sigma, k = {r.k:.4f}), {kinds.count('sampled')} sampled-quantile pass(es); backoffs "
+             + ("settled" if r.converged else "did NOT settle") + f" (last change {r.last_change:.3g} sigma)"]
+    lines.append(f"  {'constraint':<42} {'limit':>10} {'sigma lin.':>11} {'backoff lin.':>13} {'sigma MC':>10} "
+                 f"{'backoff':>10}  unit")
     for name, b in r.backoffs.items():
-        sig = r.sigma.get(name, 0.0)
         unit = r.units.get(name, "-")
+        f, shown = display(1.0, unit)
         lim = r.limits.get(name)
-        lines.append(f"  {name:<42} {display(sig, unit)[0]:>12.4g} {display(b, unit)[0]:>12.4g} "
-                     f"{display(lim, unit)[0] if lim is not None else float('nan'):>12.4g}  {display(1.0, unit)[1]}")
+        sm = r.sampled_sigma.get(name)
+        lin = r.linear_backoffs.get(name)
+        lines.append(f"  {name:<42} {lim * f if lim is not None else float('nan'):>10.4g} "
+                     f"{r.sigma.get(name, 0.0) * f:>11.4g} {lin * f if lin is not None else float('nan'):>13.4g} "
+                     f"{sm * f if sm is not None else float('nan'):>10.4g} {b * f:>10.4g}  {shown}")
+    for skip in r.skipped:
+        lines.append(f"  {skip['constraint']:<42} no backoff: {skip['reason']}")
     c = r.check
     if c is not None:
         lines.append("")
-        lines.append(f"Independent Monte-Carlo check: {c.samples.count:,} samples, seed {c.samples.seed} (not the "
-                     f"sensitivities' seed), target P(exceeded) <= {r.target:.4f} per limit")
+        lines.append(f"Independent Monte-Carlo check: {c.samples.count:,} samples, seed {c.samples.seed} (the "
+                     f"calibration drew seed {c.samples.seed + 1})")
         lines.append(f"  {'constraint':<42} {'P(exceeded)':>11}   {'95 % CI':>19}   verdict")
         for name, e in c.exceedance.items():
             verdict = r.verdicts.get(name, "")
             lines.append(f"  {name:<42} {e['probability']:>11.4f}   [{e['ci_low']:.4f}, {e['ci_high']:.4f}]   {verdict}")
-        lines.append(f"Robust check: {'PASSED' if r.passed else 'FAILED'} - {r.summary}")
+        for skip in c.not_evaluated:
+            lines.append(f"  {skip['constraint']:<42} not evaluated: {skip['reason']}")
+    lines.append(f"Robust check: {'PASSED' if r.passed else 'FAILED'} - {r.summary}")
     return "\n".join(lines)

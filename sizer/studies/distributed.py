@@ -141,15 +141,21 @@ def default_workers() -> int:
     return max(1, min(4, os.cpu_count() or 1))
 
 
-def make_executor(scheduler: str | None = None, workers: int | None = None, serial: bool = False):
-    """The executor a command asked for: serial (``serial`` or --workers 1 without a
-    scheduler... only when asked), else Dask (LocalCluster by default, or --scheduler)."""
-    if serial:
-        return SerialExecutor()
-    return DaskExecutor(scheduler, workers)
-
-
 def chunks(n: int, size: int) -> list[slice]:
     """Contiguous slices of range(n), ``size`` long (the last one shorter): fixed by n and size
     alone, so a study cuts its work the same way on any executor."""
     return [slice(i, min(i + size, n)) for i in range(0, n, size)]
+
+
+class _NoCluster:
+    def __enter__(self):
+        return None
+
+    def __exit__(self, *exc):
+        return False
+
+
+def cluster_or_none(scheduler: str | None):
+    """``with cluster_or_none(args.scheduler) as executor``: a DaskExecutor on that cluster, or None
+    (the study's own multiprocessing) without an address."""
+    return DaskExecutor(scheduler=scheduler) if scheduler else _NoCluster()

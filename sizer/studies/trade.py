@@ -134,14 +134,19 @@ def _worker(payload):
             for c, r, k in _size_cases(pairs, starts, model, compare_reduced)]
 
 
+def _dask_cases(shared, pairs):
+    starts, model, compare_reduced = shared
+    return _worker((pairs, starts, model, compare_reduced))
+
+
 def default_workers(n_cases: int) -> int:
     """Processes for a trade study: one per core, at most two, never more than cases."""
     return max(1, min(2, os.cpu_count() or 1, n_cases))
 
 
 def trade_study(architectures: list[Architecture], constraint_sets: list[ConstraintSet], starts: int = 4,
-                progress=None, model: str = "fe", compare_reduced: bool = True, workers: int | None = None
-                ) -> TradeStudy:
+                progress=None, model: str = "fe", compare_reduced: bool = True, workers: int | None = None,
+                executor=None) -> TradeStudy:
     """Size every layout under every constraint set.
 
     Parameters
@@ -154,6 +159,8 @@ def trade_study(architectures: list[Architecture], constraint_sets: list[Constra
         and re-check that optimum on the FE rotor, so the workbook shows both answers
     workers : processes (default: one per core, at most two). The cases of one constraint set
         stay in one process, so they share its NLPs.
+    executor : an entered :class:`~sizer.studies.distributed.DaskExecutor` (``--scheduler``): each
+        constraint set's cases go to the cluster as one task
     """
     names = [a.name for a in architectures]
     if len(set(names)) != len(names):
@@ -170,7 +177,21 @@ def trade_study(architectures: list[Architecture], constraint_sets: list[Constra
     total = len(pairs)
     workers = default_workers(total) if workers is None else max(1, min(workers, total))
     results = {}
-    if workers == 1:
+    if executor is not None:
+        groups = [[k for k, (_, c) in enumerate(pairs) if c is cons] for cons in constraint_sets]
+        groups = [g for g in groups if g]
+
+        def group_done(done, n):
+            if progress:
+                progress(sum(len(g) for g in groups[:done]), total)
+
+        answers = executor.map(_dask_cases, [[pairs[k] for k in g] for g in groups],
+                               shared=(starts, model, compare_reduced), progress=group_done)
+        for g, res in zip(groups, answers):
+            for k, r in zip(g, res):
+                results[k] = r
+        workers = executor.workers
+    elif workers == 1:
         for k, pair in enumerate(pairs):
             results[k] = _size_cases([pair], starts, model, compare_reduced)[0]
             if progress:
@@ -201,7 +222,9 @@ def trade_study(architectures: list[Architecture], constraint_sets: list[Constra
         if check is not None:
             study.rechecks[(a.name, c.name)] = check
     study.provenance = provenance(architectures, constraint_sets, {"starts_per_case": starts, "model": model,
-                                                                   "workers": workers})
+                                                                   "workers": workers,
+                                                                   **({"cluster": executor.describe()}
+                                                                      if executor is not None else {})})
     return study
 
 

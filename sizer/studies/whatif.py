@@ -187,8 +187,13 @@ def _worker(payload):
     return points
 
 
+def _dask_block(shared, indices):
+    arch, cons, axes, model = shared
+    return _worker((arch, cons, axes, indices, model))
+
+
 def whatif_study(architecture: Architecture, constraints: ConstraintSet, axes: list[SweepAxis],
-                 workers: int = 1, progress=None, model: str = "fe") -> WhatIfStudy:
+                 workers: int = 1, progress=None, model: str = "fe", executor=None) -> WhatIfStudy:
     """Sweep one or two keys; every grid point is sized, and none is dropped.
 
     Parameters
@@ -196,6 +201,8 @@ def whatif_study(architecture: Architecture, constraints: ConstraintSet, axes: l
     axes : one or two SweepAxis (from :func:`parse_vary`); two make a grid
     workers : processes to run the points in (contiguous blocks)
     progress : optional callable(done, total), called in the main process
+    executor : an entered :class:`~sizer.studies.distributed.DaskExecutor` (``--scheduler``): the
+        blocks (one per worker, or ``workers`` of them) run on its cluster instead
     """
     if not 1 <= len(axes) <= 2:
         raise InputError("--vary", allowed="give one --vary for a sweep or two for a grid")
@@ -210,7 +217,19 @@ def whatif_study(architecture: Architecture, constraints: ConstraintSet, axes: l
     t0 = time.perf_counter()
     study = WhatIfStudy(architecture, constraints, list(axes), workers=workers, model=model)
     total = len(indices)
-    if workers == 1 or total < 2 * workers:
+    if executor is not None:
+        n_blocks = max(1, min(total, workers if workers > 1 else executor.workers))
+        size_ = math.ceil(total / n_blocks)
+        blocks = [indices[i:i + size_] for i in range(0, total, size_)]
+        def block_done(k, n):
+            if progress:
+                progress(min(total, k * size_), total)
+
+        for block_points in executor.map(_dask_block, blocks, shared=(architecture, constraints, axes, model),
+                                         progress=block_done):
+            study.points.extend(block_points)
+        study.workers = len(blocks)
+    elif workers == 1 or total < 2 * workers:
         study.points = _solve_block(architecture, constraints, axes, indices,
                                     (lambda k: progress(k, total)) if progress else None, model=model)
         study.workers = 1
@@ -232,5 +251,6 @@ def whatif_study(architecture: Architecture, constraints: ConstraintSet, axes: l
 
     study.provenance = provenance([architecture], [constraints],
                                   {"varied": [f"{a.key} = {a.values[0]:g} .. {a.values[-1]:g} ({len(a.values)} points)"
-                                              for a in axes], "workers": study.workers, "model": model})
+                                              for a in axes], "workers": study.workers, "model": model,
+                                   **({"cluster": executor.describe()} if executor is not None else {})})
     return study

@@ -88,6 +88,8 @@ class RobustResult:
     wall_time_s: float = 0.0
     linear_backoffs: dict = field(default_factory=dict)
     sampled_exceedance: dict = field(default_factory=dict)
+    solved_backoffs: dict = field(default_factory=dict)     # the backoffs the final design was sized with
+    sampled_sigma: dict = field(default_factory=dict)       # std of each row's margin in the calibration draws
 
     @property
     def target(self) -> float:
@@ -102,8 +104,9 @@ class RobustResult:
                       "they settle; an independent Monte-Carlo run checks the answer",
             "passes": len(self.history), "converged": self.converged, "last_change_sigma": self.last_change,
             "calibration_exceedance": self.sampled_exceedance,
-            "rows": {name: {"backoff": self.backoffs[name], "linearised_backoff": self.linear_backoffs.get(name),
-                            "sigma": self.sigma.get(name, 0.0),
+            "rows": {name: {"backoff": self.backoffs[name], "sized_with_backoff": self.solved_backoffs.get(name),
+                            "linearised_backoff": self.linear_backoffs.get(name),
+                            "sigma": self.sigma.get(name, 0.0), "sampled_sigma": self.sampled_sigma.get(name),
                             "mean_shift": self.shift.get(name, 0.0), "limit": self.limits.get(name),
                             "unit": self.units.get(name)} for name in self.backoffs},
             "not_backed_off": self.skipped,
@@ -282,6 +285,7 @@ def robust_size(architecture, constraints, spec, percentile: float, starts: int 
                         "max_backoff_change": change, "backoffs": dict(backoffs)})
         result = nxt
         out.sizing = result
+        out.solved_backoffs = dict(backoffs)
         return result.optimal
 
     def relative_change(new, spread):
@@ -323,6 +327,7 @@ def robust_size(architecture, constraints, spec, percentile: float, starts: int 
             change = relative_change(new, spread)
             backoffs.update(new)
             out.sampled_exceedance = prob
+            out.sampled_sigma = spread
             if log:
                 log(f"robust pass {p} (sampled, {n_cal} draws): largest backoff change {change:.3g} sigma; "
                     f"largest sampled exceedance {max(prob.values(), default=0.0):.4f}")

@@ -28,7 +28,10 @@ def summary(x: np.ndarray) -> dict:
     if finite.size == 0:
         return {"n": 0}
     p = np.percentile(finite, PERCENTILES)
-    out = {"mean": float(np.mean(finite)), "std": float(np.std(finite, ddof=1)) if finite.size > 1 else 0.0}
+    if np.ptp(finite) == 0.0:          # no spread: the value itself (np.mean would round it)
+        out = {"mean": float(finite[0]), "std": 0.0}
+    else:
+        out = {"mean": float(np.mean(finite)), "std": float(np.std(finite, ddof=1)) if finite.size > 1 else 0.0}
     out.update({f"p{q}": float(v) for q, v in zip(PERCENTILES, p)})
     out.update({"min": float(np.min(finite)), "max": float(np.max(finite)), "n": int(finite.size)})
     return out

@@ -1,0 +1,57 @@
+"""The same study on a Dask LocalCluster of 2 worker processes and in one process: the same
+numbers for the same seed (every sample drawn up front, fixed chunks, results in chunk order).
+
+Skipped when dask.distributed is missing, unless SIZER_REQUIRE_DASK=1 (CI), when it fails."""
+
+from __future__ import annotations
+
+import os
+
+import pytest
+
+from sizer import load_architecture
+from sizer.constraints import load_constraints
+from sizer.uncertainty import load_uncertainty
+from sizer.uncertainty.study import run_uncertainty
+
+
+@pytest.fixture(scope="module")
+def dask_executor():
+    try:
+        import distributed  # noqa: F401
+    except ImportError:
+        if os.environ.get("SIZER_REQUIRE_DASK") == "1":
+            pytest.fail("SIZER_REQUIRE_DASK=1 but dask.distributed is not installed")
+        pytest.skip("dask.distributed is not installed")
+    from sizer.studies.distributed import DaskExecutor
+
+    with DaskExecutor(workers=2) as ex:
+        yield ex
+
+
+def test_localcluster_of_two_processes_gives_the_serial_numbers(dask_executor, repo_root):
+    assert dask_executor.workers == 2 and dask_executor.cluster is not None
+    info = dask_executor.client.scheduler_info(n_workers=-1)["workers"]
+    assert len({w["id"] for w in info.values()}) == 2                 # two processes, not threads
+    arch = load_architecture(repo_root / "architectures" / "nsa_2hpt.toml")
+    cons = load_constraints(repo_root / "constraints" / "baseline.toml")
+    spec = load_uncertainty(repo_root / "uncertainty" / "nsa_correlated.toml")
+    kw = dict(samples=500, seed=42, chunk=100)
+    serial = run_uncertainty(arch, cons, spec, **kw)
+    dask = run_uncertainty(arch, cons, spec, executor=dask_executor, **kw)
+    assert dask.chunks == serial.chunks == 5
+    assert "LocalCluster, 2 worker(s)" in dask.executor
+    a, b = dask.to_dict(), serial.to_dict()
+    for key in ("quantities", "exceedance", "sensitivities", "inputs", "samples", "seed"):
+        assert a[key] == b[key], key
+
+
+def test_sobol_on_the_cluster_gives_the_serial_indices(dask_executor, repo_root):
+    arch = load_architecture(repo_root / "architectures" / "nsa_1hpt.toml")
+    cons = load_constraints(repo_root / "constraints" / "baseline.toml")
+    spec = load_uncertainty(repo_root / "uncertainty" / "nsa.toml")
+    kw = dict(samples=16, seed=3, sobol=True, chunk=64)
+    serial = run_uncertainty(arch, cons, spec, **kw)
+    dask = run_uncertainty(arch, cons, spec, executor=dask_executor, **kw)
+    assert dask.samples.count == 16 * (len(spec.inputs) + 2)
+    assert dask.to_dict()["sensitivities"] == serial.to_dict()["sensitivities"]
