@@ -72,6 +72,24 @@ def _inv2(a):
     return out
 
 
+def _mm2(a, b):
+    """a @ b for stacked 2 x 2 matrices, written out (numpy's matmul loops slowly over tiny ones)."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape), dtype=np.result_type(a, b))
+    out[..., 0, 0] = a[..., 0, 0] * b[..., 0, 0] + a[..., 0, 1] * b[..., 1, 0]
+    out[..., 0, 1] = a[..., 0, 0] * b[..., 0, 1] + a[..., 0, 1] * b[..., 1, 1]
+    out[..., 1, 0] = a[..., 1, 0] * b[..., 0, 0] + a[..., 1, 1] * b[..., 1, 0]
+    out[..., 1, 1] = a[..., 1, 0] * b[..., 0, 1] + a[..., 1, 1] * b[..., 1, 1]
+    return out
+
+
+def _mv2(a, x):
+    """a @ x for stacked 2 x 2 matrices and 2-vectors."""
+    out = np.empty(np.broadcast_shapes(a.shape[:-1], x.shape), dtype=np.result_type(a, x))
+    out[..., 0] = a[..., 0, 0] * x[..., 0] + a[..., 0, 1] * x[..., 1]
+    out[..., 1] = a[..., 1, 0] * x[..., 0] + a[..., 1, 1] * x[..., 1]
+    return out
+
+
 def block_tridiagonal_solve(diag, lower, upper, rhs):
     """x of stacked block-tridiagonal systems with 2 x 2 blocks (block Thomas algorithm, no
     pivoting): diag (..., nb, 2, 2), lower/upper (..., nb - 1, 2, 2), rhs (..., nb, 2)."""
@@ -79,13 +97,13 @@ def block_tridiagonal_solve(diag, lower, upper, rhs):
     inv, y = [None] * nb, [None] * nb
     inv[0], y[0] = _inv2(diag[..., 0, :, :]), rhs[..., 0, :]
     for k in range(1, nb):
-        m = lower[..., k - 1, :, :] @ inv[k - 1]
-        inv[k] = _inv2(diag[..., k, :, :] - m @ upper[..., k - 1, :, :])
-        y[k] = rhs[..., k, :] - (m @ y[k - 1][..., None])[..., 0]
+        m = _mm2(lower[..., k - 1, :, :], inv[k - 1])
+        inv[k] = _inv2(diag[..., k, :, :] - _mm2(m, upper[..., k - 1, :, :]))
+        y[k] = rhs[..., k, :] - _mv2(m, y[k - 1])
     x = [None] * nb
-    x[-1] = (inv[-1] @ y[-1][..., None])[..., 0]
+    x[-1] = _mv2(inv[-1], y[-1])
     for k in range(nb - 2, -1, -1):
-        x[k] = (inv[k] @ (y[k] - (upper[..., k, :, :] @ x[k + 1][..., None])[..., 0])[..., None])[..., 0]
+        x[k] = _mv2(inv[k], y[k] - _mv2(upper[..., k, :, :], x[k + 1]))
     return np.stack(x, axis=-2)
 
 
@@ -122,9 +140,9 @@ def banded_responses(model: RotorModel, mats: Matrices, speeds) -> list:
     rhs[..., mats.fan_dof // 2, mats.fan_dof % 2] = force
     x = block_tridiagonal_solve(d, lo, up, rhs)
     # residual check: r = L x_{k-1} + D x_k + U x_{k+1} - b
-    r = (d @ x[..., None])[..., 0] - rhs
-    r[..., 1:, :] += (lo @ x[..., :-1, :, None])[..., 0]
-    r[..., :-1, :] += (up @ x[..., 1:, :, None])[..., 0]
+    r = _mv2(d, x) - rhs
+    r[..., 1:, :] += _mv2(lo, x[..., :-1, :])
+    r[..., :-1, :] += _mv2(up, x[..., 1:, :])
     scale = (np.abs(d).max(axis=(-3, -2, -1)) * np.abs(x).max(axis=(-2, -1)) + np.abs(force))
     bad = np.abs(r).max(axis=(-2, -1)) > BANDED_RESIDUAL_TOLERANCE * scale
     x = x.reshape(w.size, S, n)
