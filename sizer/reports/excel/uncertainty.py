@@ -92,7 +92,7 @@ def _distributions(wb, r, keys):
                 "(the complementary empirical CDF); the percentiles are on the Summary sheet.")
     ws["A2"].font = NOTE_FONT
     per_row = 2
-    chart_h = 22
+    chart_h = 31            # rows per pair of charts (a 7.5 cm chart spans about 14 rows of 15 pt)
     data_col = 20
     data_row = 3
     for k, name in enumerate(keys):
@@ -141,10 +141,16 @@ def _distributions(wb, r, keys):
         curve.series.append(line_series(ws, c0, c0 + 1, e0 + 1, e0 + CURVE_POINTS, "P(X > value)", "1F77B4"))
         curve.legend = None
         curve.height, curve.width = 7.5, 13
+        curve.y_axis.number_format = "0.00"
+        curve.x_axis.number_format = "0.0"
+        curve.y_axis.scaling.min, curve.y_axis.scaling.max = 0.0, 1.0
         anchor_row = 4 + (k // per_row) * chart_h
         col = 1 + (k % per_row) * 9
         ws.add_chart(bar, f"{get_column_letter(col)}{anchor_row}")
-        ws.add_chart(curve, f"{get_column_letter(col)}{anchor_row + 11}")
+        ws.add_chart(curve, f"{get_column_letter(col)}{anchor_row + 15}")
+    last = 4 + ((len(keys) + per_row - 1) // per_row) * chart_h
+    ws.print_area = f"A1:R{last}"
+    ws.page_setup.fitToHeight = 0
 
 
 def _sensitivity(wb, r, keys):
@@ -183,6 +189,7 @@ def _sensitivity(wb, r, keys):
     chart.y_axis.delete = False
     chart.y_axis.title = "ST" if method == "sobol" else "rho"
     chart.legend.position = "b"
+    chart.x_axis.tickLblPos = "low"         # the input names left of the plot, not over the bars at 0
     chart.height, chart.width = 13, 26
     ws.add_chart(chart, "A4")
     row = table_row + len(inputs) + 3
