@@ -73,7 +73,7 @@ def uncertainty_report(result, workbook=None) -> str:
         lines.append("  * an uncertain limit: sampled with the inputs (its nominal value shown)")
     if r.sensitivities.get("method") == "sobol":
         lines.append("")
-        lines.append("  Sobol indices (first order S1 / total ST, SALib): " + ", ".join(r.spec.keys))
+        lines.append("  Sobol indices, the three largest total indices: input S1 / ST (SALib, Saltelli's design)")
         for name, idx in r.sensitivities["sobol"].items():
             top = sorted(idx["ST"], key=lambda k: -idx["ST"][k])[:3]
             lines.append(f"  {_label(name):<42} " + "; ".join(f"{k} {idx['S1'][k]:.2f} / {idx['ST'][k]:.2f}"
@@ -109,9 +109,11 @@ def robust_report(robust) -> str:
         lim = r.limits.get(name)
         sm = r.sampled_sigma.get(name)
         lin = r.linear_backoffs.get(name)
-        lines.append(f"  {name:<42} {lim * f if lim is not None else float('nan'):>10.4g} "
-                     f"{r.sigma.get(name, 0.0) * f:>11.4g} {lin * f if lin is not None else float('nan'):>13.4g} "
-                     f"{sm * f if sm is not None else float('nan'):>10.4g} {b * f:>10.4g}  {shown}")
+        def cell(v, w):
+            return f"{v * f:>{w}.4g}" if v is not None else f"{'-':>{w}}"
+
+        lines.append(f"  {name:<42} {cell(lim, 10)} {cell(r.sigma.get(name, 0.0), 11)} {cell(lin, 13)} "
+                     f"{cell(sm, 10)} {cell(b, 10)}  {shown}")
     for skip in r.skipped:
         lines.append(f"  {skip['constraint']:<42} no backoff: {skip['reason']}")
     c = r.check

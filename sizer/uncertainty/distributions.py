@@ -124,7 +124,7 @@ class Distribution:
         if self.kind == "normal":
             lo, hi = -math.inf, math.inf
         elif self.kind == "lognormal":
-            lo, hi = 0.0, math.inf
+            lo, hi = math.ulp(0.0), math.inf      # open at 0: every sample is > 0
         else:
             lo, hi = float(self.params[0]), float(self.params[-1])
         if self.truncate is not None:

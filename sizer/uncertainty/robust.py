@@ -319,6 +319,8 @@ def robust_size(architecture, constraints, spec, percentile: float, starts: int 
         if not ok:
             break
     out.linear_backoffs = dict(backoffs)
+    if not ok:
+        out.sampled_sigma = {}
     if ok and calibrate:                                # 2. sampled quantiles at the optimum
         n_cal = calibration_samples or CALIBRATION_FACTOR * check_samples
         for p in range(1, max_passes + 1):
