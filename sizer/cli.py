@@ -354,7 +354,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_analyze)
 
     p = sub.add_parser("size", help="size shaft radii, bearing stiffnesses and span with IPOPT",
-                       description="Exit codes: 0 optimal, 1 solver failure, 2 bad input, 3 infeasible.")
+                       description="Exit codes: 0 optimal, 1 solver failure (with --robust: also a limit "
+                                   "that misses its target in the independent check), 2 bad input, 3 infeasible.")
     p.add_argument("architecture", help="layout file (architectures/*.toml); its design is the start")
     p.add_argument("-c", "--constraints", required=True, help="constraint file (constraints/*.toml)")
     p.add_argument("--set", action="append", metavar="KEY=VALUE",

@@ -49,8 +49,10 @@ def add_robust_arguments(p):
     p.add_argument("--robust", metavar="Pxx", help="robust sizing: the xx-th percentile of every constrained "
                                                    "quantity within its limit (e.g. P95); needs -u")
     p.add_argument("--check-samples", type=int, default=None, metavar="N",
-                   help="samples of the independent Monte-Carlo check of a robust optimum (default 4000)")
-    p.add_argument("--seed", type=int, default=0, metavar="S", help="seed of that check (default 0)")
+                   help="samples of the independent Monte-Carlo check of a robust optimum (default 4000; the "
+                        "sampled-quantile calibration draws 4 x as many)")
+    p.add_argument("--seed", type=int, default=0, metavar="S", help="seed of that check (default 0; the "
+                                                                     "calibration draws seed S + 1)")
     add_executor_arguments(p, "for the robust check; default: a LocalCluster when the check has more than one "
                               "chunk")
 
