@@ -10,7 +10,6 @@ import numpy as np
 import pytest
 from scipy.special import ndtri
 
-from sizer import load_architecture
 from sizer.analysis.fe import analyze_fe
 from sizer.constraints import load_constraints
 from sizer.design import apply_design
@@ -84,7 +83,6 @@ def test_zero_spread_is_the_deterministic_analysis(nsa_architectures, baseline, 
     assert r.quantities["windmill.fan_orbit_m.value"]["deterministic"] == pytest.approx(orbit, rel=1e-10)
     # every limit: exceeded in every sample exactly when the scalar sizing row says so
     from sizer.sizing.fe_problem import solve_parameters
-    from sizer.uncertainty.evaluate import design_branch  # noqa: F401  (the branch is the design's)
 
     params = solve_parameters(arch, baseline, None)
     state = evaluate_design(arch, arch.variables("fe"), design or {}, params)

@@ -4,7 +4,6 @@ target within its 95 % interval; the backoffs reach the NLP through size_fe(back
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
 from sizer import load_architecture

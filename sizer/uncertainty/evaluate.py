@@ -30,7 +30,7 @@ from ..model.fe import response as fe_response
 from ..model.fe.modes import synchronous_eigenvalues
 from ..model.fe.rotor import assemble
 from ..sizing.fe_problem import WINDMILL_GRID, intact_stiffness, rotor_leaves, solve_parameters
-from ..sizing.fe_rows import Branch, FEContext, build_rows, exclusion_bands
+from ..sizing.fe_rows import Branch, FEContext, build_rows, exclusion_bands, tracked_counts
 from .spec import BoundSpec, tree_set
 
 #: critical speeds reported: those of the nominal design up to this multiple of redline (as analyze)
@@ -150,10 +150,8 @@ class BatchEvaluator:
         self.n_backward = int(np.sum(raw["backward"][0] <= ceiling))
         intact = raw["intact"][0] / self.omega if raw["intact"] is not None else None
         self.branch = design_branch(constraints, self.params, fwd, intact, architecture)
-        from ..sizing.fe_rows import tracked_counts
-
-        self.tracked = max(tracked_counts(constraints, self.branch)[0], self.n_forward, 1)
-        self.n_intact = tracked_counts(constraints, self.branch)[1]
+        n_fwd, self.n_intact = tracked_counts(constraints, self.branch)
+        self.tracked = max(n_fwd, self.n_forward, 1)
         self._need_intact = self.n_intact > 0
 
     # ----------------------------------------------------------------- pickling (Dask, processes)
