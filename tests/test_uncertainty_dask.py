@@ -18,7 +18,7 @@ from sizer.uncertainty.study import run_uncertainty
 @pytest.fixture(scope="module")
 def dask_executor():
     try:
-        import distributed  # noqa: F401
+        import distributed  # noqa: F401  (installed?)
     except ImportError:
         if os.environ.get("SIZER_REQUIRE_DASK") == "1":
             pytest.fail("SIZER_REQUIRE_DASK=1 but dask.distributed is not installed")
@@ -55,3 +55,20 @@ def test_sobol_on_the_cluster_gives_the_serial_indices(dask_executor, repo_root)
     dask = run_uncertainty(arch, cons, spec, executor=dask_executor, **kw)
     assert dask.samples.count == 16 * (len(spec.inputs) + 2)
     assert dask.to_dict()["sensitivities"] == serial.to_dict()["sensitivities"]
+
+
+def test_scheduler_option_runs_on_a_cluster_started_separately(dask_executor, run_main, in_repo):
+    """--scheduler ADDRESS: the CLI connects to an existing cluster (here the fixture's
+    LocalCluster, started apart) and gives the serial numbers."""
+    import json
+
+    argv = ["uncertainty", "architectures/nsa_2hpt.toml", "-c", "constraints/baseline.toml", "-u",
+            "uncertainty/nsa.toml", "--samples", "300", "--seed", "9", "--chunk", "100", "--json"]
+    rc, out, err = run_main(argv + ["--scheduler", dask_executor.address])
+    assert rc == 0, err
+    remote = json.loads(out)
+    assert remote["executor"].startswith(f"Dask cluster at {dask_executor.address}") and remote["chunks"] == 3
+    rc, out, err = run_main(argv + ["--serial"])
+    serial = json.loads(out)
+    for key in ("quantities", "exceedance", "sensitivities"):
+        assert remote[key] == serial[key], key
