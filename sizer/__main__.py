@@ -1,5 +1,6 @@
-"""``python -m sizer``: the same command line as ``sizer``."""
+"""``python -m sizer``: the same as the ``sizer`` command."""
 
 from .cli import main
 
-raise SystemExit(main())
+if __name__ == "__main__":      # not when a spawned worker process imports it as __mp_main__
+    raise SystemExit(main())

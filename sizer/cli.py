@@ -1,4 +1,4 @@
-"""Command line: ``sizer analyze | size | trade | whatif``. A thin layer over the API."""
+"""Command line: ``sizer analyze | size | trade | whatif | transient | uncertainty``. A thin layer over the API."""
 
 from __future__ import annotations
 
@@ -226,6 +226,10 @@ def _cmd_size(args) -> int:
     model = args.model
     if model == "reduced":
         _require_reduced(arch)
+    if args.robust is not None or args.uncertainty:
+        from .uncertainty.cli import cmd_size_robust
+
+        return cmd_size_robust(args, arch, cons)
     result = size(arch, cons, starts=args.starts, model=model)
     data = checked_result(result.to_dict(), [arch])
     if args.json:
@@ -306,8 +310,11 @@ def _cmd_trade(args) -> int:
     layouts = [_load_inputs(argparse.Namespace(command="trade", architecture=p))[0] for p in layout_paths]
     sets = [_load_inputs(argparse.Namespace(command="trade", architecture=layout_paths[0], constraints=p))[1]
             for p in set_paths]
-    study = trade_study(layouts, sets, starts=args.starts, progress=Progress("trade study"), model=args.model,
-                        compare_reduced=not args.no_reduced)
+    from .studies.distributed import cluster_or_none
+
+    with cluster_or_none(args.scheduler) as executor:
+        study = trade_study(layouts, sets, starts=args.starts, progress=Progress("trade study"), model=args.model,
+                            compare_reduced=not args.no_reduced, executor=executor)
     from .reports.excel import write_trade_workbook
 
     data = checked_result(study.to_dict(), layouts)
@@ -338,7 +345,11 @@ def _cmd_whatif(args) -> int:
     axes = [parse_vary(v, arch) for v in args.vary]
     if args.model == "reduced":
         _require_reduced(arch)
-    study = whatif_study(arch, cons, axes, workers=args.workers, progress=Progress("what-if"), model=args.model)
+    from .studies.distributed import cluster_or_none
+
+    with cluster_or_none(args.scheduler) as executor:
+        study = whatif_study(arch, cons, axes, workers=args.workers, progress=Progress("what-if"), model=args.model,
+                             executor=executor)
     data = checked_result(study.to_dict(), [arch])
     if out is not None:
         from .reports.excel import write_whatif_workbook
@@ -446,7 +457,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_analyze)
 
     p = sub.add_parser("size", help="size shaft radii, bearing stiffnesses and span with IPOPT",
-                       description="Exit codes: 0 optimal, 1 solver failure, 2 bad input, 3 infeasible.")
+                       description="Exit codes: 0 optimal, 1 solver failure (with --robust: also a limit "
+                                   "that misses its target in the independent check), 2 bad input, 3 infeasible.")
     p.add_argument("architecture", help="layout file (architectures/*.toml); its design is the start")
     p.add_argument("-c", "--constraints", required=True, help="constraint file (constraints/*.toml)")
     p.add_argument("--set", action="append", metavar="KEY=VALUE",
@@ -458,6 +470,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--starts", type=int, default=4, metavar="N",
                    help="multistart: the layout design plus N-1 space-filling points (default 4)")
     p.add_argument("--json", action="store_true", help="one JSON object on stdout (SI, signed)")
+    from .uncertainty.cli import add_robust_arguments, add_uncertainty_parser
+
+    add_robust_arguments(p)
     p.set_defaults(func=_cmd_size)
 
     p = sub.add_parser("trade", help="trade study: every layout under every constraint set, to Excel",
@@ -477,6 +492,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="with --model fe, skip sizing each case on the reduced model for comparison")
     p.add_argument("--embed-plots", action="store_true", help="add a Plots sheet with the matplotlib figures")
     p.add_argument("--json", action="store_true", help='print {"cases": [one sizer size --json object per case]}')
+    p.add_argument("--scheduler", metavar="ADDRESS", help="run the cases on an existing Dask cluster, e.g. "
+                                                          "tcp://10.0.0.5:8786 (one task per constraint set)")
     p.set_defaults(func=_cmd_trade)
 
     p = sub.add_parser("whatif", help="sweep a constraint or layout key (or a grid of two) with warm starts")
@@ -491,6 +508,8 @@ def build_parser() -> argparse.ArgumentParser:
                         "reduced: the thesis's 4-DoF model")
     p.add_argument("--workers", type=int, default=1, metavar="N", help="processes to run the points in")
     p.add_argument("--json", action="store_true", help='print {"varied": [...], "points": [...]}')
+    p.add_argument("--scheduler", metavar="ADDRESS", help="run the blocks of points on an existing Dask cluster, "
+                                                          "e.g. tcp://10.0.0.5:8786 (a block per worker)")
     p.set_defaults(func=_cmd_whatif)
 
     p = sub.add_parser("transient", help="simulate the blade-off event: release, fuse, run-down, windmilling",
@@ -509,6 +528,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plots", metavar="DIR", help="write <layout>_transient.png here")
     p.add_argument("-o", "--output", metavar="OUT.xlsx", help="also write a workbook (Transient, Inputs)")
     p.set_defaults(func=_cmd_transient)
+
+    add_uncertainty_parser(sub)
     return parser
 
 

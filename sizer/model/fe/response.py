@@ -35,11 +35,133 @@ def dynamic_stiffness_parts(mats: Matrices, omega_rad_s):
 
 
 def solve_response(model: RotorModel, mats: Matrices, omega_rad_s) -> np.ndarray:
-    """Complex response q [m, rad] at one speed (numpy)."""
+    """Complex response q [m, rad] at one speed (numpy).
+
+    For a batch of rotors (matrices stacked (S, n, n), see :mod:`sizer.uncertainty`) the
+    stacked systems are solved at once and q is returned DOF first, shape (n, S), so that
+    ``q[i]`` is DOF i of every sample, as the output functions below index it.
+    """
     re, im = dynamic_stiffness_parts(mats, omega_rad_s)
-    rhs = np.zeros(model.dof_count, dtype=complex)
-    rhs[mats.fan_dof] = unbalance_force_N(model, omega_rad_s)
-    return np.linalg.solve(np.asarray(re, float) + 1j * np.asarray(im, float), rhs)
+    D = np.asarray(re, float) + 1j * np.asarray(im, float)
+    force = unbalance_force_N(model, omega_rad_s)
+    if D.ndim == 2:
+        rhs = np.zeros(model.dof_count, dtype=complex)
+        rhs[mats.fan_dof] = force
+        return np.linalg.solve(D, rhs)
+    rhs = np.zeros(D.shape[:-1] + (1,), dtype=complex)
+    rhs[..., mats.fan_dof, 0] = force
+    return np.moveaxis(np.linalg.solve(D, rhs)[..., 0], -1, 0)
+
+
+def _blocks(A, nb: int):
+    """(diagonal, sub-diagonal, super-diagonal) 2 x 2 node blocks of stacked matrices (..., n, n):
+    shapes (..., nb, 2, 2), (..., nb - 1, 2, 2) [block (k+1, k)] and (..., nb - 1, 2, 2) [(k, k+1)]."""
+    A = np.asarray(A)
+    d = np.stack([A[..., 2 * k:2 * k + 2, 2 * k:2 * k + 2] for k in range(nb)], axis=-3)
+    lo = np.stack([A[..., 2 * k + 2:2 * k + 4, 2 * k:2 * k + 2] for k in range(nb - 1)], axis=-3)
+    up = np.stack([A[..., 2 * k:2 * k + 2, 2 * k + 2:2 * k + 4] for k in range(nb - 1)], axis=-3)
+    return d, lo, up
+
+
+def _inv2(a):
+    """Inverses of stacked 2 x 2 matrices (closed form)."""
+    det = a[..., 0, 0] * a[..., 1, 1] - a[..., 0, 1] * a[..., 1, 0]
+    out = np.empty_like(a)
+    out[..., 0, 0], out[..., 1, 1] = a[..., 1, 1] / det, a[..., 0, 0] / det
+    out[..., 0, 1], out[..., 1, 0] = -a[..., 0, 1] / det, -a[..., 1, 0] / det
+    return out
+
+
+def _mm2(a, b):
+    """a @ b for stacked 2 x 2 matrices, written out (numpy's matmul loops slowly over tiny ones)."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape), dtype=np.result_type(a, b))
+    out[..., 0, 0] = a[..., 0, 0] * b[..., 0, 0] + a[..., 0, 1] * b[..., 1, 0]
+    out[..., 0, 1] = a[..., 0, 0] * b[..., 0, 1] + a[..., 0, 1] * b[..., 1, 1]
+    out[..., 1, 0] = a[..., 1, 0] * b[..., 0, 0] + a[..., 1, 1] * b[..., 1, 0]
+    out[..., 1, 1] = a[..., 1, 0] * b[..., 0, 1] + a[..., 1, 1] * b[..., 1, 1]
+    return out
+
+
+def _mv2(a, x):
+    """a @ x for stacked 2 x 2 matrices and 2-vectors."""
+    out = np.empty(np.broadcast_shapes(a.shape[:-1], x.shape), dtype=np.result_type(a, x))
+    out[..., 0] = a[..., 0, 0] * x[..., 0] + a[..., 0, 1] * x[..., 1]
+    out[..., 1] = a[..., 1, 0] * x[..., 0] + a[..., 1, 1] * x[..., 1]
+    return out
+
+
+def block_tridiagonal_solve(diag, lower, upper, rhs):
+    """x of stacked block-tridiagonal systems with 2 x 2 blocks (block Thomas algorithm, no
+    pivoting): diag (..., nb, 2, 2), lower/upper (..., nb - 1, 2, 2), rhs (..., nb, 2)."""
+    nb = diag.shape[-3]
+    inv, y = [None] * nb, [None] * nb
+    inv[0], y[0] = _inv2(diag[..., 0, :, :]), rhs[..., 0, :]
+    for k in range(1, nb):
+        m = _mm2(lower[..., k - 1, :, :], inv[k - 1])
+        inv[k] = _inv2(diag[..., k, :, :] - _mm2(m, upper[..., k - 1, :, :]))
+        y[k] = rhs[..., k, :] - _mv2(m, y[k - 1])
+    x = [None] * nb
+    x[-1] = _mv2(inv[-1], y[-1])
+    for k in range(nb - 2, -1, -1):
+        x[k] = _mv2(inv[k], y[k] - _mv2(upper[..., k, :, :], x[k + 1]))
+    return np.stack(x, axis=-2)
+
+
+#: a banded solution whose residual |D q - F| exceeds this fraction of |D| |q| + |F| is
+#: solved again densely (partial pivoting)
+BANDED_RESIDUAL_TOLERANCE = 1e-10
+
+
+def banded_responses(model: RotorModel, mats: Matrices, speeds) -> list:
+    """The forward synchronous unbalance response of a stack of rotors (matrices (S, n, n)) at
+    several speeds at once: the same equations as :func:`solve_response`, solved with the
+    rotor's block-tridiagonal structure (each beam element couples two neighbouring nodes; a
+    node's (r, phi) is a 2 x 2 block), so a solve costs O(n) instead of O(n^3).
+
+    The block elimination does not pivot; each solution's residual is checked and any sample
+    above BANDED_RESIDUAL_TOLERANCE is re-solved densely. Returns one q per speed, DOF first,
+    shape (n, S), as :func:`solve_response` returns it for a stack.
+    """
+    n = mats.K.shape[-1]
+    nb = n // 2
+    parts = Matrices(*(_blocks(a, nb) for a in (mats.K, mats.M, mats.P, mats.C)), mats.fan_dof, mats.bearing_dofs)
+    w = np.asarray(speeds, dtype=float)
+    shape = (w.size,) + (1,) * (np.ndim(parts.K[0]))
+    wb = w.reshape(shape)
+    blocks = []
+    for j in range(3):        # diagonal, lower, upper blocks of D = K - w^2 (M - P) + i w C, every speed
+        sub = Matrices(parts.K[j], parts.M[j], parts.P[j], parts.C[j], mats.fan_dof, mats.bearing_dofs)
+        re, im = dynamic_stiffness_parts(sub, wb)
+        blocks.append(re + 1j * im)
+    d, lo, up = blocks
+    S = d.shape[1]
+    force = np.broadcast_to(unbalance_force_N(model, w.reshape(-1, 1)), (w.size, S))
+    rhs = np.zeros((w.size, S, nb, 2), dtype=complex)
+    rhs[..., mats.fan_dof // 2, mats.fan_dof % 2] = force
+    x = block_tridiagonal_solve(d, lo, up, rhs)
+    # residual check: r = L x_{k-1} + D x_k + U x_{k+1} - b
+    r = _mv2(d, x) - rhs
+    r[..., 1:, :] += _mv2(lo, x[..., :-1, :])
+    r[..., :-1, :] += _mv2(up, x[..., 1:, :])
+    scale = (np.abs(d).max(axis=(-3, -2, -1)) * np.abs(x).max(axis=(-2, -1)) + np.abs(force))
+    bad = np.abs(r).max(axis=(-2, -1)) > BANDED_RESIDUAL_TOLERANCE * scale
+    x = x.reshape(w.size, S, n)
+    for i, k in zip(*np.nonzero(bad | ~np.isfinite(x).all(axis=-1))):
+        one = Matrices(*(np.asarray(a)[k] for a in (mats.K, mats.M, mats.P, mats.C)), mats.fan_dof,
+                       mats.bearing_dofs)
+        sample = _sample_model(model, k)
+        x[i, k] = solve_response(sample, one, float(w[i]))
+    return [np.moveaxis(x[i], -1, 0) for i in range(w.size)]
+
+
+def _sample_model(model: RotorModel, k: int) -> RotorModel:
+    """Sample k of a batch of rotors (for the unbalance force of a dense re-solve)."""
+    from dataclasses import replace
+
+    fan = model.fan
+    pick = (lambda v: v[k] if np.ndim(v) else v)
+    disks = tuple(replace(d, mass_kg=pick(d.mass_kg)) if d.name == fan.name else d for d in model.disks)
+    return replace(model, disks=disks, eccentricity_m=pick(model.eccentricity_m))
 
 
 def response_residual(model: RotorModel, mats: Matrices, omega_rad_s, q_re, q_im):
@@ -129,8 +251,12 @@ def element_end_forces(model: RotorModel, mats: Matrices, omega_rad_s, q_re, q_i
         if de is None:
             de = dynamic[id(ke)] = ke - omega_rad_s**2 * (me - pe)
         sl = slice(2 * e, 2 * e + 4)
-        f_re = de @ q_re[sl]
-        f_im = de @ q_im[sl]
+        if getattr(de, "ndim", 2) == 3:       # a batch of rotors: D_e (S, 4, 4), q (n, S)
+            f_re = np.einsum("sij,js->is", de, q_re[sl])
+            f_im = np.einsum("sij,js->is", de, q_im[sl])
+        else:
+            f_re = de @ q_re[sl]
+            f_im = de @ q_im[sl]
         out.append(((f_re[0], f_im[0], f_re[1], f_im[1]), (f_re[2], f_im[2], f_re[3], f_im[3])))
     return out
 
