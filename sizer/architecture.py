@@ -416,7 +416,10 @@ def _check_derived_fan(source, props, method):
                                   ("Jt", props.transverse_inertia_kg_m2, "inertia"),
                                   ("eccentricity", props.eccentricity_m, "clearance")):
         lo, hi, unit, what = QUANTITIES[quantity]
-        if not (math.isfinite(value) and lo <= value <= hi):
+        values = np.atleast_1d(np.asarray(value, dtype=float))      # a batch of samples too
+        bad = ~(np.isfinite(values) & (values >= lo) & (values <= hi))
+        if np.any(bad):
+            value = float(values[np.argmax(bad)])
             raise InputError(source, "fan", allowed=f'the "{method}" method gives a fan {name} of {value:.4g} {unit}, '
                              f"outside the range of {what} ({lo:g} to {hi:g} {unit}); check the [fan] values",
                              has_value=False)
