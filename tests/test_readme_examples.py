@@ -20,14 +20,14 @@ import pytest
 from conftest import REPO_ROOT
 
 README = (REPO_ROOT / "README.md").read_text(encoding="utf-8")
-PLACEHOLDER = re.compile(r"ARCH\.toml|CONS\.toml|KEY|\bL\.toml|PATH|\[|interrupted|error:")
+PLACEHOLDER = re.compile(r"ARCH\.toml|CONS\.toml|UNC\.toml|KEY|\bL\.toml|PATH|\[|interrupted|error:|\.\.\.")
 
 
 def _commands():
     """(argv, expected stderr line or None) of every concrete sizer command in the README."""
     found = []
     for block in re.findall(r"```[a-z]*\n(.*?)```", README, re.S):
-        lines = block.splitlines()
+        lines = re.sub(r"\\\n\s*", " ", block).splitlines()       # shell line continuations
         for i, line in enumerate(lines):
             m = re.match(r"^\$ (?:sizer|python -m sizer) (.*)$", line.strip()) or \
                 re.match(r"^(?:sizer|python -m sizer) (.*)$", line.strip())
@@ -85,6 +85,10 @@ def test_readme_command_runs_as_printed(in_repo, run_main, argv, expected):
         return
     cons_over, arch_over = _split_overrides(getattr(args, "set", None))
     arch = load_architecture(args.architecture, arch_over)
+    if argv[0] == "uncertainty":
+        # the inputs as the study loads them (its runs are tests/test_uncertainty*.py)
+        load_constraints(args.constraints, cons_over)
+        return
     if argv[0] == "transient":
         # the event is built as the command builds it (a --design file is the output of a sizing)
         from sizer.transient import event_from_constraints
