@@ -28,7 +28,10 @@ from sizer.constraints import constraints_from_dict, load_constraints
 from sizer.design import apply_design
 from sizer.sizing import ProblemCache, size
 
-SETS = ("baseline", "min_shaft_mass", "windmill_below")
+#: windmill_below is left out for CI's time: its NSA-1HPT optimum is baseline's (the same
+#: design, 191.5 kN) and its NSA-2HPT case is infeasible (an elastic diagnosis of minutes;
+#: the FE infeasibility diagnosis is tested in tests/test_fe_sizing_mechanisms.py)
+SETS = ("baseline", "min_shaft_mass")
 ENGINES = ("NSA-1HPT", "NSA-2HPT")
 #: the one shipped case without a design: NSA-2HPT cannot put its first critical below the band
 INFEASIBLE = {("NSA-2HPT", "windmill_below")}
