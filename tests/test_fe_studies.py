@@ -55,7 +55,7 @@ def test_fe_sweep_is_monotone_and_its_slope_is_the_multiplier(sweep):
         assert rows[1]["multiplier"] < 0 and slope < 0
         assert rows[1]["multiplier"] == pytest.approx(slope, rel=0.02)
         checked += 1
-    assert checked >= 8
+    assert checked == len(pts) - 2          # every interior point of the 6-point sweep
 
 
 @pytest.mark.parametrize("i", [0, 5])
