@@ -338,56 +338,45 @@ class Architecture:
         values.update({k: float(v) for k, v in derived_geometry(self.rotor).items()})
         return values
 
-    def extreme_inputs(self, count: int = 3) -> list[tuple[str, float, str]]:
-        """The inputs nearest an end of their quantity class's physical range, as
-        (dotted key, value, "near the top|bottom of <what>'s range"), nearest first: the
-        likely cause when the model gives a non-finite result."""
-        schema = _top_schema(self.fan_method, self.form)
-        scored = []
-
+    def _leaves(self):
+        """Every input leaf as (dotted key, value, its schema Field or None), in file order."""
         def walk(node, spec, prefix):
             for key, value in node.items():
                 sub = spec.get(key) if isinstance(spec, Mapping) else None
                 if isinstance(value, dict):
-                    walk(value, sub.fields if isinstance(sub, Table) else {}, f"{prefix}{key}.")
+                    yield from walk(value, sub.fields if isinstance(sub, Table) else {}, f"{prefix}{key}.")
                 elif isinstance(value, list) and value and all(isinstance(v, dict) for v in value):
+                    fields_ = sub.fields if isinstance(sub, TableList) else {}
                     for i, item in enumerate(value):
-                        walk(item, sub.fields if isinstance(sub, TableList) else {}, f"{prefix}{key}[{i}].")
-                elif isinstance(sub, Field) and sub.quantity and isinstance(value, (int, float)) \
-                        and not isinstance(value, bool):
-                    lo, hi = sub.physical_range()
-                    if lo <= 0 or value <= 0 or sub.kind != "float":
-                        continue
-                    width = math.log10(hi / lo)
-                    low, high = math.log10(value / lo) / width, math.log10(hi / value) / width
-                    what = _QUANTITY_WHAT(sub.quantity)
-                    scored.append((min(low, high), f"{prefix}{key}", float(value),
-                                   f"near the {'bottom' if low < high else 'top'} of the range of {what}"))
+                        yield from walk(item, fields_, f"{prefix}{key}[{i}].")
+                else:
+                    yield f"{prefix}{key}", value, sub if isinstance(sub, Field) else None
 
-        walk(self.data, schema, "")
+        yield from walk(self.data, _top_schema(self.fan_method, self.form), "")
+
+    def extreme_inputs(self, count: int = 3) -> list[tuple[str, float, str]]:
+        """The inputs nearest an end of their quantity class's physical range, as
+        (dotted key, value, "near the top|bottom of <what>'s range"), nearest first: the
+        likely cause when the model gives a non-finite result."""
+        scored = []
+        for key, value, field_ in self._leaves():
+            if field_ is None or not field_.quantity or not isinstance(value, (int, float)) \
+                    or isinstance(value, bool):
+                continue
+            lo, hi = field_.physical_range()
+            if lo <= 0 or value <= 0 or field_.kind != "float":
+                continue
+            width = math.log10(hi / lo)
+            low, high = math.log10(value / lo) / width, math.log10(hi / value) / width
+            what = _QUANTITY_WHAT(field_.quantity)
+            scored.append((min(low, high), key, float(value),
+                           f"near the {'bottom' if low < high else 'top'} of the range of {what}"))
         scored.sort()
         return [(k, v, why) for score, k, v, why in scored[:count] if score < 0.1]
 
     def inputs_table(self) -> list[tuple[str, Any, str]]:
         """Every input as (dotted key, value, unit) for reports."""
-        rows: list[tuple[str, Any, str]] = []
-        schema = _top_schema(self.fan_method, self.form)
-
-        def walk(node, spec, prefix):
-            for key, value in node.items():
-                sub = spec.get(key) if isinstance(spec, Mapping) else None
-                if isinstance(value, dict):
-                    walk(value, sub.fields if isinstance(sub, Table) else {}, f"{prefix}{key}.")
-                elif isinstance(value, list) and value and all(isinstance(v, dict) for v in value):
-                    fields_ = sub.fields if isinstance(sub, TableList) else {}
-                    for i, item in enumerate(value):
-                        walk(item, fields_, f"{prefix}{key}[{i}].")
-                else:
-                    unit = sub.unit if isinstance(sub, Field) else ""
-                    rows.append((f"{prefix}{key}", value, unit))
-
-        walk(self.data, schema, "")
-        return rows
+        return [(key, value, field_.unit if field_ is not None else "") for key, value, field_ in self._leaves()]
 
 
 def _check(condition, source, key, value, allowed):
