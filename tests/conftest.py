@@ -6,9 +6,18 @@ source; nothing outside this repository is read.
 
 from __future__ import annotations
 
+import os
+
+# Two pytest-xdist workers share the machine's two cores: a BLAS thread pool per worker would
+# oversubscribe them (measured: the FE sizing tests 15-20 % slower). Set before numpy loads.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
 import copy
 import tomllib
 from pathlib import Path
+
+import shutil
 
 import pytest
 
@@ -85,3 +94,15 @@ def run_main(capsys):
         return rc, out, err
 
     return _run
+
+
+@pytest.fixture(scope="session")
+def soffice() -> str:
+    """LibreOffice's executable. Skipped when it is not installed, unless SIZER_REQUIRE_SOFFICE=1
+    (CI), when a missing LibreOffice is a failure."""
+    exe = shutil.which("soffice") or shutil.which("libreoffice")
+    if exe is None:
+        if os.environ.get("SIZER_REQUIRE_SOFFICE") == "1":
+            pytest.fail("SIZER_REQUIRE_SOFFICE=1 but neither soffice nor libreoffice is on PATH")
+        pytest.skip("LibreOffice (soffice) is not on PATH; set SIZER_REQUIRE_SOFFICE=1 to make this a failure")
+    return exe

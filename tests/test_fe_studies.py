@@ -6,12 +6,17 @@ References:
   an independent cold `sizer size --set` of it;
 * the FE trade's --json against its workbook (display units undone, rel 1e-9), and the
   reduced model's answer re-checked on the FE rotor against a separate FE analysis of that
-  design.
+  design;
+* the workbook opens in a real spreadsheet client: LibreOffice converts it to a PDF headless
+  (one page at least per sheet).
 """
 
 from __future__ import annotations
 
 import json
+import re
+import shutil
+import subprocess
 
 import numpy as np
 import openpyxl
@@ -80,7 +85,7 @@ def fe_trade(repo_root, tmp_path_factory):
         rc = main(["trade", "architectures/nsa_1hpt.toml", "architectures/nsa_2hpt.toml", "-c",
                    "constraints/baseline.toml", "-o", str(path), "--json"])
     assert rc in (0, 3)
-    return {"json": json.loads(out.getvalue()), "wb": openpyxl.load_workbook(path)}
+    return {"json": json.loads(out.getvalue()), "wb": openpyxl.load_workbook(path), "path": path}
 
 
 def test_fe_trade_json_and_reduced_comparison(fe_trade, repo_root):
@@ -160,3 +165,30 @@ def test_fe_workbook_matches_json(fe_trade):
     ref = next(c for c in red["checked_on_fe"]["constraints"] if c["name"] == "bearing_front_deflection_m (dynamic)")
     assert hit[0][6] * 1e-3 == pytest.approx(ref["value"], rel=1e-9)
     assert hit[0][7] < 0 and np.isclose(hit[0][7], ref["margin_percent"])
+
+
+def test_fe_workbook_converts_to_pdf(fe_trade, soffice, tmp_path):
+    """The FE trade workbook (both layouts, the reduced-model comparison) renders in LibreOffice.
+    It is this module's workbook rather than the no-argument study's: the same writer and sheets,
+    without running the eight-case default study (about 100 s) a second time in CI."""
+    book = tmp_path / "trade_study.xlsx"
+    shutil.copyfile(fe_trade["path"], book)
+    outdir = tmp_path / "pdf"
+    outdir.mkdir()
+    profile = (tmp_path / "lo-profile").as_uri()        # private profile: no lock shared with other runs
+    proc = subprocess.run([soffice, f"-env:UserInstallation={profile}", "--headless", "--convert-to", "pdf",
+                           "--outdir", str(outdir), str(book)],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    pdf = outdir / "trade_study.pdf"
+    assert pdf.is_file(), proc.stdout + proc.stderr
+    assert pdf.stat().st_size > 10_000
+    assert pdf.read_bytes()[:5] == b"%PDF-"
+    pdfinfo = shutil.which("pdfinfo")
+    if pdfinfo:
+        info = subprocess.run([pdfinfo, str(pdf)], capture_output=True, text=True, timeout=60)
+        assert info.returncode == 0, info.stderr
+        pages = int(re.search(r"^Pages:\s+(\d+)", info.stdout, re.M).group(1))
+        # at least one page per sheet: Summary, Constraints, Design, Campbell, Response,
+        # Reduced vs FE, Inputs
+        assert pages >= len(fe_trade["wb"].sheetnames), info.stdout
