@@ -11,7 +11,10 @@ inputs), every quantity and every row of the set, measured in one run:
 
 1. the baseline: the scalar path, one sample at a time (the layout built from its tree, the
    dense evaluation the sizing verifies with, every row's value), per sample;
-2. the batched path in this process (1000-sample chunks): per sample, and the ratio to 1;
+2. the batched path in this process (a 1000-sample chunk, best of 3 after a warm-up): per
+   sample, and the ratio to 1;
+   the same with dense eigen-solves instead of the certified Ritz ones (the ratio of the two),
+   on the layout's mesh and on one twice as fine (the dense route grows as n^3);
 3. ``--samples`` (default 100,000) samples on an embedded LocalCluster of 2 worker processes,
    cluster start-up apart; aim <= 30 s for 100,000 on this 2-core machine;
 4. the same samples in one process (serial) and on a 1-worker LocalCluster: the 2-worker
@@ -77,6 +80,33 @@ def scalar_per_sample(evaluator, values, n):
     return (time.perf_counter() - t) / n
 
 
+def batched_per_sample(evaluator, values, repeat: int = 3) -> float:
+    """Seconds per sample of one 1000-sample chunk, the best of ``repeat`` after a warm-up call of
+    the same size (the first call of a size pays for its arrays' first pages)."""
+    chunk = values[:1000]
+    evaluator(chunk)
+    best = float("inf")
+    for _ in range(repeat):
+        t = time.perf_counter()
+        evaluator(chunk)
+        best = min(best, time.perf_counter() - t)
+    return best / len(chunk)
+
+
+def fine_mesh_ratio(arch, cons, spec, values) -> dict:
+    """Per sample, certified Ritz and dense eigen-solves on a mesh twice as fine as the layout's."""
+    tree = copy.deepcopy(dict(arch.data))
+    mesh = {f"shaft_{p}_elements": 2 * arch.rotor.segment(f"shaft_{p}").elements for p in ("a", "b")}
+    tree["mesh"] = mesh
+    fine = architecture_from_dict(tree, arch.source, validated=True)
+    bound = bind(spec, fine, cons)
+    out = {"elements": mesh}
+    for eigen in ("ritz", "dense"):
+        out[f"{eigen}_per_sample_ms"] = 1e3 * batched_per_sample(BatchEvaluator(fine, cons, bound, eigen=eigen), values)
+    out["ritz_vs_dense_eigen"] = out["dense_per_sample_ms"] / out["ritz_per_sample_ms"]
+    return out
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--samples", type=int, default=100_000)
@@ -97,11 +127,14 @@ def main(argv=None) -> int:
            "rows": len(ev.evaluated_rows()), "quantities": None, "samples": args.samples}
     # 1-2. per sample: scalar vs batched, one process
     scalar = scalar_per_sample(ev, values, args.scalar_samples)
-    t = time.perf_counter()
-    for i in range(0, 2000, 1000):
-        r = ev(values[i:i + 1000])
-    batched = (time.perf_counter() - t) / 2000
+    batched = batched_per_sample(ev, values)
+    r = ev(values[:1000])
+    dense = batched_per_sample(BatchEvaluator(arch_d, cons, bound, eigen="dense"), values)
+    out["fine_mesh"] = fine_mesh_ratio(arch, cons, spec, values[:1000])
     out["quantities"] = len(r.quantities)
+    out["dense_eigen_solves"] = r.dense_eigen_solves
+    out["batched_dense_eigen_per_sample_ms"] = 1e3 * dense
+    out["ritz_vs_dense_eigen"] = dense / batched
     out["scalar_per_sample_ms"] = 1e3 * scalar
     out["batched_per_sample_ms"] = 1e3 * batched
     out["batched_vs_scalar"] = scalar / batched
@@ -139,7 +172,13 @@ def main(argv=None) -> int:
           f"{out['quantities']} quantities, {out['rows']} rows; {os.cpu_count()} CPUs, load "
           f"{', '.join(f'{v:.1f}' for v in out['machine']['load_average'] or [])}")
     print(f"  per sample, one process:  scalar path {out['scalar_per_sample_ms']:.2f} ms, batched "
-          f"{out['batched_per_sample_ms']:.3f} ms  ({out['batched_vs_scalar']:.1f} x)")
+          f"{out['batched_per_sample_ms']:.3f} ms  ({out['batched_vs_scalar']:.1f} x); batched with dense "
+          f"eigen-solves {out['batched_dense_eigen_per_sample_ms']:.3f} ms (certified Ritz {out['ritz_vs_dense_eigen']:.2f} x "
+          f"faster; {out['dense_eigen_solves']} of its solves went dense)")
+    fm = out["fine_mesh"]
+    print(f"  mesh twice as fine ({fm['elements']['shaft_a_elements']} + {fm['elements']['shaft_b_elements']} elements): "
+          f"certified Ritz {fm['ritz_per_sample_ms']:.3f} ms, dense eigen-solves {fm['dense_per_sample_ms']:.3f} ms per "
+          f"sample ({fm['ritz_vs_dense_eigen']:.2f} x)")
     print(f"  {args.samples:,} samples: serial {out['serial_s']:.1f} s; LocalCluster 1 worker "
           f"{runs[1]['study_s']:.1f} s (+{runs[1]['startup_s']:.1f} s start), 2 workers {runs[2]['study_s']:.1f} s "
           f"(+{runs[2]['startup_s']:.1f} s start)")

@@ -124,7 +124,7 @@ def test_range_table_is_the_codes():
 # keys of the format: their children are checked, they are not
 NAME_KEYED = {"elements", "bearings", "mounts", "stress", "design", "baseline_design", "bounds", "options", "values",
               "peaks", "steady_redline", "history", "per_peak", "fine_peaks", "fine_mesh_values", "sources_overrides",
-              "closest_design"}
+              "closest_design", "quantities", "exceedance", "spearman", "sobol", "pencils"}
 
 
 def _keys(obj, parent="", out=None):
@@ -161,6 +161,8 @@ def test_every_json_key_is_documented(in_repo, run_main, tmp_path):
         _json(run_main, ["transient", "architectures/nsa_2hpt.toml", "--duration", "1"]),
         _json(run_main, ["size", "architectures/nsa_1hpt.toml", "-c", "tests/data/reduced_sets/baseline.toml",
                          "--set", "limits.bearing_front_N=1e-3"] + reduced),      # infeasible: the diagnosis
+        _json(run_main, ["uncertainty", "architectures/nsa_2hpt.toml", "-c", "constraints/baseline.toml", "-u",
+                         "uncertainty/nsa.toml", "--samples", "64", "--serial", "--sobol"]),
     ]
     keys = set().union(*(_keys(o) for o in objects))
     words = set(re.findall(r"[A-Za-z_][A-Za-z0-9_.]*", README))

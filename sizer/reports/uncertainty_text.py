@@ -32,6 +32,13 @@ def uncertainty_report(result, workbook=None) -> str:
            "rows of its A and B blocks" if s.design == "saltelli" else f"{s.count:,} Monte-Carlo samples")
     lines.append(f"Samples: {how}, seed {s.seed}; {len(r.spec.inputs)} uncertain inputs; "
                  f"{r.wall_time_s:.2f} s on {r.executor} ({r.chunks} chunk{'s' if r.chunks != 1 else ''})")
+    es = r.eigen_solver
+    if es.get("method") == "certified Ritz":
+        lines.append(f"Critical speeds: certified Ritz solves (omega^2 within {es['relative_tolerance_omega_sq']:.0e} "
+                     f"of the dense eigen-solve), {es['dense_solves']:,} (sample, pencil) solve(s) not certified and "
+                     "solved densely")
+    elif es:
+        lines.append("Critical speeds: dense eigen-solves of every sample")
     for note in r.notes:
         lines.append(f"Note: {note}")
     lines.append("")

@@ -85,9 +85,12 @@ class DaskExecutor:
                                  f"`dask worker {self.scheduler}`") from None
             self.client.wait_for_workers(1, timeout=self.timeout_s)
         else:
+            import dask
+
             n = self.requested_workers or default_workers()
-            self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                                        silence_logs=logging.ERROR)
+            with dask.config.set({f"distributed.nanny.pre-spawn-environ.{k}": v for k, v in WORKER_MALLOC.items()}):
+                self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                            dashboard_address=None, silence_logs=logging.ERROR)
             self.client = Client(self.cluster)
             self.address = self.cluster.scheduler_address
         return self
@@ -134,6 +137,13 @@ class DaskExecutor:
                 client.cancel([shared_f], force=True)
             raise
         return results
+
+
+#: glibc malloc settings of the embedded cluster's workers. Dask's default (trim the heap above
+#: 64 KiB) also fixes the mmap threshold at 128 KiB, so every batch's stacked matrices (tens of
+#: MB) are mapped and unmapped afresh: a 1-worker cluster ran 2x slower than one process
+#: (benchmarks/bench_uncertainty.py). Large arrays come from the heap, which is kept.
+WORKER_MALLOC = {"MALLOC_TRIM_THRESHOLD_": 2**30, "MALLOC_MMAP_THRESHOLD_": 2**25}
 
 
 def default_workers() -> int:

@@ -27,6 +27,7 @@ from ..architecture import architecture_from_dict
 from ..design import apply_design
 from ..errors import InputError
 from ..model.fe import response as fe_response
+from ..model.fe import ritz
 from ..model.fe.modes import synchronous_eigenvalues
 from ..model.fe.rotor import assemble
 from ..sizing.fe_problem import WINDMILL_GRID, intact_stiffness, rotor_leaves, solve_parameters
@@ -39,6 +40,7 @@ CEILING_FRACTION = 2.0
 DEFAULT_CHUNK = 1000
 
 RESPONSE_METHODS = ("banded", "dense")
+EIGEN_METHODS = ("ritz", "dense")
 
 #: rows the batched evaluation does not carry, and why
 NOT_EVALUATED = {
@@ -100,6 +102,7 @@ class BatchResult:
     quantities: dict        # name -> (S,) float
     exceeded: dict          # row name -> (S,) bool
     margins: dict = None    # row name -> (S,) margin [row units]: value - limit (upper), limit - value (lower)
+    dense_eigen_solves: int = 0     # (sample, pencil) eigen-solves the certified Ritz route handed to dense
 
     @staticmethod
     def concatenate(parts: list) -> "BatchResult":
@@ -107,7 +110,7 @@ class BatchResult:
         e = {k: np.concatenate([p.exceeded[k] for p in parts]) for k in parts[0].exceeded}
         m = ({k: np.concatenate([p.margins[k] for p in parts]) for k in parts[0].margins}
              if parts[0].margins is not None else None)
-        return BatchResult(q, e, m)
+        return BatchResult(q, e, m, sum(p.dense_eigen_solves for p in parts))
 
 
 class BatchEvaluator:
@@ -121,12 +124,20 @@ class BatchEvaluator:
     response : "banded" (default: every speed at once with the rotor's block-tridiagonal structure,
         :func:`~sizer.model.fe.response.banded_responses`) or "dense" (a stacked dense solve per
         speed, :func:`~sizer.model.fe.response.solve_response`, as the analysis does)
+    eigen : "ritz" (default: the lowest criticals only, by subspace iteration from the nominal
+        rotor's modes with a certificate per sample, :mod:`sizer.model.fe.ritz`) or "dense"
+        (every eigenvalue of every sample, :func:`~sizer.model.fe.modes.synchronous_eigenvalues`)
     """
 
-    def __init__(self, architecture, constraints, bound: BoundSpec, response: str = "banded"):
+    def __init__(self, architecture, constraints, bound: BoundSpec, response: str = "banded",
+                 eigen: str = "ritz"):
         if response not in RESPONSE_METHODS:
             raise ValueError(f"response must be one of {RESPONSE_METHODS}")
+        if eigen not in EIGEN_METHODS:
+            raise ValueError(f"eigen must be one of {EIGEN_METHODS}")
         self.response = response
+        self.eigen = eigen
+        self.ritz_start = None
         self.architecture = architecture
         self.constraints = constraints
         self.bound = bound
@@ -153,6 +164,20 @@ class BatchEvaluator:
         n_fwd, self.n_intact = tracked_counts(constraints, self.branch)
         self.tracked = max(n_fwd, self.n_forward, 1)
         self._need_intact = self.n_intact > 0
+        if eigen == "ritz" and ritz.is_block_tridiagonal(raw["mats"]):
+            self.ritz_start = self._ritz_start(raw["rotor"], raw["mats"])
+
+    def _ritz_start(self, rotor, mats):
+        """The nominal rotor's modes: the start of every sample's certified Ritz solve."""
+        one = (lambda a: np.asarray(a)[0])
+        pencils = {"forward": (one(mats.K), one(mats.M), one(mats.P), "forward"),
+                   "backward": (one(mats.K), one(mats.M), one(mats.P), "backward")}
+        counts = {"forward": self.tracked, "backward": self.n_backward, "intact": self.n_intact}
+        stiff = intact_stiffness(rotor)
+        if stiff and self.n_intact:
+            mi = assemble(rotor, bearing_stiffness=stiff)
+            pencils["intact"] = (one(mi.K), one(mi.M), one(mi.P), "forward")
+        return ritz.RitzStart.from_nominal(pencils, counts)
 
     # ----------------------------------------------------------------- pickling (Dask, processes)
     def __getstate__(self):
@@ -211,20 +236,29 @@ class BatchEvaluator:
     def _solve(self, values):
         rotor, params = self._inputs(values)
         mats = assemble(rotor)
-        spectra = synchronous_eigenvalues(mats.K, mats.M, mats.P)
-        intact = None
         stiff = intact_stiffness(rotor)
-        if stiff and self._need_intact:
-            mi = assemble(rotor, bearing_stiffness=stiff)
-            intact = np.sqrt(synchronous_eigenvalues(mi.K, mi.M, mi.P, ("forward",)).omega_sq["forward"])
+        mi = assemble(rotor, bearing_stiffness=stiff) if stiff and self._need_intact else None
+        dense_solves = 0
+        if self.ritz_start is not None:
+            spectra, dense_solves = ritz.lowest_synchronous_eigenvalues(
+                mats.K, mats.M, mats.P, self.ritz_start, {"intact": mi.K} if mi is not None else None)
+            w2 = spectra.omega_sq
+            S = mats.K.shape[0]
+            forward, intact = np.sqrt(w2["forward"]), np.sqrt(w2["intact"]) if "intact" in w2 else None
+            backward = np.sqrt(w2["backward"]) if "backward" in w2 else np.zeros((S, 0))
+        else:
+            spectra = synchronous_eigenvalues(mats.K, mats.M, mats.P)
+            forward, backward = np.sqrt(spectra.omega_sq["forward"]), np.sqrt(spectra.omega_sq["backward"])
+            intact = (np.sqrt(synchronous_eigenvalues(mi.K, mi.M, mi.P, ("forward",)).omega_sq["forward"])
+                      if mi is not None else None)
         speeds = [self.omega] + list(self.grid)
         if self.response == "banded":
             qs = fe_response.banded_responses(rotor, mats, speeds)
         else:
             qs = [fe_response.solve_response(rotor, mats, w) for w in speeds]
         wind = [(w, qw.real, qw.imag) for w, qw in zip(self.grid, qs[1:])]
-        return {"rotor": rotor, "params": params, "mats": mats, "forward": np.sqrt(spectra.omega_sq["forward"]),
-                "backward": np.sqrt(spectra.omega_sq["backward"]), "intact": intact, "q": qs[0], "windmill": wind}
+        return {"rotor": rotor, "params": params, "mats": mats, "forward": forward, "backward": backward,
+                "intact": intact, "q": qs[0], "windmill": wind, "dense_eigen_solves": dense_solves}
 
     def __call__(self, values, margins: bool = False) -> BatchResult:
         """Every quantity and every evaluated row's exceedance for the samples ``values`` (S, d);
@@ -288,7 +322,7 @@ class BatchEvaluator:
             res = [full(r) for r in row.residuals(ctx)]
             exceeded[row.name] = np.max(res, axis=0) > 0.0 if res else np.zeros(S, dtype=bool)
         marg = {row.name: row_margins(row, ctx, S) for row in self.evaluated_rows()} if margins else None
-        return BatchResult(out, exceeded, marg)
+        return BatchResult(out, exceeded, marg, raw["dense_eigen_solves"])
 
 
 #: bisection steps of :func:`row_margins` (the bracket shrinks by 2^-52: to rounding)

@@ -77,6 +77,7 @@ class UncertaintyResult:
     chunks: int = 1
     notes: list = field(default_factory=list)
     branch: str = ""
+    eigen_solver: dict = field(default_factory=dict)
 
     @property
     def seed(self) -> int:
@@ -109,6 +110,7 @@ class UncertaintyResult:
             "executor": self.executor,
             "chunks": self.chunks,
             "wall_time_s": self.wall_time_s,
+            "eigen_solver": self.eigen_solver,
             "notes": self.notes,
         }
 
@@ -201,8 +203,22 @@ def run_uncertainty(architecture, constraints, spec: UncertaintySpec, design: di
         rows_used=rows, deterministic={k: float(v[0]) for k, v in det.quantities.items()},
         deterministic_exceeded={k: bool(v[0]) for k, v in det.exceeded.items()},
         wall_time_s=time.perf_counter() - t0, executor=executor.describe(), chunks=len(slices), notes=notes,
-        branch=evaluator.branch.label())
+        branch=evaluator.branch.label(), eigen_solver=eigen_solver_summary(evaluator, values, draw.count))
     return result
+
+
+def eigen_solver_summary(evaluator: BatchEvaluator, values: BatchResult, count: int) -> dict:
+    """How the samples' critical speeds were solved (stated in the JSON and the text report)."""
+    from ..model.fe import ritz
+
+    if evaluator.ritz_start is None:
+        return {"method": "dense", "samples": count,
+                "description": "every eigenvalue of every sample (Cholesky standard form)"}
+    return {"method": "certified Ritz", "samples": count, "relative_tolerance_omega_sq": ritz.RELATIVE_TOLERANCE,
+            "pencils": dict(evaluator.ritz_start.counts), "dense_solves": int(values.dense_eigen_solves),
+            "description": "the lowest criticals by subspace iteration from the nominal rotor's modes, each sample "
+                           "certified (Kato-Temple bound and Sylvester inertia count); a sample not certified is "
+                           "solved densely"}
 
 
 def sensitivities(bound, draw, values, rows, seed, use_sobol) -> dict:
