@@ -58,4 +58,5 @@ if _slow:
 
 from sizer.cli import main  # noqa: E402
 
-raise SystemExit(main(sys.argv[1:]))
+if __name__ == "__main__":      # not when a spawned worker (a Dask LocalCluster's) imports it as __mp_main__
+    raise SystemExit(main(sys.argv[1:]))

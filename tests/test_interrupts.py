@@ -25,7 +25,7 @@ MARKER = "sigint-runner: working"
 OLD = b"the previous output, which an interrupted run must leave alone\n"
 
 
-def _interrupt(argv, *, group=False, slow=None, settle_s=0.3, timeout_s=120.0):
+def _interrupt(argv, *, group=False, slow=None, settle_s=0.3, timeout_s=120.0, on_start=None):
     """Run ``sizer argv``; SIGINT it once it works. Returns (rc, stdout, stderr, seconds to exit)."""
     env = dict(os.environ, PYTHONPATH=str(REPO_ROOT), SIZER_PROGRESS="0")
     env.pop("SIGINT_RUNNER_SLOW", None)
@@ -33,6 +33,8 @@ def _interrupt(argv, *, group=False, slow=None, settle_s=0.3, timeout_s=120.0):
         env["SIGINT_RUNNER_SLOW"] = slow
     proc = subprocess.Popen([sys.executable, str(RUNNER), *argv], cwd=REPO_ROOT, env=env, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, start_new_session=True)
+    if on_start:
+        on_start(proc)
     lines, started = [], threading.Event()
 
     def read():
@@ -134,3 +136,34 @@ def test_analyze_plots_neither_written_nor_folder_made(tmp_path):
                                        slow="sizer.analysis:analyze")
     _assert_interrupted(rc, err, elapsed, "analyze")
     assert out == "" and not folder.exists()
+
+
+def _group_gone(pgid, within_s=15.0) -> bool:
+    """No process of the command's process group is left (the cluster's workers included)."""
+    end = time.perf_counter() + within_s
+    while time.perf_counter() < end:
+        try:
+            os.killpg(pgid, 0)
+        except ProcessLookupError:
+            return True
+        time.sleep(0.2)
+    return False
+
+
+@pytest.mark.parametrize("group", [False, True])
+def test_uncertainty_on_a_localcluster_interrupted(tmp_path, group):
+    """Ctrl-C while the chunks run on an embedded LocalCluster of 2 worker processes: the study's
+    tasks are cancelled, the cluster is shut down (no process of the command is left), exit 130
+    and the previous workbook is unchanged. To the process alone and, as a terminal's Ctrl-C,
+    to the whole process group (the workers get it too)."""
+    book = _previous(tmp_path, "unc.xlsx")
+    pgid = {}
+
+    rc, out, err, elapsed = _interrupt(["uncertainty", "architectures/nsa_2hpt.toml", "-c", "constraints/baseline.toml",
+                                        "-u", "uncertainty/nsa.toml", "--samples", "200000", "--workers", "2",
+                                        "-o", str(book)], group=group, slow="sizer.uncertainty.study:run_uncertainty",
+                                       settle_s=1.5, on_start=lambda proc: pgid.setdefault("pid", proc.pid))
+    _assert_interrupted(rc, err, elapsed, "uncertainty")
+    assert book.read_bytes() == OLD
+    _only(tmp_path, "unc.xlsx")
+    assert _group_gone(pgid["pid"]), "worker processes of the interrupted study are still running"

@@ -15,8 +15,11 @@ single-threaded (see :mod:`sizer`).
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import os
+import signal
+import threading
 import uuid
 
 from ..errors import InputError
@@ -88,7 +91,8 @@ class DaskExecutor:
             import dask
 
             n = self.requested_workers or default_workers()
-            with dask.config.set({f"distributed.nanny.pre-spawn-environ.{k}": v for k, v in WORKER_MALLOC.items()}):
+            with dask.config.set({f"distributed.nanny.pre-spawn-environ.{k}": v for k, v in WORKER_MALLOC.items()}), \
+                    _workers_ignore_sigint():
                 self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                                             dashboard_address=None, silence_logs=logging.ERROR)
             self.client = Client(self.cluster)
@@ -137,6 +141,23 @@ class DaskExecutor:
                 client.cancel([shared_f], force=True)
             raise
         return results
+
+
+@contextlib.contextmanager
+def _workers_ignore_sigint():
+    """SIGINT ignored while the embedded cluster spawns its worker processes, which inherit an
+    ignored signal through exec (and Python leaves it ignored): a terminal's Ctrl-C goes to the
+    whole process group, and the workers must leave it to this process, which cancels their
+    tasks and closes the cluster (otherwise each worker prints a KeyboardInterrupt traceback).
+    A Ctrl-C during the cluster's start-up (about a second) is not seen."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 #: glibc malloc settings of the embedded cluster's workers. Dask's default (trim the heap above
