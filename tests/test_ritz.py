@@ -5,7 +5,10 @@ References:
   Cholesky standard form, every eigenvalue), to the certified tolerance 1e-10 in omega^2;
 * a two-mass, two-spring chain whose omega^2 are the roots of a quadratic, written out;
 * the certificate itself: a start basis that lacks the lowest mode must not be accepted
-  (the inertia count sees the missing mode), and the answer is still the dense one.
+  (the inertia count sees the missing mode), and the answer is still the dense one;
+* the damped forward-1 eigenvalue by Newton's method against the state-space eigen-solve of
+  the sizing's verification (:func:`sizer.model.fe.modes.damped_mode_near`), 1e-9; started on
+  the wrong mode, the shape check sends every sample to that dense solve.
 """
 
 from __future__ import annotations
@@ -15,7 +18,7 @@ import pytest
 
 from sizer.constraints import load_constraints
 from sizer.model.fe import ritz
-from sizer.model.fe.modes import synchronous_eigenvalues
+from sizer.model.fe.modes import damped_mode_near, synchronous_eigenpairs, synchronous_eigenvalues
 from sizer.model.fe.rotor import Matrices, assemble
 from sizer.sizing.fe_problem import intact_stiffness
 from sizer.uncertainty.evaluate import BatchEvaluator
@@ -123,6 +126,19 @@ def test_coupling_beyond_neighbouring_nodes_is_refused_the_banded_route(batches)
                                                   nominal.bearing_dofs))
 
 
+def test_ritz_mode_shapes_are_the_dense_ones(batches):
+    """The forward-1 shapes the Ritz solve returns (for the damped mode's check) are the dense
+    eigenvectors, K-normalised, up to sign."""
+    arch, _, rotor, mats, nominal = batches["NSA-2HPT"]
+    K, M, P = mats.K[:30], mats.M[:30], mats.P[:30]
+    _, _, shapes = ritz.lowest_synchronous_eigenvalues(K, M, P, _start(nominal, {"forward": 2}), vectors=("forward",))
+    for i in range(30):
+        ref = synchronous_eigenpairs(K[i], M[i], P[i], "forward")[1][:, 0]
+        x = shapes["forward"][i, :, 0]
+        assert abs(x @ K[i] @ x - 1.0) < 1e-10
+        assert abs(abs(x @ ref) / np.sqrt((x @ x) * (ref @ ref)) - 1.0) < 1e-8
+
+
 def test_evaluator_ritz_equals_dense(batches, repo_root):
     """The Monte-Carlo evaluation with the certified route (the default) gives the dense route's
     quantities to 1e-9 and the same exceedance flags, and says how many samples went dense."""
@@ -137,3 +153,52 @@ def test_evaluator_ritz_equals_dense(batches, repo_root):
     for k in b.exceeded:
         assert np.array_equal(a.exceeded[k], b.exceeded[k]), k
     assert a.dense_eigen_solves == 0
+
+
+@pytest.fixture(scope="module")
+def damped_batch(repo_root, nsa_architectures):
+    """40 samples of NSA-1HPT with dampers in both supports (a squeeze-film-like front damper)."""
+    from sizer.uncertainty.evaluate import design_architecture
+
+    cons = load_constraints(repo_root / "constraints" / "baseline.toml")
+    arch = nsa_architectures["NSA-1HPT"]
+    design = {"bearing_front_damping_Ns_per_m": 1.5e5, "bearing_rear_damping_Ns_per_m": 3.0e5}
+    a = design_architecture(arch, design)
+    ev = BatchEvaluator(a, cons, bind(load_uncertainty(repo_root / "uncertainty" / "nsa.toml"), a, cons, layout=arch))
+    rotor, _ = ev._inputs(monte_carlo(ev.bound, 40, seed=5).values)
+    mats = assemble(rotor)
+    spins, dense, shapes = [], [], []
+    for i in range(40):
+        K, M, P, C = (np.asarray(x)[i] for x in (mats.K, mats.M, mats.P, mats.C))
+        w2, modes = synchronous_eigenpairs(K, M, P, "forward")
+        spins.append(np.sqrt(w2[0]))
+        shapes.append(modes[:, 0])
+        dense.append(damped_mode_near(K, M, P, C, float(spins[-1]), modes[:, 0])[0])
+    return ev, mats, np.array(spins), np.array(dense), np.array(shapes)
+
+
+def test_damped_newton_equals_the_state_space_solve(damped_batch):
+    """The damped forward-1 eigenvalue of each sample at its own undamped critical speed, by
+    Newton from the nominal's, against the dense state-space eigen-solve of the sizing's check."""
+    ev, mats, spins, dense, shapes = damped_batch
+    lam, went_dense = ritz.damped_modes_near_nominal(mats.K, mats.M, mats.P, mats.C, spins, *ev.nominal_damped,
+                                                     shapes)
+    np.testing.assert_allclose(lam, dense, rtol=1e-9)
+    assert went_dense == 0
+    assert np.all(-dense.real / np.abs(dense) > 0.002)       # really damped: zeta 0.3-0.6 %
+
+
+def test_a_damped_start_on_another_mode_goes_dense(damped_batch):
+    """Started from the nominal's damped forward-2 mode, Newton converges to forward 2, whose
+    shape is not the sample's undamped forward-1 shape: the MAC check rejects every sample,
+    which are solved densely and still give forward 1."""
+    from sizer.model.fe.modes import damped_mode_near as near
+
+    ev, mats, spins, dense, shapes = damped_batch
+    K, M, P, C = (np.asarray(x)[0] for x in (mats.K, mats.M, mats.P, mats.C))
+    w2, modes = synchronous_eigenpairs(K, M, P, "forward")
+    wrong = near(K, M, P, C, float(np.sqrt(w2[0])), modes[:, 1])          # forward 2's damped mode
+    lam, went_dense = ritz.damped_modes_near_nominal(mats.K[:8], mats.M[:8], mats.P[:8], mats.C[:8], spins[:8],
+                                                     *wrong, shapes[:8])
+    assert went_dense == 8
+    np.testing.assert_allclose(lam, dense[:8], rtol=1e-12)

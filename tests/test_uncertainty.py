@@ -47,6 +47,8 @@ def _analysis_value(an, name):
         return [c.speed_rad_s for c in an.critical_speeds if c.whirl == whirl][int(j) - 1]
     if name.startswith("windmill."):
         return None                 # the batch's 7-speed grid, not analyze's 61 (checked below)
+    if name == "damping_ratio_forward_1":
+        return None                 # the sizing row's damped eigenpair, not in analyze (checked below)
     return float(an.to_series()[name])
 
 
@@ -81,11 +83,21 @@ def test_zero_spread_is_the_deterministic_analysis(nsa_architectures, baseline, 
                                   layout=arch if design else None)).grid
     orbit = max(abs(fe_response.solve_response(rotor, mats, w)[mats.fan_dof]) for w in ev_grid)
     assert r.quantities["windmill.fan_orbit_m.value"]["deterministic"] == pytest.approx(orbit, rel=1e-10)
+    # the damping ratio of the sizing's row: the damped forward-1 eigenpair (state-space solve) at
+    # the spin of the undamped forward-1 critical, the mode most like the undamped shape
+    from sizer.model.fe.modes import damped_mode_near, synchronous_eigenpairs
+
+    w2, modes = synchronous_eigenpairs(mats.K, mats.M, mats.P, "forward")
+    lam, _ = damped_mode_near(mats.K, mats.M, mats.P, mats.C, float(np.sqrt(w2[0])), modes[:, 0])
+    zeta = -lam.real / abs(lam) if design else 0.0          # undamped: exactly 0
+    assert r.quantities["damping_ratio_forward_1"]["deterministic"] == pytest.approx(zeta, rel=1e-9, abs=1e-15)
     # every limit: exceeded in every sample exactly when the scalar sizing row says so
     from sizer.sizing.fe_problem import solve_parameters
 
     params = solve_parameters(arch, baseline, None)
-    state = evaluate_design(arch, arch.variables("fe"), design or {}, params)
+    from sizer.sizing.fe_problem import EvalSpec
+
+    state = evaluate_design(arch, arch.variables("fe"), design or {}, params, spec=EvalSpec((), 1))
     ev = BatchEvaluator(design_architecture(arch, design), baseline,
                         bind(_zero_spread_spec(), design_architecture(arch, design), baseline,
                              layout=arch if design else None))

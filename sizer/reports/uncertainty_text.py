@@ -39,6 +39,11 @@ def uncertainty_report(result, workbook=None) -> str:
                      "solved densely")
     elif es:
         lines.append("Critical speeds: dense eigen-solves of every sample")
+    if es.get("damped_mode"):
+        dm = es["damped_mode"]
+        lines.append(f"Damped forward-1 mode: Newton from the nominal's (residual <= {dm['residual_tolerance']:.0e}, "
+                     f"MAC >= {dm['min_mac']} with the undamped shape), {dm['dense_solves']:,} sample(s) solved by "
+                     "the state-space eigen-solve instead")
     for note in r.notes:
         lines.append(f"Note: {note}")
     lines.append("")

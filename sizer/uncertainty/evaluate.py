@@ -28,7 +28,7 @@ from ..design import apply_design
 from ..errors import InputError
 from ..model.fe import response as fe_response
 from ..model.fe import ritz
-from ..model.fe.modes import synchronous_eigenvalues
+from ..model.fe.modes import damped_mode_near, synchronous_eigenpairs, synchronous_eigenvalues
 from ..model.fe.rotor import assemble
 from ..sizing.fe_problem import WINDMILL_GRID, intact_stiffness, rotor_leaves, solve_parameters
 from ..sizing.fe_rows import Branch, FEContext, build_rows, exclusion_bands, tracked_counts
@@ -44,8 +44,6 @@ EIGEN_METHODS = ("ritz", "dense")
 
 #: rows the batched evaluation does not carry, and why
 NOT_EVALUATED = {
-    "damped_mode": "needs the damped eigen-solve of the state-space problem per sample (not batched); "
-                   "checked by sizer size at the nominal design only",
     "transient": "needs the blade-off transient simulation per sample; checked by sizer transient",
 }
 
@@ -103,6 +101,7 @@ class BatchResult:
     exceeded: dict          # row name -> (S,) bool
     margins: dict = None    # row name -> (S,) margin [row units]: value - limit (upper), limit - value (lower)
     dense_eigen_solves: int = 0     # (sample, pencil) eigen-solves the certified Ritz route handed to dense
+    dense_damped_solves: int = 0    # samples whose damped forward-1 mode the Newton route handed to dense
 
     @staticmethod
     def concatenate(parts: list) -> "BatchResult":
@@ -110,7 +109,8 @@ class BatchResult:
         e = {k: np.concatenate([p.exceeded[k] for p in parts]) for k in parts[0].exceeded}
         m = ({k: np.concatenate([p.margins[k] for p in parts]) for k in parts[0].margins}
              if parts[0].margins is not None else None)
-        return BatchResult(q, e, m, sum(p.dense_eigen_solves for p in parts))
+        return BatchResult(q, e, m, sum(p.dense_eigen_solves for p in parts),
+                           sum(p.dense_damped_solves for p in parts))
 
 
 class BatchEvaluator:
@@ -138,6 +138,7 @@ class BatchEvaluator:
         self.response = response
         self.eigen = eigen
         self.ritz_start = None
+        self.nominal_damped = None
         self.architecture = architecture
         self.constraints = constraints
         self.bound = bound
@@ -166,6 +167,10 @@ class BatchEvaluator:
         self._need_intact = self.n_intact > 0
         if eigen == "ritz" and ritz.is_block_tridiagonal(raw["mats"]):
             self.ritz_start = self._ritz_start(raw["rotor"], raw["mats"])
+        if any(r.needs_damped_mode for r in self.evaluated_rows()):
+            one = [np.asarray(a)[0] for a in (raw["mats"].K, raw["mats"].M, raw["mats"].P, raw["mats"].C)]
+            _, modes = synchronous_eigenpairs(*one[:3], "forward")
+            self.nominal_damped = damped_mode_near(*one, float(raw["forward"][0][0]), modes[:, 0])
 
     def _ritz_start(self, rotor, mats):
         """The nominal rotor's modes: the start of every sample's certified Ritz solve."""
@@ -239,9 +244,13 @@ class BatchEvaluator:
         stiff = intact_stiffness(rotor)
         mi = assemble(rotor, bearing_stiffness=stiff) if stiff and self._need_intact else None
         dense_solves = 0
+        shape = None
         if self.ritz_start is not None:
-            spectra, dense_solves = ritz.lowest_synchronous_eigenvalues(
-                mats.K, mats.M, mats.P, self.ritz_start, {"intact": mi.K} if mi is not None else None)
+            solved = ritz.lowest_synchronous_eigenvalues(
+                mats.K, mats.M, mats.P, self.ritz_start, {"intact": mi.K} if mi is not None else None,
+                vectors=("forward",) if self.nominal_damped is not None else ())
+            spectra, dense_solves = solved[:2]
+            shape = solved[2]["forward"][:, :, 0] if len(solved) > 2 else None
             w2 = spectra.omega_sq
             S = mats.K.shape[0]
             forward, intact = np.sqrt(w2["forward"]), np.sqrt(w2["intact"]) if "intact" in w2 else None
@@ -258,7 +267,8 @@ class BatchEvaluator:
             qs = [fe_response.solve_response(rotor, mats, w) for w in speeds]
         wind = [(w, qw.real, qw.imag) for w, qw in zip(self.grid, qs[1:])]
         return {"rotor": rotor, "params": params, "mats": mats, "forward": forward, "backward": backward,
-                "intact": intact, "q": qs[0], "windmill": wind, "dense_eigen_solves": dense_solves}
+                "intact": intact, "q": qs[0], "windmill": wind, "dense_eigen_solves": dense_solves,
+                "forward_1_shape": shape}
 
     def __call__(self, values, margins: bool = False) -> BatchResult:
         """Every quantity and every evaluated row's exceedance for the samples ``values`` (S, d);
@@ -270,9 +280,20 @@ class BatchEvaluator:
         fwd, bwd = raw["forward"], raw["backward"]
         n_track = min(self.tracked, fwd.shape[1])
         intact = raw["intact"]
+        damped, dense_damped = None, 0
+        if self.nominal_damped is not None:
+            if ritz.is_block_tridiagonal(mats):
+                lam, dense_damped = ritz.damped_modes_near_nominal(mats.K, mats.M, mats.P, mats.C, fwd[:, 0],
+                                                                   *self.nominal_damped, raw["forward_1_shape"])
+            else:
+                lam = np.array([damped_mode_near(mats.K[i], mats.M[i], mats.P[i], mats.C[i], float(fwd[i, 0]),
+                                                 synchronous_eigenpairs(mats.K[i], mats.M[i], mats.P[i])[1][:, 0])[0]
+                                for i in range(S)])
+                dense_damped = S
+            damped = (lam.real, lam.imag)
         ctx = FEContext(rotor, mats, omega, q.real, q.imag, [fwd[:, j] / omega for j in range(n_track)],
                         [intact[:, j] / omega for j in range(min(self.n_intact, intact.shape[1]))]
-                        if intact is not None else [], raw["params"], {}, raw["windmill"])
+                        if intact is not None else [], raw["params"], {}, raw["windmill"], damped_mode=damped)
 
         def full(x):
             return np.array(np.broadcast_to(np.asarray(x, dtype=float), (S,)))
@@ -282,6 +303,8 @@ class BatchEvaluator:
             out[f"critical_speeds.forward_{j + 1}.speed_rad_s"] = full(fwd[:, j])
         for j in range(self.n_backward):
             out[f"critical_speeds.backward_{j + 1}.speed_rad_s"] = full(bwd[:, j])
+        if damped is not None:
+            out["damping_ratio_forward_1"] = full(-damped[0] / np.hypot(*damped)) + 0.0    # no -0.0
         out["shaft_mass_kg"] = full(rotor.shaft_mass_kg())
         out["fan_mass_kg"] = full(rotor.fan.mass_kg)
         out["eccentricity_m"] = full(rotor.eccentricity_m)
@@ -322,7 +345,7 @@ class BatchEvaluator:
             res = [full(r) for r in row.residuals(ctx)]
             exceeded[row.name] = np.max(res, axis=0) > 0.0 if res else np.zeros(S, dtype=bool)
         marg = {row.name: row_margins(row, ctx, S) for row in self.evaluated_rows()} if margins else None
-        return BatchResult(out, exceeded, marg, raw["dense_eigen_solves"])
+        return BatchResult(out, exceeded, marg, raw["dense_eigen_solves"], dense_damped)
 
 
 #: bisection steps of :func:`row_margins` (the bracket shrinks by 2^-52: to rounding)
@@ -376,8 +399,6 @@ def row_margins(row, ctx, S: int) -> np.ndarray:
 
 def skipped(row) -> str | None:
     """Why the batched evaluation does not carry ``row`` (a key of NOT_EVALUATED), or None."""
-    if row.needs_damped_mode:
-        return "damped_mode"
     if row.load_case == "transient":
         return "transient"
     return None

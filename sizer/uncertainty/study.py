@@ -212,13 +212,23 @@ def eigen_solver_summary(evaluator: BatchEvaluator, values: BatchResult, count: 
     from ..model.fe import ritz
 
     if evaluator.ritz_start is None:
-        return {"method": "dense", "samples": count,
-                "description": "every eigenvalue of every sample (Cholesky standard form)"}
-    return {"method": "certified Ritz", "samples": count, "relative_tolerance_omega_sq": ritz.RELATIVE_TOLERANCE,
-            "pencils": dict(evaluator.ritz_start.counts), "dense_solves": int(values.dense_eigen_solves),
-            "description": "the lowest criticals by subspace iteration from the nominal rotor's modes, each sample "
-                           "certified (Kato-Temple bound and Sylvester inertia count); a sample not certified is "
-                           "solved densely"}
+        out = {"method": "dense", "samples": count,
+               "description": "every eigenvalue of every sample (Cholesky standard form)"}
+    else:
+        out = {"method": "certified Ritz", "samples": count, "relative_tolerance_omega_sq": ritz.RELATIVE_TOLERANCE,
+               "pencils": dict(evaluator.ritz_start.counts), "dense_solves": int(values.dense_eigen_solves),
+               "description": "the lowest criticals by subspace iteration from the nominal rotor's modes, each "
+                              "sample certified (Kato-Temple bound and Sylvester inertia count); a sample not "
+                              "certified is solved densely"}
+    if evaluator.nominal_damped is not None:
+        out["damped_mode"] = {
+            "method": "Newton from the nominal damped forward-1 mode",
+            "residual_tolerance": ritz.DAMPED_RESIDUAL_TOLERANCE, "min_mac": ritz.DAMPED_MIN_MAC,
+            "dense_solves": int(values.dense_damped_solves),
+            "description": "the damped forward-1 eigenpair at each sample's undamped forward-1 critical speed "
+                           "(the damping-ratio and API 684 rows); a sample that does not converge or whose shape "
+                           "is not its undamped forward-1 mode is solved by the state-space eigen-solve"}
+    return out
 
 
 def sensitivities(bound, draw, values, rows, seed, use_sobol) -> dict:

@@ -1,4 +1,5 @@
-"""The lowest synchronous critical speeds of a stack of rotors close to a nominal rotor.
+"""Eigen-solves of a stack of rotors close to a nominal rotor: the lowest synchronous critical
+speeds (certified Ritz) and the damped forward-1 mode (Newton from the nominal's, checked).
 
 A Monte-Carlo study solves the synchronous pencils K phi = omega^2 B phi (B = M - P forward,
 M + P backward, :mod:`.modes`) of many rotors that differ from a nominal one by tolerances,
@@ -36,7 +37,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .modes import StackedSpectra, synchronous_eigenvalues
+from .modes import StackedSpectra, damped_mode_near, synchronous_eigenpairs, synchronous_eigenvalues
 from .response import (_blocks, block_tridiagonal_factor, block_tridiagonal_product,
                        block_tridiagonal_substitute)
 
@@ -185,7 +186,7 @@ def _certify(Kf: _BlockFactor, Bblocks, mu, Bx, Kx, k):
     return ok
 
 
-def lowest_synchronous_eigenvalues(K, M, P, start: RitzStart, pencil_K: dict | None = None):
+def lowest_synchronous_eigenvalues(K, M, P, start: RitzStart, pencil_K: dict | None = None, vectors: tuple = ()):
     """The lowest k omega^2 of each pencil of a stack of rotors (S, n, n), certified.
 
     Parameters
@@ -194,15 +195,18 @@ def lowest_synchronous_eigenvalues(K, M, P, start: RitzStart, pencil_K: dict | N
     start : the nominal rotor's modes and the wanted counts (:meth:`RitzStart.from_nominal`)
     pencil_K : {pencil: K} for a pencil whose stiffness is not ``K`` (e.g. "intact")
 
+    vectors : pencils whose mode shapes are wanted too
+
     Returns
     -------
     (StackedSpectra with {pencil: (S, k) omega^2 [rad^2/s^2] ascending}, dense_samples) where
-    dense_samples is the number of (rotor, pencil) solves handed to the dense route.
+    dense_samples is the number of (rotor, pencil) solves handed to the dense route; with
+    ``vectors`` also {pencil: (S, n, k) K-normalised mode shapes}.
     """
     K, M, P = (np.asarray(a, dtype=float) for a in (K, M, P))
     S, n, _ = K.shape
     nb = n // 2
-    out, dense, factors = {}, 0, {}
+    out, dense, factors, shape_out = {}, 0, {}, {}
     for name, basis in start.basis.items():
         k = start.counts[name]
         whirl = "backward" if name == "backward" else "forward"
@@ -213,6 +217,7 @@ def lowest_synchronous_eigenvalues(K, M, P, start: RitzStart, pencil_K: dict | N
         Bmat = M - P if whirl == "forward" else M + P
         Bblocks = _blocks(Bmat, nb)
         result = np.full((S, k), np.nan)
+        shapes = np.full((S, n, k), np.nan) if name in vectors else None
         todo = np.arange(S)
         X = np.broadcast_to(basis, (S,) + basis.shape)
         for _ in range(MAX_ITERATIONS):
@@ -229,10 +234,119 @@ def lowest_synchronous_eigenvalues(K, M, P, start: RitzStart, pencil_K: dict | N
                 except np.linalg.LinAlgError:         # a rank-deficient Ritz basis: the dense route
                     break
             result[todo[good]] = 1.0 / mu[good, :k]
+            if shapes is not None:
+                shapes[todo[good]] = X[good][:, :, :k]
             todo, X = todo[~good], X[~good]
         if todo.size:
             dense += int(todo.size)
             spectra = synchronous_eigenvalues(Kp[todo], M[todo], P[todo], (whirl,))
             result[todo] = spectra.omega_sq[whirl][:, :k]
+            if shapes is not None:
+                for i in todo:
+                    shapes[i] = synchronous_eigenpairs(Kp[i], M[i], P[i], whirl)[1][:, :k]
         out[name] = result
+        if shapes is not None:
+            shape_out[name] = shapes
+    if vectors:
+        return StackedSpectra(out), dense, shape_out
     return StackedSpectra(out), dense
+
+
+# --------------------------------------------------------------------------- damped forward-1 mode
+#: Newton steps from the nominal rotor's damped mode before a sample goes to the dense route
+DAMPED_MAX_ITERATIONS = 12
+#: converged when the eigenvalue's step is below this fraction of |lambda| (the steps of a
+#: converged sample stall at about 1e-12, rounding in the near-singular solve) ...
+DAMPED_STEP_TOLERANCE = 1e-10
+#: ... and the residual |Q(lambda) psi| below this fraction of |lambda^2 M psi| + |lambda G psi| + |K psi|
+DAMPED_RESIDUAL_TOLERANCE = 1e-9
+#: the mode must stay the nominal one: MAC of its displacement shape with the nominal's
+DAMPED_MIN_MAC = 0.9
+
+
+def _rmv(A, x):
+    """A @ x for a real stack A (S, n, n) and complex x (S, n): two real batched products."""
+    return np.matmul(A, x.real[..., None])[..., 0] + 1j * np.matmul(A, x.imag[..., None])[..., 0]
+
+
+def damped_modes_near_nominal(K, M, P, C, spin_rad_s, nominal_lambda, nominal_psi, undamped_shapes=None):
+    """The damped forward-1 eigenpair of every rotor of a stack at its own spin, continued from
+    the nominal rotor's: (lambda^2 M + lambda (C - i Omega P) + K) psi = 0 by Newton's method on
+    the normalised problem (u^H psi = 1 with u the nominal psi), which is one block-tridiagonal
+    complex solve per step: y = Q(lambda)^-1 Q'(lambda) psi, lambda <- lambda - 1 / (u^H y),
+    psi <- y / (u^H y) (Ruhe's nonlinear inverse iteration).
+
+    A sample is accepted when the step and the residual are at their tolerances and its shape
+    is its undamped forward-1 mode's (``undamped_shapes``, the sizing's criterion; without them
+    the nominal damped shape's), MAC >= DAMPED_MIN_MAC; any other is solved by the dense route
+    (:func:`~.modes.damped_mode_near`: the state-space eigen-solve, the mode most like the
+    sample's own undamped forward-1 shape), as the sizing's verification does.
+
+    Parameters
+    ----------
+    K, M, P, C : stacked matrices (S, n, n)
+    spin_rad_s : (S,) spin of each sample [rad/s] (the sizing's: its undamped forward-1 critical)
+    nominal_lambda : the nominal rotor's damped eigenvalue sigma + i omega_d [1/s]
+    nominal_psi : its displacement shape (n,)
+    undamped_shapes : (S, n) each sample's undamped forward-1 mode shape, or None
+
+    Returns
+    -------
+    (lambda (S,) complex [1/s], dense_samples)
+    """
+    K, M, P, C = (np.asarray(a, dtype=float) for a in (K, M, P, C))
+    S, n, _ = K.shape
+    nb = n // 2
+    spin = np.broadcast_to(np.asarray(spin_rad_s, dtype=float), (S,))
+    u = np.asarray(nominal_psi, dtype=complex) / np.vdot(nominal_psi, nominal_psi) ** 0.5
+    blocks = {name: _blocks(A, nb) for name, A in (("K", K), ("M", M), ("C", C), ("P", P))}
+    lam = np.full(S, complex(nominal_lambda))
+    psi = np.broadcast_to(u, (S, n)).copy()
+    done = np.zeros(S, dtype=bool)
+
+    def pick(a, idx):
+        return a if idx.size == S else a[idx]
+
+    with np.errstate(all="ignore"):
+        active = np.arange(S)
+        for _ in range(DAMPED_MAX_ITERATIONS):
+            la, w = lam[active], spin[active]
+            l2, l1, wi = (la**2)[:, None, None, None], la[:, None, None, None], w[:, None, None, None]
+            Q = tuple(l2 * pick(m, active) + l1 * (pick(c, active) - 1j * wi * pick(p, active)) + pick(k, active)
+                      for k, m, c, p in zip(blocks["K"], blocks["M"], blocks["C"], blocks["P"]))
+            x = psi[active]
+            # Q'(lambda) psi = (2 lambda M + C - i Omega P) psi
+            rhs = (2.0 * la[:, None] * _rmv(pick(M, active), x) + _rmv(pick(C, active), x)
+                   - 1j * w[:, None] * _rmv(pick(P, active), x))
+            y = block_tridiagonal_substitute(block_tridiagonal_factor(*Q), Q[2],
+                                             rhs.reshape(-1, nb, 2)[..., None])[..., 0].reshape(-1, n)
+            uy = y @ np.conj(u)
+            step = 1.0 / uy
+            lam[active] = la - step
+            psi[active] = y / uy[:, None]
+            converged = np.abs(step) <= DAMPED_STEP_TOLERANCE * np.abs(lam[active])
+            done[active[converged]] = True
+            active = active[~converged & np.isfinite(step)]
+            if active.size == 0:
+                break
+        Mpsi, Kpsi = _rmv(M, psi), _rmv(K, psi)
+        Gpsi = _rmv(C, psi) - 1j * spin[:, None] * _rmv(P, psi)
+        residual = np.linalg.norm((lam**2)[:, None] * Mpsi + lam[:, None] * Gpsi + Kpsi, axis=1)
+        scale = (np.abs(lam) ** 2 * np.linalg.norm(Mpsi, axis=1) + np.abs(lam) * np.linalg.norm(Gpsi, axis=1)
+                 + np.linalg.norm(Kpsi, axis=1))
+        ref = (np.broadcast_to(u, (S, n)) if undamped_shapes is None
+               else np.asarray(undamped_shapes, dtype=float))
+        mac = (np.abs(np.sum(np.conj(ref) * psi, axis=1)) ** 2
+               / (np.sum(np.abs(ref) ** 2, axis=1) * np.sum(np.abs(psi) ** 2, axis=1)))
+        ok = (done & np.isfinite(lam) & (residual <= DAMPED_RESIDUAL_TOLERANCE * scale) & (mac >= DAMPED_MIN_MAC)
+              & (lam.imag > 0))
+    bad = np.nonzero(~ok)[0]
+    for i in bad:
+        shape = (synchronous_eigenpairs(K[i], M[i], P[i], "forward")[1][:, 0] if undamped_shapes is None
+                 else np.asarray(undamped_shapes[i], dtype=float))
+        lam[i], _ = damped_mode_near(K[i], M[i], P[i], C[i], float(spin[i]), shape)
+    # without dampers the problem is -w^2 M + Omega w P + K (real symmetric) at lambda = i w:
+    # the eigenvalue is imaginary, and its real part is rounding (1e-23 and less)
+    undamped = ~np.any(C != 0, axis=(1, 2))
+    lam[undamped] = 1j * lam[undamped].imag
+    return lam, int(bad.size)
