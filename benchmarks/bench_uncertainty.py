@@ -42,7 +42,7 @@ sys.path.insert(0, str(ROOT))
 
 from sizer.architecture import architecture_from_dict, load_architecture  # noqa: E402
 from sizer.constraints import load_constraints  # noqa: E402
-from sizer.sizing.fe_problem import evaluate_design  # noqa: E402
+from sizer.sizing.fe_problem import EvalSpec, evaluate_design  # noqa: E402
 from sizer.studies.distributed import DaskExecutor, SerialExecutor  # noqa: E402
 from sizer.uncertainty import load_uncertainty  # noqa: E402
 from sizer.uncertainty.evaluate import BatchEvaluator, design_architecture  # noqa: E402
@@ -64,6 +64,7 @@ def scalar_per_sample(evaluator, values, n):
     """The scalar route, one sample at a time: what a loop over the analysis would cost."""
     arch = evaluator.architecture
     rows = evaluator.evaluated_rows()
+    spec = EvalSpec((), 1 if any(r.needs_damped_mode for r in rows) else 0)
     t = time.perf_counter()
     for i in range(n):
         tree = copy.deepcopy(evaluator.tree)
@@ -74,7 +75,7 @@ def scalar_per_sample(evaluator, values, n):
             else:
                 params[b.param] = float(values[i, j])
         a = architecture_from_dict(tree, arch.source, validated=True)
-        state = evaluate_design(a, a.variables("fe"), {}, params, rotor=a.rotor)
+        state = evaluate_design(a, a.variables("fe"), {}, params, rotor=a.rotor, spec=spec)
         for row in rows:
             row.value(state.ctx)
     return (time.perf_counter() - t) / n

@@ -165,7 +165,8 @@ class BatchEvaluator:
         n_fwd, self.n_intact = tracked_counts(constraints, self.branch)
         self.tracked = max(n_fwd, self.n_forward, 1)
         self._need_intact = self.n_intact > 0
-        if eigen == "ritz" and ritz.is_block_tridiagonal(raw["mats"]):
+        self.banded = ritz.is_block_tridiagonal(raw["mats"])
+        if eigen == "ritz" and self.banded:
             self.ritz_start = self._ritz_start(raw["rotor"], raw["mats"])
         if any(r.needs_damped_mode for r in self.evaluated_rows()):
             one = [np.asarray(a)[0] for a in (raw["mats"].K, raw["mats"].M, raw["mats"].P, raw["mats"].C)]
@@ -248,7 +249,7 @@ class BatchEvaluator:
         if self.ritz_start is not None:
             solved = ritz.lowest_synchronous_eigenvalues(
                 mats.K, mats.M, mats.P, self.ritz_start, {"intact": mi.K} if mi is not None else None,
-                vectors=("forward",) if self.nominal_damped is not None else ())
+                vectors=("forward",) if self.nominal_damped is not None else (), blocks=fe_response.node_blocks(mats))
             spectra, dense_solves = solved[:2]
             shape = solved[2]["forward"][:, :, 0] if len(solved) > 2 else None
             w2 = spectra.omega_sq
@@ -282,9 +283,10 @@ class BatchEvaluator:
         intact = raw["intact"]
         damped, dense_damped = None, 0
         if self.nominal_damped is not None:
-            if ritz.is_block_tridiagonal(mats):
+            if self.banded:
                 lam, dense_damped = ritz.damped_modes_near_nominal(mats.K, mats.M, mats.P, mats.C, fwd[:, 0],
-                                                                   *self.nominal_damped, raw["forward_1_shape"])
+                                                                   *self.nominal_damped, raw["forward_1_shape"],
+                                                                   blocks=fe_response.node_blocks(mats))
             else:
                 lam = np.array([damped_mode_near(mats.K[i], mats.M[i], mats.P[i], mats.C[i], float(fwd[i, 0]),
                                                  synchronous_eigenpairs(mats.K[i], mats.M[i], mats.P[i])[1][:, 0])[0]

@@ -67,6 +67,17 @@ def _blocks(A, nb: int):
     return band(slice(None), slice(None)), band(slice(1, None), slice(None, -1)), band(slice(None, -1), slice(1, None))
 
 
+def node_blocks(mats: Matrices) -> dict:
+    """{"K", "M", "P", "C": (diagonal, lower, upper) node blocks} of a stack of rotors' matrices,
+    computed once per :class:`Matrices` (the eigen-solves and the responses of a batch share them)."""
+    cache = mats.__dict__.get("_node_blocks")
+    if cache is None:
+        nb = np.shape(mats.K)[-1] // 2
+        cache = {name: _blocks(getattr(mats, name), nb) for name in ("K", "M", "P", "C")}
+        object.__setattr__(mats, "_node_blocks", cache)
+    return cache
+
+
 def _inv2(a):
     """Inverses of stacked 2 x 2 matrices (closed form)."""
     det = a[..., 0, 0] * a[..., 1, 1] - a[..., 0, 1] * a[..., 1, 0]
@@ -166,7 +177,8 @@ def banded_responses(model: RotorModel, mats: Matrices, speeds) -> list:
     """
     n = mats.K.shape[-1]
     nb = n // 2
-    parts = Matrices(*(_blocks(a, nb) for a in (mats.K, mats.M, mats.P, mats.C)), mats.fan_dof, mats.bearing_dofs)
+    nbk = node_blocks(mats)
+    parts = Matrices(*(nbk[name] for name in ("K", "M", "P", "C")), mats.fan_dof, mats.bearing_dofs)
     w = np.asarray(speeds, dtype=float)
     shape = (w.size,) + (1,) * (np.ndim(parts.K[0]))
     wb = w.reshape(shape)

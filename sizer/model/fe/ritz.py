@@ -101,8 +101,8 @@ def is_block_tridiagonal(mats) -> bool:
 class _BlockFactor:
     """A stack of symmetric block-tridiagonal matrices (S, n, n) as node blocks, factored."""
 
-    def __init__(self, A, nb):
-        self.blocks = _blocks(A, nb)
+    def __init__(self, A, nb, blocks=None):
+        self.blocks = blocks if blocks is not None else _blocks(A, nb)
         self.factor = block_tridiagonal_factor(*self.blocks)
 
     def take(self, idx) -> "_BlockFactor":
@@ -186,7 +186,8 @@ def _certify(Kf: _BlockFactor, Bblocks, mu, Bx, Kx, k):
     return ok
 
 
-def lowest_synchronous_eigenvalues(K, M, P, start: RitzStart, pencil_K: dict | None = None, vectors: tuple = ()):
+def lowest_synchronous_eigenvalues(K, M, P, start: RitzStart, pencil_K: dict | None = None, vectors: tuple = (),
+                                   blocks: dict | None = None):
     """The lowest k omega^2 of each pencil of a stack of rotors (S, n, n), certified.
 
     Parameters
@@ -196,6 +197,8 @@ def lowest_synchronous_eigenvalues(K, M, P, start: RitzStart, pencil_K: dict | N
     pencil_K : {pencil: K} for a pencil whose stiffness is not ``K`` (e.g. "intact")
 
     vectors : pencils whose mode shapes are wanted too
+    blocks : the node blocks of K, M, P when already at hand ({"K", "M", "P": (d, lo, up)},
+        :func:`~.response.node_blocks`)
 
     Returns
     -------
@@ -212,10 +215,12 @@ def lowest_synchronous_eigenvalues(K, M, P, start: RitzStart, pencil_K: dict | N
         whirl = "backward" if name == "backward" else "forward"
         Kp = np.asarray((pencil_K or {}).get(name, K), dtype=float)
         if id(Kp) not in factors:
-            factors[id(Kp)] = _BlockFactor(Kp, nb)
+            factors[id(Kp)] = _BlockFactor(Kp, nb, blocks["K"] if blocks is not None and Kp is K else None)
         Kf = factors[id(Kp)]
-        Bmat = M - P if whirl == "forward" else M + P
-        Bblocks = _blocks(Bmat, nb)
+        sign = -1.0 if whirl == "forward" else 1.0
+        Bmat = M + sign * P
+        Bblocks = (tuple(m + sign * p for m, p in zip(blocks["M"], blocks["P"])) if blocks is not None
+                   else _blocks(Bmat, nb))
         result = np.full((S, k), np.nan)
         shapes = np.full((S, n, k), np.nan) if name in vectors else None
         todo = np.arange(S)
@@ -264,12 +269,14 @@ DAMPED_RESIDUAL_TOLERANCE = 1e-9
 DAMPED_MIN_MAC = 0.9
 
 
-def _rmv(A, x):
-    """A @ x for a real stack A (S, n, n) and complex x (S, n): two real batched products."""
-    return np.matmul(A, x.real[..., None])[..., 0] + 1j * np.matmul(A, x.imag[..., None])[..., 0]
+def _bmv(blocks, x):
+    """A @ x for a stack given by its node blocks (d, lo, up) and vectors x (S, n), O(n) each."""
+    S, n = x.shape
+    return block_tridiagonal_product(*blocks, x.reshape(S, n // 2, 2)).reshape(S, n)
 
 
-def damped_modes_near_nominal(K, M, P, C, spin_rad_s, nominal_lambda, nominal_psi, undamped_shapes=None):
+def damped_modes_near_nominal(K, M, P, C, spin_rad_s, nominal_lambda, nominal_psi, undamped_shapes=None,
+                              blocks: dict | None = None):
     """The damped forward-1 eigenpair of every rotor of a stack at its own spin, continued from
     the nominal rotor's: (lambda^2 M + lambda (C - i Omega P) + K) psi = 0 by Newton's method on
     the normalised problem (u^H psi = 1 with u the nominal psi), which is one block-tridiagonal
@@ -289,6 +296,7 @@ def damped_modes_near_nominal(K, M, P, C, spin_rad_s, nominal_lambda, nominal_ps
     nominal_lambda : the nominal rotor's damped eigenvalue sigma + i omega_d [1/s]
     nominal_psi : its displacement shape (n,)
     undamped_shapes : (S, n) each sample's undamped forward-1 mode shape, or None
+    blocks : the node blocks of K, M, P, C when already at hand (:func:`~.response.node_blocks`)
 
     Returns
     -------
@@ -299,9 +307,18 @@ def damped_modes_near_nominal(K, M, P, C, spin_rad_s, nominal_lambda, nominal_ps
     nb = n // 2
     spin = np.broadcast_to(np.asarray(spin_rad_s, dtype=float), (S,))
     u = np.asarray(nominal_psi, dtype=complex) / np.vdot(nominal_psi, nominal_psi) ** 0.5
-    blocks = {name: _blocks(A, nb) for name, A in (("K", K), ("M", M), ("C", C), ("P", P))}
+    if blocks is None:
+        blocks = {name: _blocks(A, nb) for name, A in (("K", K), ("M", M), ("C", C), ("P", P))}
     lam = np.full(S, complex(nominal_lambda))
     psi = np.broadcast_to(u, (S, n)).copy()
+    if undamped_shapes is not None:
+        # a closer start: the sample's own undamped shape, and the nominal eigenvalue scaled to the
+        # sample's critical speed (at the synchronous spin the undamped eigenvalue is i Omega)
+        shapes = np.asarray(undamped_shapes, dtype=complex)
+        proj = shapes @ np.conj(u)
+        good = np.abs(proj) > 0.5 * np.sqrt(np.sum(np.abs(shapes) ** 2, axis=1))
+        psi[good] = shapes[good] / proj[good, None]
+        lam = lam * spin / abs(complex(nominal_lambda))
     done = np.zeros(S, dtype=bool)
 
     def pick(a, idx):
@@ -316,8 +333,8 @@ def damped_modes_near_nominal(K, M, P, C, spin_rad_s, nominal_lambda, nominal_ps
                       for k, m, c, p in zip(blocks["K"], blocks["M"], blocks["C"], blocks["P"]))
             x = psi[active]
             # Q'(lambda) psi = (2 lambda M + C - i Omega P) psi
-            rhs = (2.0 * la[:, None] * _rmv(pick(M, active), x) + _rmv(pick(C, active), x)
-                   - 1j * w[:, None] * _rmv(pick(P, active), x))
+            sub = {name: tuple(pick(b, active) for b in blocks[name]) for name in ("M", "C", "P")}
+            rhs = (2.0 * la[:, None] * _bmv(sub["M"], x) + _bmv(sub["C"], x) - 1j * w[:, None] * _bmv(sub["P"], x))
             y = block_tridiagonal_substitute(block_tridiagonal_factor(*Q), Q[2],
                                              rhs.reshape(-1, nb, 2)[..., None])[..., 0].reshape(-1, n)
             uy = y @ np.conj(u)
@@ -329,8 +346,8 @@ def damped_modes_near_nominal(K, M, P, C, spin_rad_s, nominal_lambda, nominal_ps
             active = active[~converged & np.isfinite(step)]
             if active.size == 0:
                 break
-        Mpsi, Kpsi = _rmv(M, psi), _rmv(K, psi)
-        Gpsi = _rmv(C, psi) - 1j * spin[:, None] * _rmv(P, psi)
+        Mpsi, Kpsi = _bmv(blocks["M"], psi), _bmv(blocks["K"], psi)
+        Gpsi = _bmv(blocks["C"], psi) - 1j * spin[:, None] * _bmv(blocks["P"], psi)
         residual = np.linalg.norm((lam**2)[:, None] * Mpsi + lam[:, None] * Gpsi + Kpsi, axis=1)
         scale = (np.abs(lam) ** 2 * np.linalg.norm(Mpsi, axis=1) + np.abs(lam) * np.linalg.norm(Gpsi, axis=1)
                  + np.linalg.norm(Kpsi, axis=1))
