@@ -218,6 +218,27 @@ def test_correlated_sampling_hits_the_rank_correlation(method):
         assert np.allclose(np.sort(x, axis=0), np.sort(indep, axis=0))
 
 
+@pytest.mark.parametrize("layout,design", [
+    ("NSA-2HPT", None),
+    ("NSA-1HPT", {"bearing_front_damping_Ns_per_m": 1.0e5, "bearing_rear_damping_Ns_per_m": 3.0e5}),
+])
+def test_windmill_maxima_on_analyzes_grid(nsa_architectures, baseline, layout, design):
+    """With windmill_speeds = 61 the windmill maxima are sizer analyze's (its 61 band speeds
+    with the sizing's 5 among them: the same set), at zero spread to 1e-10."""
+    arch = nsa_architectures[layout]
+    arch_d = design_architecture(arch, design)
+    spec = _zero_spread_spec()
+    ev = BatchEvaluator(arch_d, baseline, bind(spec, arch_d, baseline, layout=arch if design else None),
+                        windmill_speeds=61)
+    assert len(ev.grid) == 61
+    r = run_uncertainty(arch, baseline, spec, design=design, samples=4, seed=1, evaluator=ev)
+    an = analyze_fe(arch, rotor=apply_design(arch.rotor, arch.variables("fe"), design or {}))
+    assert an.windmill is not None
+    for key, (value, _) in an.windmill.maxima.items():
+        assert r.quantities[f"windmill.{key}.value"]["deterministic"] == pytest.approx(value, rel=1e-10), key
+    assert r.to_dict()["windmill_speeds_rad_s"] == pytest.approx(list(np.linspace(90.0, 150.0, 61)))
+
+
 def test_banded_responses_match_the_dense_solves(nsa_architectures, repo_root, baseline):
     from sizer.uncertainty.spec import load_uncertainty
 
@@ -343,6 +364,8 @@ def test_absolute_spread_on_a_key_the_design_changed_is_exit_2(run_main, in_repo
     (["--seed", "-3"], "--seed"),
     (["--workers", "0"], "--workers"),
     (["--scheduler", "localhost:8786"], "--scheduler"),
+    (["--windmill-speeds", "2"], "--windmill-speeds"),
+    (["--windmill-speeds", "100000"], "--windmill-speeds"),
 ])
 def test_bad_options_exit_2(run_main, in_repo, argv, named):
     rc, out, err = run_main(["uncertainty", "architectures/nsa_2hpt.toml", "-c", BASELINE, "-u",

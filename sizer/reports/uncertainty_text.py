@@ -44,6 +44,8 @@ def uncertainty_report(result, workbook=None) -> str:
         lines.append(f"Damped forward-1 mode: Newton from the nominal's (residual <= {dm['residual_tolerance']:.0e}, "
                      f"MAC >= {dm['min_mac']} with the undamped shape), {dm['dense_solves']:,} sample(s) solved by "
                      "the state-space eigen-solve instead")
+    if r.windmill_description:
+        lines.append(f"Windmilling: {r.windmill_description}")
     for note in r.notes:
         lines.append(f"Note: {note}")
     lines.append("")

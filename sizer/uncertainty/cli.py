@@ -35,6 +35,10 @@ def add_uncertainty_parser(sub):
     p.add_argument("--sobol", action="store_true", help="Saltelli's design and Sobol indices (SALib), N (d + 2) "
                                                         "evaluations; otherwise rank correlations")
     p.add_argument("--chunk", type=int, default=None, metavar="N", help="samples per task (default 1000)")
+    p.add_argument("--windmill-speeds", type=int, default=None, metavar="N",
+                   help="windmill maxima and limits over N equally spaced band speeds as well as the sizing's "
+                        f"{5} (61 = sizer analyze's grid; {WINDMILL_SPEEDS_MIN}-{WINDMILL_SPEEDS_MAX}; default: the "
+                        "sizing's speeds only, the quickest)")
     p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a key, as for sizer size")
     add_executor_arguments(p, "default: an embedded Dask LocalCluster when there is more than one chunk, one "
                               "process per core up to 4")
@@ -103,6 +107,10 @@ def finite_json(obj):
     return obj
 
 
+#: --windmill-speeds range: at least the band's ends and middle; each speed is a banded solve per sample
+WINDMILL_SPEEDS_MIN, WINDMILL_SPEEDS_MAX = 3, 241
+
+
 def cmd_uncertainty(args) -> int:
     from ..architecture import load_architecture
     from ..cli import EXIT_OK, Progress, _check_output, _split_overrides, load_design, print_json
@@ -131,7 +139,10 @@ def cmd_uncertainty(args) -> int:
     executor = executor_for(args, math.ceil(total / chunk))
     from .evaluate import BatchEvaluator
 
-    evaluator = BatchEvaluator(arch_d, cons, bound)
+    if args.windmill_speeds is not None and not WINDMILL_SPEEDS_MIN <= args.windmill_speeds <= WINDMILL_SPEEDS_MAX:
+        raise InputError("--windmill-speeds", "windmill-speeds", args.windmill_speeds,
+                         f"a whole number from {WINDMILL_SPEEDS_MIN} to {WINDMILL_SPEEDS_MAX}")
+    evaluator = BatchEvaluator(arch_d, cons, bound, windmill_speeds=args.windmill_speeds)
     with executor:
         result = run_uncertainty(arch, cons, spec, design=design, samples=args.samples, seed=args.seed,
                                  sobol=args.sobol, executor=executor, chunk=chunk,
@@ -140,7 +151,8 @@ def cmd_uncertainty(args) -> int:
         from ..reports.excel.uncertainty import write_uncertainty_workbook
 
         write_uncertainty_workbook(result, out, arch, cons, provenance(
-            arch, cons, spec, {"seed": args.seed, "samples": args.samples, "workers": result.executor}))
+            arch, cons, spec, {"seed": args.seed, "samples": args.samples, "workers": result.executor,
+                               "windmill_speeds": args.windmill_speeds or "the sizing's"}))
     if args.json:
         print_json(finite_json(result.to_dict()))
     else:

@@ -124,13 +124,16 @@ class BatchEvaluator:
     response : "banded" (default: every speed at once with the rotor's block-tridiagonal structure,
         :func:`~sizer.model.fe.response.banded_responses`) or "dense" (a stacked dense solve per
         speed, :func:`~sizer.model.fe.response.solve_response`, as the analysis does)
+    windmill_speeds : None (default): the windmill maxima and rows on the sizing's band speeds
+        (the NLP's WINDMILL_GRID, moved onto an escaped maximum for a sized design); N: on N
+        equally spaced band speeds as well (N = 61 is ``sizer analyze``'s grid)
     eigen : "ritz" (default: the lowest criticals only, by subspace iteration from the nominal
         rotor's modes with a certificate per sample, :mod:`sizer.model.fe.ritz`) or "dense"
         (every eigenvalue of every sample, :func:`~sizer.model.fe.modes.synchronous_eigenvalues`)
     """
 
     def __init__(self, architecture, constraints, bound: BoundSpec, response: str = "banded",
-                 eigen: str = "ritz"):
+                 eigen: str = "ritz", windmill_speeds: int | None = None):
         if response not in RESPONSE_METHODS:
             raise ValueError(f"response must be one of {RESPONSE_METHODS}")
         if eigen not in EIGEN_METHODS:
@@ -147,6 +150,7 @@ class BatchEvaluator:
             for i, s in enumerate(architecture.rotor.segments):
                 self.tree["rotor"]["segment"][i]["elements"] = int(s.elements)
         self.params = solve_parameters(architecture, constraints, None)
+        self.windmill_speeds = windmill_speeds
         self.grid = self._windmill_grid()
         self.omega = float(architecture.rotor.operating_speed_rad_s)
         self._rows = None
@@ -205,11 +209,21 @@ class BatchEvaluator:
         return [{"constraint": r.name, "reason": NOT_EVALUATED[skipped(r)]} for r in self.rows if skipped(r)]
 
     def _windmill_grid(self):
-        grid = [self.params[f"windmill_grid_{i}"] for i in range(WINDMILL_GRID) if f"windmill_grid_{i}" in self.params]
-        if grid:
-            return grid
         band = self.constraints.critical_speed.get("windmill_band_rad_s") or self.architecture.windmill_band_rad_s
-        return [float(w) for w in np.linspace(band[0], band[1], WINDMILL_GRID)] if band else []
+        grid = [self.params[f"windmill_grid_{i}"] for i in range(WINDMILL_GRID) if f"windmill_grid_{i}" in self.params]
+        if not grid:
+            grid = [float(w) for w in np.linspace(band[0], band[1], WINDMILL_GRID)] if band else []
+        if self.windmill_speeds and band:
+            grid = sorted(set(float(w) for w in grid) | set(float(w) for w in np.linspace(band[0], band[1],
+                                                                                      self.windmill_speeds)))
+        return grid
+
+    def windmill_description(self) -> str:
+        if not self.grid:
+            return ""
+        how = (f"the sizing's {len(self.grid)} band speeds" if not self.windmill_speeds else
+               f"{len(self.grid)} band speeds ({self.windmill_speeds} equally spaced with the sizing's)")
+        return f"windmill maxima over {how}, {self.grid[0]:.1f}-{self.grid[-1]:.1f} rad/s"
 
     # ----------------------------------------------------------------- one batch
     def _inputs(self, values: np.ndarray):

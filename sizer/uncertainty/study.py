@@ -78,6 +78,8 @@ class UncertaintyResult:
     notes: list = field(default_factory=list)
     branch: str = ""
     eigen_solver: dict = field(default_factory=dict)
+    windmill_speeds_rad_s: list = field(default_factory=list)
+    windmill_description: str = ""
 
     @property
     def seed(self) -> int:
@@ -111,6 +113,7 @@ class UncertaintyResult:
             "chunks": self.chunks,
             "wall_time_s": self.wall_time_s,
             "eigen_solver": self.eigen_solver,
+            "windmill_speeds_rad_s": self.windmill_speeds_rad_s,
             "notes": self.notes,
         }
 
@@ -203,7 +206,8 @@ def run_uncertainty(architecture, constraints, spec: UncertaintySpec, design: di
         rows_used=rows, deterministic={k: float(v[0]) for k, v in det.quantities.items()},
         deterministic_exceeded={k: bool(v[0]) for k, v in det.exceeded.items()},
         wall_time_s=time.perf_counter() - t0, executor=executor.describe(), chunks=len(slices), notes=notes,
-        branch=evaluator.branch.label(), eigen_solver=eigen_solver_summary(evaluator, values, draw.count))
+        branch=evaluator.branch.label(), eigen_solver=eigen_solver_summary(evaluator, values, draw.count),
+        windmill_speeds_rad_s=[float(w) for w in evaluator.grid], windmill_description=evaluator.windmill_description())
     return result
 
 
