@@ -365,9 +365,38 @@ def test_absolute_spread_on_a_key_the_design_changed_is_exit_2(run_main, in_repo
     (["--workers", "0"], "--workers"),
     (["--scheduler", "localhost:8786"], "--scheduler"),
     (["--windmill-speeds", "2"], "--windmill-speeds"),
+    (["--transient-samples", "-1"], "--transient-samples"),
     (["--windmill-speeds", "100000"], "--windmill-speeds"),
 ])
 def test_bad_options_exit_2(run_main, in_repo, argv, named):
     rc, out, err = run_main(["uncertainty", "architectures/nsa_2hpt.toml", "-c", BASELINE, "-u",
                              "uncertainty/nsa.toml"] + argv)
     assert rc == 2 and named in err
+
+
+def test_transient_limits_by_simulating_the_first_samples(nsa_architectures, repo_root):
+    """constraints/transient.toml: without --transient-samples its [transient.limits] rows are
+    listed as not evaluated; with K = 2 at zero spread every simulated peak is the design's own
+    simulation (sizer transient's, to 1e-12) and each limit's exceedance is what it says."""
+    from sizer.sizing.fe_transient import simulate_design
+
+    arch = nsa_architectures["NSA-2HPT"]
+    cons = load_constraints(repo_root / "constraints" / "transient.toml")
+    spec = _zero_spread_spec()
+    plain = run_uncertainty(arch, cons, spec, samples=4, seed=1)
+    names = {f"{k} (transient)" for k in cons.transient_limits}
+    assert {n["constraint"] for n in plain.not_evaluated} == names
+    assert all("--transient-samples" in n["reason"] for n in plain.not_evaluated)
+    r = run_uncertainty(arch, cons, spec, samples=4, seed=1, transient_samples=2)
+    assert r.not_evaluated == []
+    sim = simulate_design(arch, cons, arch.rotor)
+    for key, limit in cons.transient_limits.items():
+        q = r.quantities[f"transient.{key}"]
+        assert q["n"] == 2 and q["samples_simulated"] == 2
+        assert q["p50"] == pytest.approx(sim.peaks[key]["value"], rel=1e-12)
+        assert q["deterministic"] == pytest.approx(sim.peaks[key]["value"], rel=1e-12)
+        e = r.exceedance[f"{key} (transient)"]
+        exceeded = sim.peaks[key]["value"] > limit
+        assert e["probability"] == (1.0 if exceeded else 0.0) and e["samples"] == 2
+        assert e["deterministic_exceeded"] == exceeded
+    json.dumps(r.to_dict(), allow_nan=False)

@@ -35,6 +35,9 @@ def add_uncertainty_parser(sub):
     p.add_argument("--sobol", action="store_true", help="Saltelli's design and Sobol indices (SALib), N (d + 2) "
                                                         "evaluations; otherwise rank correlations")
     p.add_argument("--chunk", type=int, default=None, metavar="N", help="samples per task (default 1000)")
+    p.add_argument("--transient-samples", type=int, default=0, metavar="K",
+                   help="with [transient.limits] in the set: simulate the blade-off event on the first K samples "
+                        f"(about a second each; default 0: those limits are not evaluated; at most {TRANSIENT_SAMPLES_MAX})")
     p.add_argument("--windmill-speeds", type=int, default=None, metavar="N",
                    help="windmill maxima and limits over N equally spaced band speeds as well as the sizing's "
                         f"{5} (61 = sizer analyze's grid; {WINDMILL_SPEEDS_MIN}-{WINDMILL_SPEEDS_MAX}; default: the "
@@ -109,6 +112,8 @@ def finite_json(obj):
 
 #: --windmill-speeds range: at least the band's ends and middle; each speed is a banded solve per sample
 WINDMILL_SPEEDS_MIN, WINDMILL_SPEEDS_MAX = 3, 241
+#: --transient-samples cap: a simulation takes about a second
+TRANSIENT_SAMPLES_MAX = 100_000
 
 
 def cmd_uncertainty(args) -> int:
@@ -142,17 +147,22 @@ def cmd_uncertainty(args) -> int:
     if args.windmill_speeds is not None and not WINDMILL_SPEEDS_MIN <= args.windmill_speeds <= WINDMILL_SPEEDS_MAX:
         raise InputError("--windmill-speeds", "windmill-speeds", args.windmill_speeds,
                          f"a whole number from {WINDMILL_SPEEDS_MIN} to {WINDMILL_SPEEDS_MAX}")
+    if isinstance(args.transient_samples, bool) or not 0 <= args.transient_samples <= TRANSIENT_SAMPLES_MAX:
+        raise InputError("--transient-samples", "transient-samples", args.transient_samples,
+                         f"a whole number from 0 to {TRANSIENT_SAMPLES_MAX:,}")
     evaluator = BatchEvaluator(arch_d, cons, bound, windmill_speeds=args.windmill_speeds)
     with executor:
         result = run_uncertainty(arch, cons, spec, design=design, samples=args.samples, seed=args.seed,
                                  sobol=args.sobol, executor=executor, chunk=chunk,
-                                 progress=Progress("uncertainty"), design_source=args.design, evaluator=evaluator)
+                                 progress=Progress("uncertainty"), design_source=args.design, evaluator=evaluator,
+                                 transient_samples=args.transient_samples)
     if out is not None:
         from ..reports.excel.uncertainty import write_uncertainty_workbook
 
         write_uncertainty_workbook(result, out, arch, cons, provenance(
             arch, cons, spec, {"seed": args.seed, "samples": args.samples, "workers": result.executor,
-                               "windmill_speeds": args.windmill_speeds or "the sizing's"}))
+                               "windmill_speeds": args.windmill_speeds or "the sizing's",
+                               "transient_samples": args.transient_samples}))
     if args.json:
         print_json(finite_json(result.to_dict()))
     else:

@@ -25,7 +25,8 @@ import numpy as np
 from ..errors import InputError
 from ..studies.distributed import SerialExecutor, chunks
 from . import stats
-from .evaluate import DEFAULT_CHUNK, BatchEvaluator, BatchResult, design_architecture, evaluate_chunk
+from .evaluate import (DEFAULT_CHUNK, BatchEvaluator, BatchResult, design_architecture, evaluate_chunk,
+                       simulate_chunk, transient_rows)
 from .sampling import monte_carlo, saltelli, saltelli_ab_rows
 from .spec import BoundSpec, UncertaintySpec, bind
 
@@ -34,6 +35,8 @@ KEY_PATTERNS = ("critical_speed_rad_s", "response.orbit_m", "bearings.*.force_N"
                 "mounts.*.peak_N", "stress.*.max_von_mises_Pa")
 
 MAX_SAMPLES = 10_000_000
+#: simulated samples per task (a simulation takes about a second)
+TRANSIENT_CHUNK = 10
 
 
 def key_quantities(names) -> list:
@@ -143,7 +146,7 @@ def prepare(architecture, constraints, spec: UncertaintySpec, design: dict | Non
 def run_uncertainty(architecture, constraints, spec: UncertaintySpec, design: dict | None = None,
                     samples: int = 1000, seed: int = 0, sobol: bool = False, executor=None,
                     chunk: int = DEFAULT_CHUNK, progress=None, design_source: str | None = None,
-                    evaluator: BatchEvaluator | None = None) -> UncertaintyResult:
+                    evaluator: BatchEvaluator | None = None, transient_samples: int = 0) -> UncertaintyResult:
     """Evaluate ``design`` (default: the layout's) over ``samples`` draws of the uncertain inputs.
 
     Parameters
@@ -154,6 +157,9 @@ def run_uncertainty(architecture, constraints, spec: UncertaintySpec, design: di
     executor : :class:`~sizer.studies.distributed.SerialExecutor` (default) or an entered
         :class:`~sizer.studies.distributed.DaskExecutor`
     chunk : samples per task (the cut is fixed by the sample count and this alone)
+    transient_samples : with [transient.limits] in the set, simulate the blade-off event on the
+        first K samples (each a full simulation, about a second): the peaks' percentiles and each
+        transient limit's exceedance over those K, with its interval from K
     """
     check_samples(samples)
     check_seed(seed)
@@ -197,12 +203,38 @@ def run_uncertainty(architecture, constraints, spec: UncertaintySpec, design: di
         entry.update({"limit_key": row.limit_key, "kind": row.kind, "unit": row.unit,
                       "limit": float(limit) if limit is not None else None, "limit_uncertain": uncertain})
         exceedance[name] = entry
+    not_evaluated = evaluator.skipped_rows()
+    t_rows = transient_rows(evaluator)
+    if transient_samples and t_rows:
+        k = min(int(transient_samples), rows.size)
+        picked = draw.values[rows[:k]]
+        parts = executor.map(simulate_chunk, [picked[s] for s in chunks(k, TRANSIENT_CHUNK)], shared=evaluator,
+                             progress=progress)
+        peaks = {key: np.concatenate([p[key] for p in parts]) for key in parts[0]}
+        nominal_peaks = simulate_chunk(evaluator, nominal)
+        for row in t_rows:
+            key = row.param[len("transient."):]
+            entry = stats.summary(peaks[key])
+            entry["deterministic"] = float(nominal_peaks[key][0])
+            entry["unit"] = quantity_unit(key)
+            entry["samples_simulated"] = k
+            quantities[f"transient.{key}"] = entry
+            e = stats.exceedance(peaks[key] > peaks[f"limit.{key}"])
+            e.update({"deterministic_exceeded": bool(nominal_peaks[key][0] > nominal_peaks[f"limit.{key}"][0]),
+                      "limit_key": row.limit_key, "kind": row.kind, "unit": row.unit,
+                      "limit": float(evaluator.params[row.param]),
+                      "limit_uncertain": any(b.target == "constraints" and b.param == row.param for b in bound.inputs),
+                      "simulated": k})
+            exceedance[row.name] = e
+        not_evaluated = [n for n in not_evaluated if n["constraint"] not in {r.name for r in t_rows}]
+        notes.append(f"transient limits: the set's blade-off event simulated on the first {k} samples (their "
+                     "peaks' percentiles and exceedance intervals are over those samples)")
     sens = sensitivities(bound, draw, values, rows, seed, use_sobol)
     result = UncertaintyResult(
         architecture=architecture.name, architecture_source=architecture.source,
         constraint_set=constraints.name, constraint_source=constraints.source, spec=bound, samples=draw,
         design=dict(design) if design else None, design_source=design_source, quantities=quantities,
-        exceedance=exceedance, not_evaluated=evaluator.skipped_rows(), sensitivities=sens, values=values,
+        exceedance=exceedance, not_evaluated=not_evaluated, sensitivities=sens, values=values,
         rows_used=rows, deterministic={k: float(v[0]) for k, v in det.quantities.items()},
         deterministic_exceeded={k: bool(v[0]) for k, v in det.exceeded.items()},
         wall_time_s=time.perf_counter() - t0, executor=executor.describe(), chunks=len(slices), notes=notes,
