@@ -169,11 +169,21 @@ def test_damping_row_is_the_rebuilds_damped_mode(shipped, trees, engine, cset):
 
 
 # ------------------------------------------------------------------------------ multipliers
-#: NSA-2HPT baseline: the multipliers match central differences to 1e-7. NSA-1HPT baseline is
-#: left out: its part-A stress multiplier (-3.6e-4 kN/MPa) disagrees with the difference of
-#: warm re-solves (-1.5e-3), an open problem (a degenerate active set of the windmill rows is
-#: suspected); see the issue note
-MULTIPLIER_CASES = [("NSA-2HPT", "baseline")]
+#: Both layouts under baseline. (NSA-1HPT's case was left out for a while: its re-solves were
+#: not warm, since a warm start from a result built in another NLP cache was ignored, and the
+#: cold single-start solves found other local optima; fixed, see the test below.)
+MULTIPLIER_CASES = [("NSA-2HPT", "baseline"), ("NSA-1HPT", "baseline")]
+
+
+def test_a_warm_start_from_another_cache_is_warm(shipped):
+    """size(..., warm_start=res) without res's cache re-solves from res's point on res's NLP:
+    at the same limits it returns res's optimum (to 1e-8), where a cold single start of NSA-1HPT
+    lands on another local optimum 0.9 % worse."""
+    arch, cons, res = shipped["NSA-1HPT", "baseline"]
+    again = size(arch, cons, starts=1, warm_start=res, transient=False)
+    assert again.nlp is res.nlp
+    assert again.solver["warm_started"]
+    assert again.objective_value == pytest.approx(res.objective_value, rel=1e-8)
 
 
 @pytest.mark.parametrize("engine, cset", MULTIPLIER_CASES)

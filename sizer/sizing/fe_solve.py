@@ -276,7 +276,16 @@ class FEProblemCache:
         key = structure_key(architecture, constraints, branch, damped)
         if key not in self._nlps:
             self._nlps[key] = FESizingNLP(architecture, constraints, branch, damped)
+            self._nlps[key].structure_key = key
         return self._nlps[key]
+
+    def adopt(self, nlp) -> None:
+        """Serve ``nlp`` (a warm start's, built in another cache) for its structure: limits are
+        parameters, so the same structure is the same NLP, and a warm start is only warm on the
+        NLP its point belongs to."""
+        key = getattr(nlp, "structure_key", None)
+        if key is not None:
+            self._nlps.setdefault(key, nlp)
 
 
 # ------------------------------------------------------------------------------ one branch
@@ -470,6 +479,8 @@ def size_fe(architecture, constraints: ConstraintSet, starts: int = 4, cache: FE
     check_fe_inputs(architecture, constraints)
     variables = architecture.variables("fe")
     cache = cache or FEProblemCache()
+    if warm_start is not None:
+        cache.adopt(getattr(warm_start, "nlp", None))
     baseline = architecture.design("fe")
     bounds = resolve_bounds(variables, baseline, constraints)
     params = solve_parameters(architecture, constraints, None)

@@ -52,7 +52,15 @@ class ProblemCache:
         key = (reference.name, reference.source, structure_key(constraints, side))
         if key not in self._nlps:
             self._nlps[key] = SizingNLP(constraints, side, reference)
+            self._nlps[key].structure_key = key
         return self._nlps[key]
+
+    def adopt(self, nlp) -> None:
+        """Serve a warm start's ``nlp`` (built in another cache) for its structure (limits are
+        parameters: the same structure is the same NLP)."""
+        key = getattr(nlp, "structure_key", None)
+        if key is not None:
+            self._nlps.setdefault(key, nlp)
 
 
 def check_sizable(architecture: Architecture) -> None:
@@ -326,6 +334,8 @@ def size(architecture: Architecture, constraints: ConstraintSet, starts: int = D
     check_design_keys(architecture.variables("fe"), constraints, architecture.name)
     notes = [f"ignored by the reduced model: {k}" for k in fe_only_keys(constraints)]
     cache = cache or ProblemCache()
+    if warm_start is not None:
+        cache.adopt(getattr(warm_start, "nlp", None))
     sides = constraints.windmill_sides() or (None,)
     baseline = architecture.design()
     base_params = architecture.parameters
