@@ -68,3 +68,11 @@ def test_robust_needs_uncertain_inputs(run_main, in_repo):
     rc, out, err = run_main(["size", "architectures/nsa_2hpt.toml", "-c", "tests/data/uncertainty/small_set.toml",
                              "-u", "uncertainty/nsa.toml"])
     assert rc == 2 and "--robust" in err
+
+
+@pytest.mark.parametrize("k", ["-1", "5000"])
+def test_check_transient_samples_is_checked_before_any_work(run_main, in_repo, k):
+    """At most the check's own samples (here the default 4000), at least 0: exit 2 naming it."""
+    rc, out, err = run_main(["size", "architectures/nsa_2hpt.toml", "-c", "constraints/transient.toml",
+                             "-u", "uncertainty/nsa.toml", "--robust", "P95", "--check-transient-samples", k])
+    assert rc == 2 and "--check-transient-samples" in err and "Traceback" not in err

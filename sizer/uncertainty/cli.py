@@ -58,6 +58,9 @@ def add_robust_arguments(p):
     p.add_argument("--check-samples", type=int, default=None, metavar="N",
                    help="samples of the independent Monte-Carlo check of a robust optimum (default 4000; the "
                         "sampled-quantile calibration draws 4 x as many)")
+    p.add_argument("--check-transient-samples", type=int, default=0, metavar="K",
+                   help="with [transient.limits]: the check simulates the blade-off event on K of its samples "
+                        "(those limits get no backoff; default 0: not checked)")
     p.add_argument("--seed", type=int, default=0, metavar="S", help="seed of that check (default 0; the "
                                                                      "calibration draws seed S + 1)")
     add_executor_arguments(p, "for the robust check; default: a LocalCluster when the check has more than one "
@@ -191,11 +194,15 @@ def cmd_size_robust(args, arch, cons) -> int:
     n = args.check_samples if args.check_samples is not None else DEFAULT_CHECK_SAMPLES
     check_samples(n)
     check_seed(args.seed)
+    k = args.check_transient_samples
+    if isinstance(k, bool) or not 0 <= k <= min(n, TRANSIENT_SAMPLES_MAX):
+        raise InputError("--check-transient-samples", "check-transient-samples", k,
+                         f"a whole number from 0 to the check's samples ({n:,})")
     spec = load_uncertainty(args.uncertainty)
     executor = executor_for(args, math.ceil(n / DEFAULT_CHUNK))
     with executor:
         robust = robust_size(arch, cons, spec, p, starts=args.starts, check_samples=n, seed=args.seed,
-                             executor=executor, progress=Progress("robust check"),
+                             executor=executor, progress=Progress("robust check"), transient_samples=k,
                              log=(lambda m: print(m, file=sys.stderr)) if not args.json else None)
     result = robust.sizing
     if args.json:

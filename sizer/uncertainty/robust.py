@@ -247,14 +247,16 @@ def calibration_level(a: float, n: int) -> float:
 def robust_size(architecture, constraints, spec, percentile: float, starts: int = 4,
                 check_samples: int = DEFAULT_CHECK_SAMPLES, seed: int = 0, executor=None, progress=None,
                 max_passes: int = MAX_PASSES, tolerance: float = TOLERANCE, log=None, calibrate: bool = True,
-                calibration_samples: int | None = None) -> RobustResult:
+                calibration_samples: int | None = None, transient_samples: int = 0) -> RobustResult:
     """Size ``architecture`` so that the ``percentile`` of each constrained quantity meets its limit.
 
     The linearised backoffs are iterated to convergence first; with ``calibrate`` they are then
     replaced, for every row the batched evaluation carries, by sampled quantiles of the row's
     margin at the current optimum (``calibration_samples`` draws, default 4 x ``check_samples``,
     seed + 1, the same draws each pass) and the sizing repeated until those settle too. The
-    independent check draws ``check_samples`` with ``seed``."""
+    independent check draws ``check_samples`` with ``seed``; with ``transient_samples`` K it also
+    simulates the set's blade-off event on K of them (the transient limits get no backoff, so
+    this is where they are judged)."""
     from ..sizing import ProblemCache, size
     from .study import prepare, run_uncertainty
 
@@ -342,7 +344,8 @@ def robust_size(architecture, constraints, spec, percentile: float, starts: int 
     out.converged = result.optimal and change <= tolerance
     if result.optimal:
         out.check = run_uncertainty(architecture, constraints, spec, design=result.design, samples=check_samples,
-                                    seed=seed, executor=executor, progress=progress, design_source="the robust optimum")
+                                    seed=seed, executor=executor, progress=progress, design_source="the robust optimum",
+                                    transient_samples=transient_samples)
         target = out.target
         missed = []
         for name, e in out.check.exceedance.items():
