@@ -398,6 +398,7 @@ def _cmd_transient(args) -> int:
     from .design import apply_design
     from .reports.text import transient_report
     from .transient import event_from_constraints, simulate
+    from .transient.event import speed_table_path
 
     inputs = [args.architecture, args.constraints, args.design]
     out = _check_output(args.output, inputs) if args.output else None
@@ -412,6 +413,12 @@ def _cmd_transient(args) -> int:
         rotor = apply_design(rotor, arch.variables("fe"), load_design(args.design, arch))
     if args.duration is not None and not 0 < args.duration <= 600:
         raise InputError("--duration", "duration", args.duration, "seconds, > 0 and <= 600")
+    table = speed_table_path(cons)
+    if table is not None:           # the run-down table is an input too: never the output
+        if args.output:
+            _check_output(args.output, inputs + [table])
+        if args.plots:
+            _plot_paths(args.plots, args.architecture, ("transient",), inputs + [table])
     event = event_from_constraints(arch, cons, constant_speed=args.constant_speed, duration_s=args.duration)
     result = simulate(arch, rotor=rotor, event=event, check_convergence=not args.no_check)
     data = checked_result(result.to_dict(), [arch])

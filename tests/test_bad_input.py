@@ -351,6 +351,35 @@ def test_output_path_equal_to_an_input_is_refused(in_repo, run_main, tmp_path, c
     assert (layout.read_bytes(), cons.read_bytes()) == before
 
 
+def test_uncertainty_output_equal_to_any_input_is_refused(in_repo, run_main, tmp_path):
+    """sizer uncertainty: the layout, the set and the uncertainty file are inputs too."""
+    files = {}
+    for name, src in (("layout.toml", "architectures/nsa_2hpt.toml"), ("set.toml", "constraints/baseline.toml"),
+                      ("unc.toml", "uncertainty/nsa.toml")):
+        files[name] = tmp_path / name
+        files[name].write_bytes((REPO_ROOT / src).read_bytes())
+    before = {k: p.read_bytes() for k, p in files.items()}
+    for target in files.values():
+        rc, out, err = run_main(["uncertainty", str(files["layout.toml"]), "-c", str(files["set.toml"]), "-u",
+                                 str(files["unc.toml"]), "--samples", "10", "--serial", "-o", str(target)])
+        _one_line_error(rc, out, err, "uncertainty", target.name, "is an input file")
+    assert {k: p.read_bytes() for k, p in files.items()} == before
+
+
+def test_transient_output_equal_to_its_speed_table_is_refused(in_repo, run_main, tmp_path):
+    """The run-down table a set's [transient] names is an input of sizer transient."""
+    table = tmp_path / "rundown.csv"
+    table.write_text("time_s,speed_rad_s\n0,448.9\n15,120\n", encoding="utf-8")
+    cons = tmp_path / "set.toml"
+    cons.write_text('name = "t"\n[objective]\nminimize = "peak_mount_load"\n[transient]\nspeed_table = "rundown.csv"\n',
+                    encoding="utf-8")
+    before = table.read_bytes()
+    rc, out, err = run_main(["transient", "architectures/nsa_2hpt.toml", "-c", str(cons), "--duration", "1",
+                             "-o", str(table)])
+    _one_line_error(rc, out, err, "transient", table.name, "is an input file")
+    assert table.read_bytes() == before
+
+
 def test_a_failed_run_makes_no_output_folder(in_repo, run_main, tmp_path):
     out_dir = tmp_path / "new" / "deeper"
     rc, out, err = run_main(["trade", L1, "-c", RSET, "--model", "reduced", "--set", "x=1",

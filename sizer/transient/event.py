@@ -117,6 +117,14 @@ class TransientEvent:
         return self.profile.kind == "constant"
 
 
+def speed_table_path(constraints) -> Path | None:
+    """The run-down table a set's [transient] names (relative to the set's file), or None."""
+    if constraints is None or "speed_table" not in constraints.data.get("transient", {}):
+        return None
+    base = Path(constraints.source.split(" (with --set")[0]).parent
+    return base / constraints.data["transient"]["speed_table"]
+
+
 TRANSIENT_KEYS = ("windmill_speed_rad_s", "rundown_time_constant_s", "speed_table", "release_time_s", "duration_s")
 
 
@@ -157,8 +165,7 @@ def event_from_constraints(architecture, constraints=None, constant_speed: bool 
         profile = SpeedProfile("constant", redline, redline)
         return TransientEvent(profile, duration, float(data.get("release_time_s", 0.0)), fuse=False, limits=limits)
     if "speed_table" in data:
-        base = Path(constraints.source.split(" (with --set")[0]).parent if constraints is not None else Path(".")
-        t, w = _read_table(constraints.source, base / data["speed_table"])
+        t, w = _read_table(constraints.source, speed_table_path(constraints))
         profile = SpeedProfile("table", w[0], w[-1], table_t_s=t, table_speed_rad_s=w)
     else:
         tau = float(data.get("rundown_time_constant_s", DEFAULT_TIME_CONSTANT_S))

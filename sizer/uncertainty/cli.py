@@ -129,7 +129,8 @@ def cmd_uncertainty(args) -> int:
     from .spec import load_uncertainty
     from .study import check_samples, check_seed, run_uncertainty
 
-    out = _check_output(args.output) if args.output else None
+    out = (_check_output(args.output, [args.architecture, args.constraints, args.uncertainty, args.design])
+           if args.output else None)
     check_samples(args.samples)
     check_seed(args.seed)
     chunk = args.chunk if args.chunk is not None else DEFAULT_CHUNK
