@@ -5,6 +5,18 @@ from __future__ import annotations
 from ..units import rpm
 
 
+
+def windmill_label(key: str) -> str:
+    """A readable name for a windmill maximum's key (``bearing_front_N`` -> front bearing force)."""
+    fixed = {"fan_orbit_m": "fan orbit", "fan_tilt_rad": "fan tilt"}
+    if key in fixed:
+        return fixed[key]
+    kind, _, rest = key.partition("_")
+    for suffix, what in (("_deflection_m", "deflection"), ("_N", "force" if kind == "bearing" else "load (peak)")):
+        if rest.endswith(suffix):
+            return f"{rest[:-len(suffix)]} {kind} {what}"
+    return key
+
 def _row(label, value, unit, width=44):
     return f"  {label:<{width}} {value:>14} {unit}"
 
@@ -153,7 +165,7 @@ def _fe_damping_lines(r) -> list:
                 shown, unit = value * 1e3, "mm"
             else:
                 shown, unit = value / 1e3, "kN"
-            lines.append(f"  {key:<30} {shown:>12,.2f} {unit:<5} at {speed:7.1f} rad/s")
+            lines.append(f"  {windmill_label(key):<30} {shown:>12,.2f} {unit:<5} at {speed:7.1f} rad/s")
     if r.intact_critical_speeds:
         lines += ["", "  Intact front support (before the fuse): synchronous criticals"]
         for c in r.intact_critical_speeds:
