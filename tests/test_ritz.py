@@ -172,7 +172,7 @@ def damped_batch(repo_root, nsa_architectures):
         K, M, P, C = (np.asarray(x)[i] for x in (mats.K, mats.M, mats.P, mats.C))
         w2, modes = synchronous_eigenpairs(K, M, P, "forward")
         spins.append(np.sqrt(w2[0]))
-        shapes.append(modes[:, 0])
+        shapes.append(modes[:, :2])
         dense.append(damped_mode_near(K, M, P, C, float(spins[-1]), modes[:, 0])[0])
     return ev, mats, np.array(spins), np.array(dense), np.array(shapes)
 
@@ -182,13 +182,14 @@ def test_damped_newton_equals_the_state_space_solve(damped_batch):
     Newton from the nominal's, against the dense state-space eigen-solve of the sizing's check."""
     ev, mats, spins, dense, shapes = damped_batch
     lam, went_dense = ritz.damped_modes_near_nominal(mats.K, mats.M, mats.P, mats.C, spins, *ev.nominal_damped,
-                                                     shapes)
+                                                     shapes)           # forward 1 and 2 shapes
     np.testing.assert_allclose(lam, dense, rtol=1e-9)
     assert went_dense == 0
     assert np.all(-dense.real / np.abs(dense) > 0.002)       # really damped: zeta 0.3-0.6 %
 
 
-def test_a_damped_start_on_another_mode_goes_dense(damped_batch):
+@pytest.mark.parametrize("tracked", [1, 2])
+def test_a_damped_start_on_another_mode_goes_dense(damped_batch, tracked):
     """Started from the nominal's damped forward-2 mode, Newton converges to forward 2, whose
     shape is not the sample's undamped forward-1 shape: the MAC check rejects every sample,
     which are solved densely and still give forward 1."""
@@ -198,7 +199,8 @@ def test_a_damped_start_on_another_mode_goes_dense(damped_batch):
     K, M, P, C = (np.asarray(x)[0] for x in (mats.K, mats.M, mats.P, mats.C))
     w2, modes = synchronous_eigenpairs(K, M, P, "forward")
     wrong = near(K, M, P, C, float(np.sqrt(w2[0])), modes[:, 1])          # forward 2's damped mode
+    given = shapes[:8, :, 0] if tracked == 1 else shapes[:8]             # forward 1, or forward 1 and 2
     lam, went_dense = ritz.damped_modes_near_nominal(mats.K[:8], mats.M[:8], mats.P[:8], mats.C[:8], spins[:8],
-                                                     *wrong, shapes[:8])
+                                                     *wrong, given)
     assert went_dense == 8
     np.testing.assert_allclose(lam, dense[:8], rtol=1e-12)

@@ -265,7 +265,7 @@ class BatchEvaluator:
                 mats.K, mats.M, mats.P, self.ritz_start, {"intact": mi.K} if mi is not None else None,
                 vectors=("forward",) if self.nominal_damped is not None else (), blocks=fe_response.node_blocks(mats))
             spectra, dense_solves = solved[:2]
-            shape = solved[2]["forward"][:, :, 0] if len(solved) > 2 else None
+            shape = solved[2]["forward"] if len(solved) > 2 else None       # (S, n, k): forward 1..k
             w2 = spectra.omega_sq
             S = mats.K.shape[0]
             forward, intact = np.sqrt(w2["forward"]), np.sqrt(w2["intact"]) if "intact" in w2 else None

@@ -26,9 +26,10 @@ costs O(n^3) per rotor. Here, per rotor and whirl, in the form B v = mu K v, mu 
    mu_i. No mode can be skipped: a missed one would change a count.
 
 A rotor whose certificate fails after MAX_ITERATIONS (clustered modes, a sample far from the
-nominal rotor, a near-singular pivot in the count) is solved by the dense route, so the
-result always equals the dense route to RELATIVE_TOLERANCE in omega^2 (tests/test_ritz.py
-compares the two).
+nominal rotor, a near-singular pivot in the count) is solved by the dense route. A certified
+omega^2 is within RELATIVE_TOLERANCE of the exact eigenvalue of its matrices, up to rounding
+(the dense route's own error is about eps cond(K): 1e-15 to 1e-12 here); tests/test_ritz.py
+compares the two at 1e-10.
 """
 
 from __future__ import annotations
@@ -69,7 +70,7 @@ class RitzStart:
         """``pencils``: {name: (K, M, P, whirl)} of the nominal rotor (n x n); ``counts``: {name: k}."""
         basis = {}
         for name, (K, M, P, whirl) in pencils.items():
-            k = int(counts.get(name, 0))
+            k = min(int(counts.get(name, 0)), np.shape(K)[-1])
             if k <= 0:
                 continue
             # every eigenpair of B v = mu K v, by |mu|: subspace iteration amplifies the
@@ -82,7 +83,7 @@ class RitzStart:
             order = np.argsort(-np.abs(mu))
             m = min(len(mu), k + GUARD)
             basis[name] = np.array(Linv.T @ v[:, order[:m]], dtype=float)
-        return RitzStart(basis, {n: int(counts[n]) for n in basis})
+        return RitzStart(basis, {n: min(int(counts[n]), basis[n].shape[0]) for n in basis})
 
 
 def is_block_tridiagonal(mats) -> bool:
@@ -153,11 +154,17 @@ def _ritz_step(K, Kf: _BlockFactor, B, X):
     return mu, Y @ z, BY @ z, KY @ z
 
 
-def _certify(Kf: _BlockFactor, Bblocks, mu, Bx, Kx, k):
-    """The certified lowest k eigenvalues: a boolean per rotor (see the module docstring)."""
-    r = Bx[:, :, :k] - mu[:, None, :k] * Kx[:, :, :k]           # B x - mu K x
-    delta_sq = np.maximum(np.sum(r * Kf.solve(r), axis=1), 0.0)  # r^T K^-1 r
-    top = mu[:, :k]
+def _certify(Kf: _BlockFactor, Bblocks, mu, X, Bx, Kx, k):
+    """Which rotors' lowest k eigenvalues are certified (a boolean per rotor, see the module
+    docstring) and their Rayleigh quotients mu_i (S, k), the values certified.
+
+    The bound is computed from each vector's own Rayleigh quotient and K-norm, not from the
+    projected pencil's eigenvalue and an assumed x^T K x = 1 (both off by rounding)."""
+    x, bx, kx = X[:, :, :k], Bx[:, :, :k], Kx[:, :, :k]
+    xkx = np.sum(x * kx, axis=1)
+    top = np.sum(x * bx, axis=1) / xkx                           # rho = x^T B x / x^T K x
+    r = bx - top[:, None, :] * kx                                # B x - rho K x
+    delta_sq = np.maximum(np.sum(r * Kf.solve(r), axis=1), 0.0) / xkx   # r^T K^-1 r / x^T K x
     following = mu[:, k] if mu.shape[1] > k else np.zeros(mu.shape[0])
     following = np.where(following > 0, following, 0.0)
     # separators between neighbouring Ritz values: alpha_i below mu_i, beta_i = alpha_{i-1} above
@@ -183,7 +190,7 @@ def _certify(Kf: _BlockFactor, Bblocks, mu, Bx, Kx, k):
             neg, doubt = _negative_count(block_tridiagonal_factor(*(sig * kb - bb for kb, bb in zip(blocks, bblocks))))
             counted &= ~doubt & (neg == i + 1)
         ok[idx] = counted
-    return ok
+    return ok, top
 
 
 def lowest_synchronous_eigenvalues(K, M, P, start: RitzStart, pencil_K: dict | None = None, vectors: tuple = (),
@@ -213,6 +220,8 @@ def lowest_synchronous_eigenvalues(K, M, P, start: RitzStart, pencil_K: dict | N
     for name, basis in start.basis.items():
         k = start.counts[name]
         whirl = "backward" if name == "backward" else "forward"
+        if name == "intact" and "intact" not in (pencil_K or {}):
+            raise ValueError("the intact pencil needs its stiffness: pencil_K={'intact': K_intact}")
         Kp = np.asarray((pencil_K or {}).get(name, K), dtype=float)
         if id(Kp) not in factors:
             factors[id(Kp)] = _BlockFactor(Kp, nb, blocks["K"] if blocks is not None and Kp is K else None)
@@ -235,10 +244,10 @@ def lowest_synchronous_eigenvalues(K, M, P, start: RitzStart, pencil_K: dict | N
             with np.errstate(all="ignore"):
                 try:
                     mu, X, Bx, Kx = _ritz_step(Ks, sub, B, X)
-                    good = _certify(sub, Bb, mu, Bx, Kx, k)
+                    good, rho = _certify(sub, Bb, mu, X, Bx, Kx, k)
                 except np.linalg.LinAlgError:         # a rank-deficient Ritz basis: the dense route
                     break
-            result[todo[good]] = 1.0 / mu[good, :k]
+            result[todo[good]] = 1.0 / rho[good]
             if shapes is not None:
                 shapes[todo[good]] = X[good][:, :, :k]
             todo, X = todo[~good], X[~good]
@@ -248,7 +257,8 @@ def lowest_synchronous_eigenvalues(K, M, P, start: RitzStart, pencil_K: dict | N
             result[todo] = spectra.omega_sq[whirl][:, :k]
             if shapes is not None:
                 for i in todo:
-                    shapes[i] = synchronous_eigenpairs(Kp[i], M[i], P[i], whirl)[1][:, :k]
+                    v = synchronous_eigenpairs(Kp[i], M[i], P[i], whirl)[1][:, :k]
+                    shapes[i, :, :v.shape[1]] = v          # fewer positive eigenvalues: NaN columns stay
         out[name] = result
         if shapes is not None:
             shape_out[name] = shapes
@@ -295,7 +305,9 @@ def damped_modes_near_nominal(K, M, P, C, spin_rad_s, nominal_lambda, nominal_ps
     spin_rad_s : (S,) spin of each sample [rad/s] (the sizing's: its undamped forward-1 critical)
     nominal_lambda : the nominal rotor's damped eigenvalue sigma + i omega_d [1/s]
     nominal_psi : its displacement shape (n,)
-    undamped_shapes : (S, n) each sample's undamped forward-1 mode shape, or None
+    undamped_shapes : (S, n) each sample's undamped forward-1 mode shape, or (S, n, k) its
+        forward 1..k shapes (then the mode must also be more like forward 1 than like the others),
+        or None
     blocks : the node blocks of K, M, P, C when already at hand (:func:`~.response.node_blocks`)
 
     Returns
@@ -311,6 +323,11 @@ def damped_modes_near_nominal(K, M, P, C, spin_rad_s, nominal_lambda, nominal_ps
         blocks = {name: _blocks(A, nb) for name, A in (("K", K), ("M", M), ("C", C), ("P", P))}
     lam = np.full(S, complex(nominal_lambda))
     psi = np.broadcast_to(u, (S, n)).copy()
+    others = None
+    if undamped_shapes is not None and np.ndim(undamped_shapes) == 3:
+        # forward 1 and the other tracked forward shapes: the mode must be most like forward 1
+        others = np.asarray(undamped_shapes, dtype=float)[:, :, 1:]
+        undamped_shapes = np.asarray(undamped_shapes, dtype=float)[:, :, 0]
     if undamped_shapes is not None:
         # a closer start: the sample's own undamped shape, and the nominal eigenvalue scaled to the
         # sample's critical speed (at the synchronous spin the undamped eigenvalue is i Omega)
@@ -353,8 +370,13 @@ def damped_modes_near_nominal(K, M, P, C, spin_rad_s, nominal_lambda, nominal_ps
                  + np.linalg.norm(Kpsi, axis=1))
         ref = (np.broadcast_to(u, (S, n)) if undamped_shapes is None
                else np.asarray(undamped_shapes, dtype=float))
-        mac = (np.abs(np.sum(np.conj(ref) * psi, axis=1)) ** 2
-               / (np.sum(np.abs(ref) ** 2, axis=1) * np.sum(np.abs(psi) ** 2, axis=1)))
+        psi_sq = np.sum(np.abs(psi) ** 2, axis=1)
+        mac = np.abs(np.sum(np.conj(ref) * psi, axis=1)) ** 2 / (np.sum(np.abs(ref) ** 2, axis=1) * psi_sq)
+        if others is not None and others.shape[2]:
+            # as the dense rule picks it: no other tracked forward shape may be more like the mode
+            mac_others = (np.abs(np.einsum("snj,sn->sj", others, psi)) ** 2
+                          / (np.sum(others**2, axis=1) * psi_sq[:, None]))
+            mac = np.where(np.all(np.nan_to_num(mac_others, nan=0.0) < mac[:, None], axis=1), mac, 0.0)
         ok = (done & np.isfinite(lam) & (residual <= DAMPED_RESIDUAL_TOLERANCE * scale) & (mac >= DAMPED_MIN_MAC)
               & (lam.imag > 0))
     bad = np.nonzero(~ok)[0]
