@@ -294,7 +294,10 @@ def _check_output(path, inputs=(), what="workbook"):
     """The output path checked before any work (exit 2): writable, and not an input file."""
     from .reports._atomic import check_output_path
 
-    return check_output_path(path, what, inputs=[p for p in inputs if p])
+    out = check_output_path(path, what, inputs=[p for p in inputs if p])
+    if what == "workbook" and out.suffix.lower() != ".xlsx":
+        raise InputError(out, allowed="a workbook's path ends in .xlsx (it is written as an Excel workbook)")
+    return out
 
 
 def _cmd_trade(args) -> int:
@@ -569,7 +572,25 @@ def main(argv=None) -> int:
 
 def _interrupted(args) -> int:
     sys.stderr.write(f"sizer {args.command}: interrupted; no output file was changed\n")
+    sys.stderr.flush()
+    _quiet_shutdown()
     return EXIT_INTERRUPTED
+
+
+def _quiet_shutdown() -> None:
+    """After an interrupt's one line, nothing more on stderr: libraries torn down mid-task (Dask's
+    client and event loop when Ctrl-C lands while a cluster starts) log and warn as the
+    interpreter exits ("Task exception was never retrieved", un-awaited coroutines)."""
+    import logging
+    import os
+    import warnings
+
+    logging.disable(logging.CRITICAL)
+    warnings.simplefilter("ignore")
+    try:
+        sys.stderr = open(os.devnull, "w")
+    except OSError:
+        pass
 
 
 if __name__ == "__main__":

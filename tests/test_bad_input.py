@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import tomllib
 
 import pytest
@@ -367,11 +368,12 @@ def test_uncertainty_output_equal_to_any_input_is_refused(in_repo, run_main, tmp
 
 
 def test_transient_output_equal_to_its_speed_table_is_refused(in_repo, run_main, tmp_path):
-    """The run-down table a set's [transient] names is an input of sizer transient."""
-    table = tmp_path / "rundown.csv"
+    """The run-down table a set's [transient] names is an input of sizer transient (named .xlsx
+    here, so that the refusal is the input check's and not the workbook suffix's)."""
+    table = tmp_path / "rundown.xlsx"
     table.write_text("time_s,speed_rad_s\n0,448.9\n15,120\n", encoding="utf-8")
     cons = tmp_path / "set.toml"
-    cons.write_text('name = "t"\n[objective]\nminimize = "peak_mount_load"\n[transient]\nspeed_table = "rundown.csv"\n',
+    cons.write_text('name = "t"\n[objective]\nminimize = "peak_mount_load"\n[transient]\nspeed_table = "rundown.xlsx"\n',
                     encoding="utf-8")
     before = table.read_bytes()
     rc, out, err = run_main(["transient", "architectures/nsa_2hpt.toml", "-c", str(cons), "--duration", "1",
@@ -470,3 +472,16 @@ def test_overrides_are_recorded(in_repo, run_main, tmp_path):
     assert sources["constraint_set"] == RSET
     rc, out, err = run_main(SIZE_R + ["--set", "rotor.lp_shaft_torque_Nm=40e3"])
     assert out.splitlines()[0].endswith(f"({L1} (with --set rotor.lp_shaft_torque_Nm=40000.0), {RSET})")
+
+
+@pytest.mark.parametrize("where", ["device", "suffix", "proc"])
+def test_output_that_is_no_workbook_file_is_refused(in_repo, run_main, tmp_path, where):
+    """A device (written over by the rename, as root), a name without .xlsx, a folder that takes no
+    files although os.access says it does (/proc as root): exit 2 before any work."""
+    target = {"device": "/dev/null", "suffix": str(tmp_path / "study.csv"), "proc": "/proc/sizer-study.xlsx"}[where]
+    if where == "proc" and not os.path.isdir("/proc"):
+        pytest.skip("no /proc here")
+    rc, out, err = run_main(["trade", L1, "-c", RSET, "--model", "reduced", "-o", target])
+    expected = {"device": "not a regular file", "suffix": "ends in .xlsx", "proc": "no file can be created"}[where]
+    _one_line_error(rc, out, err, "trade", expected)
+    assert os.path.exists("/dev/null") and not os.path.isfile("/dev/null")

@@ -124,7 +124,8 @@ def test_range_table_is_the_codes():
 # keys of the format: their children are checked, they are not
 NAME_KEYED = {"elements", "bearings", "mounts", "stress", "design", "baseline_design", "bounds", "options", "values",
               "peaks", "steady_redline", "history", "per_peak", "fine_peaks", "fine_mesh_values", "sources_overrides",
-              "closest_design", "quantities", "exceedance", "spearman", "sobol", "pencils"}
+              "closest_design", "quantities", "exceedance", "spearman", "sobol", "pencils", "S1", "ST", "S1_conf",
+              "ST_conf", "spearman*"}
 
 
 def _keys(obj, parent="", out=None):

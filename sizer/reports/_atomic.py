@@ -49,12 +49,23 @@ def check_output_path(path, what="output file", inputs=()) -> Path:
         if existing == parent:
             raise InputError(path, allowed=f"folder {parent} is not writable")
         raise InputError(path, allowed=f"cannot create folder {parent}: {existing} is not writable")
+    if path.exists() and not path.is_file():
+        raise InputError(path, allowed=f"exists and is not a regular file (a device, a pipe ...); the {what} "
+                         "needs a path for a file")
     if path.exists() and not os.access(path, os.W_OK):
         raise InputError(path, allowed="exists and is not writable")
     for source in inputs:
         if source is not None and _same_file(path, Path(source)):
             raise InputError(path, allowed=f"is an input file of this run; the {what} would overwrite it: "
                              "give another output path")
+    # os.access says yes to root everywhere, /proc and /sys included: create (and remove) a file
+    # there, as the run will, so that a folder that takes no files fails now and not at the end
+    try:
+        fd, probe = tempfile.mkstemp(prefix=".sizer-probe-", dir=existing)
+    except OSError as exc:
+        raise InputError(path, allowed=f"no file can be created in {existing} ({exc.strerror})") from None
+    os.close(fd)
+    os.unlink(probe)
     return path
 
 

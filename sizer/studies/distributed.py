@@ -69,7 +69,22 @@ class DaskExecutor:
         self.cluster = None
         self.address = scheduler
 
+    #: loggers quietened while the executor is open: Dask's own lines (an interrupted scatter, a
+    #: worker going away, its event loop's un-retrieved task exceptions) are not for the user; a
+    #: task's failure reaches the study through its future and is reported there
+    QUIET_LOGGERS = ("distributed", "asyncio")
+
     def __enter__(self):
+        self._levels = {name: logging.getLogger(name).level for name in self.QUIET_LOGGERS}
+        for name in self.QUIET_LOGGERS:
+            logging.getLogger(name).setLevel(logging.CRITICAL)
+        try:
+            return self._enter()
+        except BaseException:
+            self.__exit__()
+            raise
+
+    def _enter(self):
         try:
             from distributed import Client, LocalCluster
         except ImportError:       # pragma: no cover - a dependency
@@ -91,20 +106,28 @@ class DaskExecutor:
             import dask
 
             n = self.requested_workers or default_workers()
-            with dask.config.set({f"distributed.nanny.pre-spawn-environ.{k}": v for k, v in WORKER_MALLOC.items()}), \
-                    _workers_ignore_sigint():
-                self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                            dashboard_address=None, silence_logs=logging.ERROR)
-            self.client = Client(self.cluster)
+            with dask.config.set({f"distributed.nanny.pre-spawn-environ.{k}": v for k, v in WORKER_MALLOC.items()}):
+                self.cluster = LocalCluster(n_workers=0, threads_per_worker=1, processes=True,
+                                            dashboard_address=None, silence_logs=logging.CRITICAL)
+                before = _spawned_workers()
+                with _workers_ignore_sigint():
+                    self.cluster.scale(n)
+                    _wait_until_spawned(self.cluster, n, self.timeout_s, before)
+                self.client = Client(self.cluster)
+                self.client.wait_for_workers(n, timeout=3 * self.timeout_s)
             self.address = self.cluster.scheduler_address
         return self
 
     def __exit__(self, *exc):
-        if self.client is not None:
-            self.client.close()
-        if self.cluster is not None:
-            self.cluster.close()
-        self.client = self.cluster = None
+        try:
+            if self.client is not None:
+                self.client.close()
+            if self.cluster is not None:
+                self.cluster.close()
+        finally:
+            self.client = self.cluster = None
+            for name, level in getattr(self, "_levels", {}).items():
+                logging.getLogger(name).setLevel(level)
         return False
 
     @property
@@ -145,11 +168,12 @@ class DaskExecutor:
 
 @contextlib.contextmanager
 def _workers_ignore_sigint():
-    """SIGINT ignored while the embedded cluster spawns its worker processes, which inherit an
+    """SIGINT ignored while the embedded cluster forks its worker processes, which inherit an
     ignored signal through exec (and Python leaves it ignored): a terminal's Ctrl-C goes to the
     whole process group, and the workers must leave it to this process, which cancels their
     tasks and closes the cluster (otherwise each worker prints a KeyboardInterrupt traceback).
-    A Ctrl-C during the cluster's start-up (about a second) is not seen."""
+    The window is the fork itself (:func:`_wait_until_spawned`, about 30 ms on Linux): the
+    workers' imports and start-up (about a second) run with this process's handler back in place."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
@@ -158,6 +182,46 @@ def _workers_ignore_sigint():
         yield
     finally:
         signal.signal(signal.SIGINT, previous)
+
+
+def _spawned_workers() -> set | None:
+    """This process's children that are multiprocessing-spawned workers (Linux: from /proc), or
+    None where /proc does not tell."""
+    import glob
+
+    tasks = glob.glob(f"/proc/{os.getpid()}/task/*/children")
+    if not tasks:
+        return None
+    out = set()
+    for path in tasks:
+        try:
+            pids = [int(x) for x in open(path).read().split()]
+        except OSError:
+            continue
+        for pid in pids:
+            try:
+                with open(f"/proc/{pid}/cmdline", "rb") as fh:
+                    if b"spawn_main" in fh.read():
+                        out.add(pid)
+            except OSError:
+                continue
+    return out
+
+
+def _wait_until_spawned(cluster, n: int, timeout_s: float, before: set | None) -> None:
+    """Until the cluster's n worker processes have been forked: new spawned children of this
+    process (Linux, a few tens of ms after ``scale``), else until each nanny knows its child's pid."""
+    import time
+
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        now = _spawned_workers()
+        if now is not None and before is not None and len(now - before) >= n:
+            return
+        nannies = list(getattr(cluster, "workers", {}).values())
+        if len(nannies) >= n and all(getattr(w, "pid", None) for w in nannies):
+            return
+        time.sleep(0.002)
 
 
 #: glibc malloc settings of the embedded cluster's workers. Dask's default (trim the heap above

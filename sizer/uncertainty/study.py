@@ -205,6 +205,9 @@ def run_uncertainty(architecture, constraints, spec: UncertaintySpec, design: di
         exceedance[name] = entry
     not_evaluated = evaluator.skipped_rows()
     t_rows = transient_rows(evaluator)
+    if transient_samples and not t_rows:
+        notes.append(f"transient samples ({transient_samples}) asked for, but the set has no [transient.limits]: "
+                     "nothing simulated")
     if transient_samples and t_rows:
         k = min(int(transient_samples), rows.size)
         picked = draw.values[rows[:k]]

@@ -194,13 +194,16 @@ def _sensitivity(wb, r, keys):
     ws.add_chart(chart, "A4")
     row = table_row + len(inputs) + 3
     if method == "sobol":
-        ws.cell(row=row, column=1, value="First-order indices S1 (95 % bootstrap half-widths below)").font = BOLD
-        header(ws, row + 1, ["input"] + names)
-        for i, key in enumerate(inputs):
-            ws.cell(row=row + 2 + i, column=1, value=key)
-            for j, n in enumerate(names):
-                ws.cell(row=row + 2 + i, column=2 + j, value=float(sens["sobol"][n]["S1"][key])).number_format = "0.000"
-        row += len(inputs) + 4
+        for index, title in (("S1", "First-order indices S1"), ("S1_conf", "S1: 95 % bootstrap half-widths"),
+                             ("ST_conf", "ST: 95 % bootstrap half-widths")):
+            ws.cell(row=row, column=1, value=title).font = BOLD
+            header(ws, row + 1, ["input"] + names)
+            for i, key in enumerate(inputs):
+                ws.cell(row=row + 2 + i, column=1, value=key)
+                for j, n in enumerate(names):
+                    ws.cell(row=row + 2 + i, column=2 + j,
+                            value=float(sens["sobol"][n][index][key])).number_format = "0.000"
+            row += len(inputs) + 4
     ws.cell(row=row, column=1, value="Spearman rho of every quantity").font = BOLD
     allq = list(sens["spearman"])
     header(ws, row + 1, ["input"] + allq)
