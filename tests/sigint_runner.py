@@ -3,7 +3,8 @@
 ``python tests/sigint_runner.py ARGS...`` behaves as ``sizer ARGS...`` but writes
 ``sigint-runner: working`` to stderr (once per process, workers included) when the first
 IPOPT or CVODES solve starts, so a test can send SIGINT while a solve runs instead of
-guessing a delay. ``SIGINT_RUNNER_SLOW=module:function`` (e.g. ``sizer.analysis:analyze``)
+guessing a delay. ``SIGINT_RUNNER_SLOW=module:function`` (e.g. ``sizer.analysis:analyze``, or
+``module:Class.method``)
 says so when that function is first called and repeats it for 30 s, for commands without a
 solver call.
 """
@@ -42,9 +43,13 @@ if _slow:
     # to interrupt, for commands without a solver call)
     import importlib
 
+    # "module:function" or "module:Class.method"
     _module_name, _name = _slow.split(":")
-    _module = importlib.import_module(_module_name)
-    _original = getattr(_module, _name)
+    _owner = importlib.import_module(_module_name)
+    *_path, _name = _name.split(".")
+    for _part in _path:
+        _owner = getattr(_owner, _part)
+    _original = getattr(_owner, _name)
 
     def _repeated(*args, **kwargs):
         _working()
@@ -54,7 +59,7 @@ if _slow:
             result = _original(*args, **kwargs)
         return result
 
-    setattr(_module, _name, _repeated)
+    setattr(_owner, _name, _repeated)
 
 from sizer.cli import main  # noqa: E402
 

@@ -167,3 +167,19 @@ def test_uncertainty_on_a_localcluster_interrupted(tmp_path, group):
     assert book.read_bytes() == OLD
     _only(tmp_path, "unc.xlsx")
     assert _group_gone(pgid["pid"]), "worker processes of the interrupted study are still running"
+
+
+def test_uncertainty_interrupted_while_the_cluster_starts(tmp_path):
+    """Ctrl-C to the process group while the embedded cluster's workers start (after they are
+    forked, while they import and register): not lost, exit 130, one line, the cluster shut down."""
+    book = _previous(tmp_path, "unc.xlsx")
+    pgid = {}
+    rc, out, err, elapsed = _interrupt(["uncertainty", "architectures/nsa_2hpt.toml", "-c", "constraints/baseline.toml",
+                                        "-u", "uncertainty/nsa.toml", "--samples", "200000", "--workers", "2",
+                                        "-o", str(book)], group=True,
+                                       slow="distributed.client:Client.wait_for_workers", settle_s=0.2,
+                                       on_start=lambda proc: pgid.setdefault("pid", proc.pid))
+    _assert_interrupted(rc, err, elapsed, "uncertainty")
+    assert book.read_bytes() == OLD
+    _only(tmp_path, "unc.xlsx")
+    assert _group_gone(pgid["pid"]), "worker processes of the interrupted study are still running"
