@@ -133,7 +133,7 @@ def test_independent_rebuild_holds_every_claim(shipped, trees, engine, cset):
 @pytest.mark.parametrize("engine", ENGINES)
 @pytest.mark.parametrize("cset", SETS)
 def test_windmill_claims_hold_on_a_fine_grid_in_the_rebuild(shipped, trees, engine, cset):
-    """Every [limits.windmill] row (the NLP carries the response on a 7-speed grid, moved onto
+    """Every [limits.windmill] row (the NLP carries the response on a 5-speed grid, moved onto
     each maximum) against the rebuild's damped response on 121 speeds across the band: the
     band's maximum meets its limit within 2 % and equals the reported value within 3 %."""
     arch, cons, res = shipped[engine, cset]

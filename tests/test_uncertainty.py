@@ -46,7 +46,7 @@ def _analysis_value(an, name):
         whirl, j = name.split(".")[1].split("_")
         return [c.speed_rad_s for c in an.critical_speeds if c.whirl == whirl][int(j) - 1]
     if name.startswith("windmill."):
-        return None                 # the batch's 7-speed grid, not analyze's 61 (checked below)
+        return None                 # the sizing's 5-speed grid, not analyze's 61 (checked below)
     if name == "damping_ratio_forward_1":
         return None                 # the sizing row's damped eigenpair, not in analyze (checked below)
     return float(an.to_series()[name])
