@@ -45,9 +45,9 @@ from sizer.constraints import load_constraints  # noqa: E402
 from sizer.sizing.fe_problem import EvalSpec, evaluate_design  # noqa: E402
 from sizer.studies.distributed import DaskExecutor, SerialExecutor  # noqa: E402
 from sizer.uncertainty import load_uncertainty  # noqa: E402
-from sizer.uncertainty.evaluate import BatchEvaluator, design_architecture  # noqa: E402
+from sizer.uncertainty.evaluate import BatchEvaluator, design_architecture, sample_architecture  # noqa: E402
 from sizer.uncertainty.sampling import monte_carlo  # noqa: E402
-from sizer.uncertainty.spec import bind, tree_set  # noqa: E402
+from sizer.uncertainty.spec import bind  # noqa: E402
 from sizer.uncertainty.study import run_uncertainty  # noqa: E402
 
 AIM_100K_S = 30.0
@@ -62,19 +62,11 @@ def _noop(shared, item):
 
 def scalar_per_sample(evaluator, values, n):
     """The scalar route, one sample at a time: what a loop over the analysis would cost."""
-    arch = evaluator.architecture
     rows = evaluator.evaluated_rows()
     spec = EvalSpec((), 1 if any(r.needs_damped_mode for r in rows) else 0)
     t = time.perf_counter()
     for i in range(n):
-        tree = copy.deepcopy(evaluator.tree)
-        params = dict(evaluator.params)
-        for j, b in enumerate(evaluator.bound.inputs):
-            if b.target == "layout":
-                tree_set(tree, list(b.parts), float(values[i, j]))
-            else:
-                params[b.param] = float(values[i, j])
-        a = architecture_from_dict(tree, arch.source, validated=True)
+        a, params = sample_architecture(evaluator, values[i])
         state = evaluate_design(a, a.variables("fe"), {}, params, rotor=a.rotor, spec=spec)
         for row in rows:
             row.value(state.ctx)

@@ -22,6 +22,7 @@ from toml_writer import dumps
 from sizer._schema import QUANTITIES, Field, Table, TableList
 from sizer.architecture import _top_schema, layout_form, load_architecture
 from sizer.errors import InputError
+from sizer.uncertainty.spec import tree_set
 
 L1 = "architectures/nsa_1hpt.toml"
 L3B = "architectures/nsa_1hpt_3brg.toml"
@@ -62,13 +63,6 @@ def _dotted(path) -> str:
     for part in path:
         text += f"[{part}]" if isinstance(part, int) else (f".{part}" if text else part)
     return text
-
-
-def _set(tree, path, value):
-    node = tree
-    for part in path[:-1]:
-        node = node[part]
-    node[path[-1]] = value
 
 
 def _layout_cases():
@@ -117,7 +111,7 @@ def test_every_layout_number_has_a_range():
                          ids=[f"{c[0].split('/')[-1]}:{_dotted(c[1])}={c[3]:g}" for c in LAYOUT_CASES])
 def test_absurd_layout_number_in_the_file_exit_2(in_repo, run_main, tmp_path, layout, path, kind, value):
     tree = tomllib.loads((REPO_ROOT / layout).read_text(encoding="utf-8"))
-    _set(tree, path, int(value) if kind == "int" and abs(value) > 1 else value)
+    tree_set(tree, path, int(value) if kind == "int" and abs(value) > 1 else value)
     bad = tmp_path / "layout.toml"
     bad.write_text(dumps(tree), encoding="utf-8")
     rc, out, err = run_main(["analyze", str(bad), "--json"])

@@ -259,13 +259,13 @@ class BatchEvaluator:
         stiff = intact_stiffness(rotor)
         mi = assemble(rotor, bearing_stiffness=stiff) if stiff and self._need_intact else None
         dense_solves = 0
-        shape = None
+        shapes = None           # (S, n, k) forward 1..k mode shapes, for the damped mode's check
         if self.ritz_start is not None:
             solved = ritz.lowest_synchronous_eigenvalues(
                 mats.K, mats.M, mats.P, self.ritz_start, {"intact": mi.K} if mi is not None else None,
                 vectors=("forward",) if self.nominal_damped is not None else (), blocks=fe_response.node_blocks(mats))
             spectra, dense_solves = solved[:2]
-            shape = solved[2]["forward"] if len(solved) > 2 else None       # (S, n, k): forward 1..k
+            shapes = solved[2]["forward"] if len(solved) > 2 else None
             w2 = spectra.omega_sq
             S = mats.K.shape[0]
             forward, intact = np.sqrt(w2["forward"]), np.sqrt(w2["intact"]) if "intact" in w2 else None
@@ -283,7 +283,7 @@ class BatchEvaluator:
         wind = [(w, qw.real, qw.imag) for w, qw in zip(self.grid, qs[1:])]
         return {"rotor": rotor, "params": params, "mats": mats, "forward": forward, "backward": backward,
                 "intact": intact, "q": qs[0], "windmill": wind, "dense_eigen_solves": dense_solves,
-                "forward_1_shape": shape}
+                "forward_shapes": shapes}
 
     def __call__(self, values, margins: bool = False) -> BatchResult:
         """Every quantity and every evaluated row's exceedance for the samples ``values`` (S, d);
@@ -299,12 +299,10 @@ class BatchEvaluator:
         if self.nominal_damped is not None:
             if self.banded:
                 lam, dense_damped = ritz.damped_modes_near_nominal(mats.K, mats.M, mats.P, mats.C, fwd[:, 0],
-                                                                   *self.nominal_damped, raw["forward_1_shape"],
+                                                                   *self.nominal_damped, raw["forward_shapes"],
                                                                    blocks=fe_response.node_blocks(mats))
             else:
-                lam = np.array([damped_mode_near(mats.K[i], mats.M[i], mats.P[i], mats.C[i], float(fwd[i, 0]),
-                                                 synchronous_eigenpairs(mats.K[i], mats.M[i], mats.P[i])[1][:, 0])[0]
-                                for i in range(S)])
+                lam = ritz.dense_damped_modes(mats.K, mats.M, mats.P, mats.C, fwd[:, 0])
                 dense_damped = S
             damped = (lam.real, lam.imag)
         ctx = FEContext(rotor, mats, omega, q.real, q.imag, [fwd[:, j] / omega for j in range(n_track)],

@@ -68,11 +68,12 @@ class RitzStart:
     @staticmethod
     def from_nominal(pencils: dict, counts: dict) -> "RitzStart":
         """``pencils``: {name: (K, M, P, whirl)} of the nominal rotor (n x n); ``counts``: {name: k}."""
-        basis = {}
+        basis, wanted = {}, {}
         for name, (K, M, P, whirl) in pencils.items():
             k = min(int(counts.get(name, 0)), np.shape(K)[-1])
             if k <= 0:
                 continue
+            wanted[name] = k
             # every eigenpair of B v = mu K v, by |mu|: subspace iteration amplifies the
             # components of the largest |mu| first, and the forward pencil's B = M - P is
             # indefinite (a disk-like fan), so its large negative mu must be in the basis too
@@ -83,7 +84,7 @@ class RitzStart:
             order = np.argsort(-np.abs(mu))
             m = min(len(mu), k + GUARD)
             basis[name] = np.array(Linv.T @ v[:, order[:m]], dtype=float)
-        return RitzStart(basis, {n: min(int(counts[n]), basis[n].shape[0]) for n in basis})
+        return RitzStart(basis, wanted)
 
 
 def is_block_tridiagonal(mats) -> bool:
@@ -285,6 +286,20 @@ def _bmv(blocks, x):
     return block_tridiagonal_product(*blocks, x.reshape(S, n // 2, 2)).reshape(S, n)
 
 
+def dense_damped_modes(K, M, P, C, spin_rad_s, undamped_shapes=None, samples=None) -> np.ndarray:
+    """The damped forward-1 eigenvalue of the chosen samples of a stack by the state-space
+    eigen-solve of the sizing's check (:func:`~.modes.damped_mode_near`): the mode most like
+    each sample's undamped forward-1 shape (``undamped_shapes`` (S, n), else solved here)."""
+    spin = np.broadcast_to(np.asarray(spin_rad_s, dtype=float), (np.shape(K)[0],))
+    idx = np.arange(np.shape(K)[0]) if samples is None else np.asarray(samples)
+    out = np.empty(idx.size, dtype=complex)
+    for j, i in enumerate(idx):
+        shape = (synchronous_eigenpairs(K[i], M[i], P[i], "forward")[1][:, 0] if undamped_shapes is None
+                 else np.asarray(undamped_shapes[i], dtype=float))
+        out[j] = damped_mode_near(K[i], M[i], P[i], C[i], float(spin[i]), shape)[0]
+    return out
+
+
 def damped_modes_near_nominal(K, M, P, C, spin_rad_s, nominal_lambda, nominal_psi, undamped_shapes=None,
                               blocks: dict | None = None):
     """The damped forward-1 eigenpair of every rotor of a stack at its own spin, continued from
@@ -380,10 +395,8 @@ def damped_modes_near_nominal(K, M, P, C, spin_rad_s, nominal_lambda, nominal_ps
         ok = (done & np.isfinite(lam) & (residual <= DAMPED_RESIDUAL_TOLERANCE * scale) & (mac >= DAMPED_MIN_MAC)
               & (lam.imag > 0))
     bad = np.nonzero(~ok)[0]
-    for i in bad:
-        shape = (synchronous_eigenpairs(K[i], M[i], P[i], "forward")[1][:, 0] if undamped_shapes is None
-                 else np.asarray(undamped_shapes[i], dtype=float))
-        lam[i], _ = damped_mode_near(K[i], M[i], P[i], C[i], float(spin[i]), shape)
+    if bad.size:
+        lam[bad] = dense_damped_modes(K, M, P, C, spin, undamped_shapes, bad)
     # without dampers the problem is -w^2 M + Omega w P + K (real symmetric) at lambda = i w:
     # the eigenvalue is imaginary, and its real part is rounding (1e-23 and less)
     undamped = ~np.any(C != 0, axis=(1, 2))
