@@ -326,10 +326,23 @@ def ross_estimate(arch, evaluations: int, windmill_speeds: int) -> dict:
         import io
         import warnings
 
-        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()), \
-                warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            import ross as rs
+        # ROSS's ccp dependency prints its REFPROP notice from C, past sys.stdout: silence the
+        # file descriptors too, or --json's stdout is no longer JSON
+        sys.stdout.flush()
+        saved = os.dup(1), os.dup(2)
+        null = os.open(os.devnull, os.O_WRONLY)
+        try:
+            os.dup2(null, 1)
+            os.dup2(null, 2)
+            with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()), \
+                    warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                import ross as rs
+        finally:
+            os.dup2(saved[0], 1)
+            os.dup2(saved[1], 2)
+            for fd in (null, *saved):
+                os.close(fd)
     except Exception as exc:             # noqa: BLE001 - ROSS is optional here
         return {"available": False, "reason": f"ross not importable ({type(exc).__name__}); "
                                               "pip install ross-rotordynamics 'plotly<6'"}

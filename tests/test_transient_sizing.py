@@ -91,3 +91,22 @@ def test_transient_limits_hold_in_a_finer_simulation(repo_root, nsa_architecture
     rows = {c.name: c for c in res.constraints}
     for key in limits:
         assert f"{key} (transient)" in rows
+
+
+def test_an_infeasible_transient_case_claims_no_verified_design(repo_root, nsa_architectures):
+    """constraints/transient.toml as shipped on NSA-1HPT: infeasible (the README's trade: the
+    shaft-bending mode would have to come about 2 % below 1.2 x redline). A candidate rejected
+    on the simulated event is no design the case claims, so the result carries no verification
+    and the trade table's `verified` column says "-", not "NO"."""
+    from sizer.reports.text import trade_report
+    from sizer.studies.trade import TradeStudy
+
+    arch = nsa_architectures["NSA-1HPT"]
+    cons = load_constraints(repo_root / "constraints" / "transient.toml")
+    res = size(arch, cons, starts=1)
+    assert res.status == "infeasible"
+    assert res.verification is None
+    assert res.diagnosis and res.diagnosis["limits_to_move"]
+    study = TradeStudy(architectures=[arch], constraint_sets=[cons], cases=[res], model="fe")
+    line = next(x for x in trade_report(study, "t.xlsx").splitlines() if x.strip().startswith("transient"))
+    assert line.split()[2] == "infeasible" and line.split()[7] == "-", line

@@ -156,7 +156,8 @@ def size_fe(architecture, constraints: ConstraintSet, starts: int = 4, cache: FE
                                       objective_unit=constraints.objective_unit)
         else:
             rows = baseline_rows
-        if chosen.rejected:
+        # an infeasible case claims no design: a rejected candidate's check is no verdict on it
+        if chosen.rejected and status == "failed":
             verification = chosen.rejected[-1][2]
     reasons = []
     if transient_reason:
