@@ -18,7 +18,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from ._schema import QUANTITIES, Field, Table, TableList, collecting_warnings, load_toml, validate
+from ._schema import QUANTITIES, Field, Table, TableList, apply_overrides, collecting_warnings, load_toml, validate
 from .errors import InputError, InputWarning, blame_override
 from .design import derived_geometry, design_of, variables_for
 from .model import MountGeometry, RotorParameters
@@ -739,20 +739,3 @@ def load_architecture(path, overrides: Mapping[str, Any] | None = None) -> Archi
     if overrides and arch.warnings:
         arch = replace(arch, warnings=tuple(blame_override(w, path, overrides) for w in arch.warnings))
     return arch
-
-
-def apply_overrides(data: Mapping, overrides: Mapping[str, Any], source: str) -> dict:
-    """Return a copy of ``data`` with dotted-key overrides applied (keys must exist in tables)."""
-    tree = copy.deepcopy(dict(data))
-    for dotted, value in overrides.items():
-        parts = dotted.split(".")
-        node = tree
-        for part in parts[:-1]:
-            child = node.get(part)
-            if child is None:
-                child = node[part] = {}
-            if not isinstance(child, dict):
-                raise InputError(source, dotted, value, f"{part} is not a table")
-            node = child
-        node[parts[-1]] = value
-    return tree

@@ -24,9 +24,9 @@ from typing import Any, Mapping
 
 import re
 
-from ._schema import Field, PatternTable, Table, check_value, collecting_warnings, load_toml, validate
+from ._schema import (Field, PatternTable, Table, apply_overrides, check_value, collecting_warnings, load_toml,
+                      validate)
 from .design import NAME_PATTERN
-from .architecture import apply_overrides
 from .errors import InputError, blame_override
 
 #: objective -> (unit, which structure loads it is the peak of, description)
