@@ -18,15 +18,14 @@ from __future__ import annotations
 import copy
 import dataclasses
 import hashlib
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
-import re
-
-from ._schema import (Field, PatternTable, Table, apply_overrides, check_value, collecting_warnings, load_toml,
-                      validate)
-from .design import NAME_PATTERN
+from ._schema import Field, PatternTable, Table, apply_overrides, check_value, collecting_warnings, validate
+from ._toml import load_toml
+from .design import KINDS, MATCH_ORDER, NAME_PATTERN, THESIS_VARIABLES, design_quantity, kind_of  # noqa: F401
 from .errors import InputError, blame_override
 
 #: objective -> (unit, which structure loads it is the peak of, description)
@@ -75,19 +74,6 @@ def _limit_field(unit, description="", required=True):
     """A limit: > 0 and within the physical range of its quantity class."""
     return Field(unit=unit, description=description, positive=True, required=required,
                  quantity=LIMIT_QUANTITY[unit])
-
-
-def design_quantity(variable: str) -> str:
-    """The quantity class of a design variable's bounds, from its name's unit suffix."""
-    if variable.endswith("_stiffness_N_per_m"):
-        return "stiffness"
-    if variable.endswith("_damping_Ns_per_m"):
-        return "damping"
-    if variable.endswith("_radius_m"):
-        return "radius"
-    if variable.endswith("_wall_m"):
-        return "clearance"
-    return "length"
 
 
 _ID = r"[a-z][a-z0-9_]*?"
@@ -169,17 +155,22 @@ def check_layout_names(constraints: ConstraintSet, rotor, layout_name: str) -> N
                                               f"its segments are {', '.join(rotor.segment_names)}", has_value=False)
 
 
-DESIGN_VARIABLES = ("shaft_a_outer_radius_m", "shaft_a_wall_m", "shaft_b_outer_radius_m", "shaft_b_wall_m",
-                    "bearing_rear_stiffness_N_per_m", "bearing_front_stiffness_N_per_m", "bearing_span_m")
+#: the seven variables of the thesis model (:data:`sizer.design.NSA_BOUNDS`), in its order
+DESIGN_VARIABLES = THESIS_VARIABLES
 
-_DESIGN_ENTRY = {
-    "lower": Field(positive=True, required=False, description="lower bound, SI"),
-    "upper": Field(positive=True, required=False, description="upper bound, SI"),
-    "frozen": Field(kind="bool", required=False, description="keep the layout file's value"),
-}
-_DAMPING_ENTRY = dict(_DESIGN_ENTRY, lower=Field(nonnegative=True, required=False, description="lower bound, SI"))
-_DAMPING_NAME = re.compile(r"^bearing_[a-z][a-z0-9_]*_damping_Ns_per_m$")
-_OTHER_DESIGN_NAME = re.compile(r"^(?!bearing_[a-z][a-z0-9_]*_damping_Ns_per_m$)")
+
+def _design_entry(kind) -> Table:
+    """[design.<variable>] of one kind: its bounds (> 0, or >= 0 where 0 means none) and frozen."""
+    lower = Field(nonnegative=kind.zero_allowed, positive=not kind.zero_allowed, required=False,
+                  description="lower bound, SI")
+    return Table({"lower": lower, "upper": Field(positive=True, required=False, description="upper bound, SI"),
+                  "frozen": Field(kind="bool", required=False, description="keep the layout file's value")})
+
+
+#: [design.<variable>] keys, one pattern per kind of variable, in the grammar's matching order
+_DESIGN_PATTERNS = tuple((KINDS[k].pattern, _design_entry(KINDS[k]),
+                          KINDS[k].grammar + (" (a segment's length_variable, e.g. bearing_span_m)"
+                                              if k == "length" else "")) for k in MATCH_ORDER)
 
 SCHEMA = {
     "name": Field(kind="str", required=False, description="constraint-set name (default: file name)"),
@@ -244,9 +235,7 @@ SCHEMA = {
                                        description=FE_STRENGTH["max_diameter_to_wall"][1])},
         ((STRENGTH_PATTERN[0], _limit_field("Pa", "allowable von Mises stress"), STRENGTH_PATTERN[1]),),
         required=False),
-    "design": PatternTable({}, ((_DAMPING_NAME, Table(_DAMPING_ENTRY), "bearing_<name>_damping_Ns_per_m"),
-                                (NAME_PATTERN, Table(_DESIGN_ENTRY), "<design variable>, e.g. bearing_span_m")),
-                           required=False),
+    "design": PatternTable({}, _DESIGN_PATTERNS, required=False),
 }
 
 
@@ -372,9 +361,9 @@ def _constraints_from_dict(data, source, sha256, default_name, overrides) -> Con
     for var, entry in tree.get("design", {}).items():
         for bound in ("lower", "upper"):
             if bound in entry:
-                damping = var.endswith("_damping_Ns_per_m")
-                spec = Field(unit=_unit_of(var), nonnegative=damping, positive=not damping,
-                             quantity=design_quantity(var))
+                kind = kind_of(var)
+                spec = Field(unit=kind.unit, nonnegative=kind.zero_allowed, positive=not kind.zero_allowed,
+                             quantity=kind.quantity)
                 check_value(source, f"design.{var}.{bound}", entry[bound], spec)
         if entry.get("frozen") and ("lower" in entry or "upper" in entry):
             raise InputError(source, f"design.{var}.frozen", True,
@@ -384,13 +373,6 @@ def _constraints_from_dict(data, source, sha256, default_name, overrides) -> Con
                              f"must be less than design.{var}.upper = {entry['upper']:g}")
     return ConstraintSet(name=tree.get("name", default_name), source=str(source), sha256=sha256, data=tree,
                          raw=copy.deepcopy(dict(data)), overrides=tuple(overrides))
-
-
-def _unit_of(variable: str) -> str:
-    for suffix, unit in (("_N_per_m", "N/m"), ("_Ns_per_m", "N s/m"), ("_m", "m")):
-        if variable.endswith(suffix):
-            return unit
-    return ""
 
 
 def parse_override(source: str, text: str) -> tuple[str, Any]:

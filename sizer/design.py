@@ -1,17 +1,24 @@
-"""The design variables: one registry for their names, units, default bounds and effect.
+"""The design variables, each kind declared once: its name grammar, units, default bounds and effect.
 
-A layout's design variables follow from its rotor: every shaft segment has an outer
-radius and a wall thickness, every bearing a support stiffness and a damper
-coefficient, and a segment may name its length as a variable. The two-part NSA
-layouts keep the seven names of the thesis model::
+A layout's design variables follow from its rotor (:mod:`sizer.inputs.rotor`): every shaft
+segment has an outer radius and a wall thickness, every bearing a support stiffness and a
+damper coefficient, and a segment may name its length as a variable. One grammar names them
+in layouts, constraint files (``[design.<variable>]``), ``--set``, JSON and reports::
+
+    <segment>_outer_radius_m          <segment>_wall_m
+    bearing_<bearing>_stiffness_N_per_m   bearing_<bearing>_damping_Ns_per_m
+    <name>_m                          a segment's length, named by its ``length_variable``
+
+The two-part NSA layouts keep the seven names of the thesis model (:data:`NSA_BOUNDS`)::
 
     shaft_a_outer_radius_m, shaft_a_wall_m, shaft_b_outer_radius_m, shaft_b_wall_m,
     bearing_rear_stiffness_N_per_m, bearing_front_stiffness_N_per_m, bearing_span_m
 
 and gain ``bearing_<name>_damping_Ns_per_m`` (frozen unless a constraint set gives it
-bounds). Each :class:`DesignVariable` knows how to read its value from a
-:class:`~sizer.model.fe.rotor.RotorModel` and how to set it, so the FE model, the reduced
-model, the NLP, the checks and the reports all go through :func:`apply_design`.
+bounds). Everything else derives from :data:`KINDS` and :data:`NSA_BOUNDS`: the constraint
+schema's name patterns and bound checks, the units, the layout values
+(:meth:`DesignVariable.get`), :func:`apply_design` on the FE rotor and
+:func:`with_reduced_design` on the reduced model's parameters.
 """
 
 from __future__ import annotations
@@ -20,16 +27,7 @@ import re
 from dataclasses import dataclass, replace
 from typing import Any
 
-from .units import display
-
-KINDS = ("outer_radius", "wall", "length", "stiffness", "damping")
-#: SI unit of each kind
-KIND_UNITS = {"outer_radius": "m", "wall": "m", "length": "m", "stiffness": "N/m", "damping": "N s/m"}
-
-#: What a design-variable name may look like (constraint files are checked against it
-#: before the layout is known, then against the layout's own variables).
-NAME_PATTERN = re.compile(r"^(?:[a-z][a-z0-9_]*_(?:outer_radius|wall|length)_m|bearing_[a-z][a-z0-9_]*_stiffness_N_per_m|"
-                          r"bearing_[a-z][a-z0-9_]*_damping_Ns_per_m|bearing_span_m)$")
+_ID = r"[a-z][a-z0-9_]*"
 
 
 @dataclass(frozen=True)
@@ -43,13 +41,118 @@ class DefaultBounds:
 
 
 @dataclass(frozen=True)
+class VariableKind:
+    """One kind of design variable.
+
+    element : "segment" or "bearing", the list of the rotor the variable sizes an entry of
+    grammar : how a name is written (shown in errors and the README)
+    pattern : the names of this kind (group ``target``: the segment or bearing, if in the name)
+    unit, display_unit : SI and as reports show it (:data:`sizer.units.DISPLAY`)
+    quantity : class of :data:`sizer._schema.QUANTITIES` that a bound is range-checked against
+    field : the field of the rotor entry it sets; a wall sets the bore, inner = outer - wall
+    reduced_field : the reduced (thesis) model's parameter it sets ("{target}" filled in), or
+        None when the reduced model has none (a damper)
+    bounds : default bounds with their reason
+    default_frozen : kept at the layout value unless a constraint set gives bounds
+    zero_allowed : a bound of 0 is meaningful (no damper)
+    scale : order of magnitude of the NLP variable when the layout value is 0
+    """
+
+    name: str
+    element: str
+    grammar: str
+    pattern: re.Pattern
+    unit: str
+    display_unit: str
+    quantity: str
+    field: str
+    reduced_field: str | None
+    bounds: DefaultBounds
+    describe: str
+    default_frozen: bool = False
+    zero_allowed: bool = False
+    scale: float = 1.0
+
+    def variable_name(self, target: str) -> str:
+        """The name of this kind of variable of segment or bearing ``target`` (not for lengths,
+        which the layout names)."""
+        return self.grammar.replace("<segment>", target).replace("<bearing>", target)
+
+
+#: Every kind of design variable, in the order of :func:`variables_for` and of name matching
+#: (the length grammar takes what the others leave).
+KINDS = {k.name: k for k in (
+    VariableKind("outer_radius", "segment", "<segment>_outer_radius_m",
+                 re.compile(rf"^(?P<target>{_ID})_outer_radius_m$"), "m", "mm", "radius", "outer_radius_m",
+                 "{target}_outer_radius_m",
+                 DefaultBounds(0.6, 1.5, True, "-40 % to +50 % of the layout's radius: the spool and bore envelopes "
+                               "around it"), "{target} outer radius"),
+    VariableKind("wall", "segment", "<segment>_wall_m", re.compile(rf"^(?P<target>{_ID})_wall_m$"), "m", "mm",
+                 "clearance", "inner_radius_m", "{target}_inner_radius_m",
+                 DefaultBounds(0.4, 3.0, True, "0.4 to 3 times the layout's wall; the minimum gauge is a constraint "
+                               "([strength] min_wall_m)"), "{target} wall thickness"),
+    VariableKind("stiffness", "bearing", "bearing_<bearing>_stiffness_N_per_m",
+                 re.compile(rf"^bearing_(?P<target>{_ID})_stiffness_N_per_m$"), "N/m", "MN/m", "stiffness",
+                 "stiffness_N_per_m", "bearing_{target}_stiffness_N_per_m",
+                 DefaultBounds(2e7, 1e9, False, "from a soft squeeze-film support (2e7) to a stiff rolling-element "
+                               "housing (1e9)"), "{target} bearing support stiffness"),
+    VariableKind("length", "segment", "<name>_m",
+                 re.compile(rf"^(?!{_ID}_(?:outer_radius|inner_radius|wall)_m$){_ID}_m$"), "m", "mm", "length",
+                 "length_m", "span_m",   # the reduced model's one length: part A, the bearing span
+                 DefaultBounds(0.8, 1.2, True, "the core and turbine lengths fix each span to within about +-20 %"),
+                 "{target} length"),
+    VariableKind("damping", "bearing", "bearing_<bearing>_damping_Ns_per_m",
+                 re.compile(rf"^bearing_(?P<target>{_ID})_damping_Ns_per_m$"), "N s/m", "kN s/m", "damping",
+                 "damping_Ns_per_m", None,
+                 DefaultBounds(0.0, 5e5, False, "squeeze-film dampers of this size give 1e4 to 5e5 N s/m (Vance, "
+                               "Rotordynamics of Turbomachinery, ch. 6); frozen unless bounded"),
+                 "{target} bearing damper coefficient", default_frozen=True, zero_allowed=True, scale=1e5),
+)}
+#: the order names are matched in: the bearing kinds (whose names end in ..._per_m) first, the
+#: catch-all length grammar last
+MATCH_ORDER = ("damping", "stiffness", "outer_radius", "wall", "length")
+
+#: SI unit of each kind
+KIND_UNITS = {k.name: k.unit for k in KINDS.values()}
+
+
+def kind_of(name: str) -> VariableKind | None:
+    """The kind a design-variable name belongs to by the grammar, or None."""
+    for key in MATCH_ORDER:
+        if KINDS[key].pattern.match(name):
+            return KINDS[key]
+    return None
+
+
+def _any_name_pattern() -> re.Pattern:
+    body = "|".join(KINDS[k].pattern.pattern[1:-1] for k in MATCH_ORDER).replace("?P<target>", "")
+    return re.compile(f"^(?:{body})$")
+
+
+#: What a design-variable name may look like (constraint files are checked against it before
+#: the layout is known, then against the layout's own variables).
+NAME_PATTERN = _any_name_pattern()
+
+
+def unit_of(name: str) -> str:
+    """SI unit of a design variable (or of a segment's derived ``<segment>_inner_radius_m``)."""
+    kind = kind_of(name)
+    return kind.unit if kind is not None else "m"
+
+
+def design_quantity(name: str) -> str:
+    """The quantity class of a design variable's bounds (``length`` for a name of no kind)."""
+    kind = kind_of(name)
+    return kind.quantity if kind is not None else "length"
+
+
+@dataclass(frozen=True)
 class DesignVariable:
     """One design variable.
 
     name : as in constraint files and JSON (``shaft_a_outer_radius_m``)
-    kind : "outer_radius" | "wall" | "length" | "stiffness" | "damping"
+    kind : a key of :data:`KINDS`: "outer_radius" | "wall" | "length" | "stiffness" | "damping"
     target : the segment or bearing it sizes
-    unit : SI unit; ``display_unit`` and ``display_factor`` for reports
     default_frozen : kept at the layout value unless a constraint set gives bounds
     scale : order of magnitude used to scale the NLP variable when the layout value is 0
     """
@@ -63,31 +166,32 @@ class DesignVariable:
     scale: float = 1.0
 
     @property
+    def declaration(self) -> VariableKind:
+        return KINDS[self.kind]
+
+    @property
     def unit(self) -> str:
-        return KIND_UNITS[self.kind]
+        return KINDS[self.kind].unit
 
     @property
     def display_unit(self) -> str:
-        return display(1.0, self.unit)[1]
+        return KINDS[self.kind].display_unit
 
     @property
-    def display_factor(self) -> float:
-        return display(1.0, self.unit)[0]
+    def quantity(self) -> str:
+        return KINDS[self.kind].quantity
 
     def get(self, rotor) -> Any:
         """The variable's value in ``rotor`` (a RotorModel) [SI]."""
-        if self.kind in ("stiffness", "damping"):
-            b = rotor.bearing(self.target)
-            return b.stiffness_N_per_m if self.kind == "stiffness" else b.damping_Ns_per_m
-        s = rotor.segment(self.target)
-        if self.kind == "outer_radius":
-            return s.outer_radius_m
+        kind = KINDS[self.kind]
+        entry = rotor.bearing(self.target) if kind.element == "bearing" else rotor.segment(self.target)
         if self.kind == "wall":
-            return s.outer_radius_m - s.inner_radius_m
-        return s.length_m
+            return entry.outer_radius_m - entry.inner_radius_m
+        return getattr(entry, kind.field)
 
 
-# The seven variables of the thesis model, with the bounds and reasons of the first release.
+#: The seven variables of the thesis model: their default bounds (they take the place of the
+#: kind's, for any layout with these names) and descriptions. The order is the reduced model's.
 NSA_BOUNDS = {
     "shaft_a_outer_radius_m": (DefaultBounds(
         0.030, 0.080, False, "the LP shaft runs inside the HP spool: 60-160 mm diameter covers narrow-body LP "
@@ -110,27 +214,23 @@ NSA_BOUNDS = {
         0.8, 1.2, True, "the core length fixes the span to within about +-20 % of the layout's"),
         "rear-to-front bearing span"),
 }
+#: the thesis model's variables, in its order
+THESIS_VARIABLES = tuple(NSA_BOUNDS)
+#: the segment whose length ``bearing_span_m`` is in the two-part form
+NSA_LENGTH_VARIABLES = {"shaft_a": "bearing_span_m"}
 
-GENERIC_BOUNDS = {
-    "outer_radius": DefaultBounds(0.6, 1.5, True, "-40 % to +50 % of the layout's radius: the spool and bore "
-                                  "envelopes around it"),
-    "wall": DefaultBounds(0.4, 3.0, True, "0.4 to 3 times the layout's wall; the minimum gauge is a constraint "
-                          "([strength] min_wall_m)"),
-    "length": DefaultBounds(0.8, 1.2, True, "the core and turbine lengths fix each span to within about +-20 %"),
-    "stiffness": DefaultBounds(2e7, 1e9, False, "from a soft squeeze-film support (2e7) to a stiff "
-                               "rolling-element housing (1e9)"),
-    "damping": DefaultBounds(0.0, 5e5, False, "squeeze-film dampers of this size give 1e4 to 5e5 N s/m "
-                             "(Vance, Rotordynamics of Turbomachinery, ch. 6); frozen unless bounded"),
-}
+#: default bounds of each kind (kept for callers that read them by kind)
+GENERIC_BOUNDS = {k.name: k.bounds for k in KINDS.values()}
 
 
-def _variable(name, kind, target, description, length_name=None) -> DesignVariable:
+def _variable(name, kind, target) -> DesignVariable:
+    declared = KINDS[kind]
     if name in NSA_BOUNDS:
         bounds, description = NSA_BOUNDS[name]
     else:
-        bounds = GENERIC_BOUNDS[kind]
-    scale = {"damping": 1e5}.get(kind, 1.0)
-    return DesignVariable(name, kind, target, description, bounds, default_frozen=kind == "damping", scale=scale)
+        bounds, description = declared.bounds, declared.describe.format(target=target)
+    return DesignVariable(name, kind, target, description, bounds, default_frozen=declared.default_frozen,
+                          scale=declared.scale)
 
 
 def variables_for(rotor, length_variables: dict | None = None) -> tuple:
@@ -149,16 +249,10 @@ def variables_for(rotor, length_variables: dict | None = None) -> tuple:
     length_variables = length_variables or {}
     out = []
     for s in rotor.segments:
-        out.append(_variable(f"{s.name}_outer_radius_m", "outer_radius", s.name, f"{s.name} outer radius"))
-        out.append(_variable(f"{s.name}_wall_m", "wall", s.name, f"{s.name} wall thickness"))
-    for b in rotor.bearings:
-        out.append(_variable(f"bearing_{b.name}_stiffness_N_per_m", "stiffness", b.name,
-                             f"{b.name} bearing support stiffness"))
-    for seg, name in length_variables.items():
-        out.append(_variable(name, "length", seg, f"{seg} length"))
-    for b in rotor.bearings:
-        out.append(_variable(f"bearing_{b.name}_damping_Ns_per_m", "damping", b.name,
-                             f"{b.name} bearing damper coefficient"))
+        out += [_variable(KINDS[k].variable_name(s.name), k, s.name) for k in ("outer_radius", "wall")]
+    out += [_variable(KINDS["stiffness"].variable_name(b.name), "stiffness", b.name) for b in rotor.bearings]
+    out += [_variable(name, "length", seg) for seg, name in length_variables.items()]
+    out += [_variable(KINDS["damping"].variable_name(b.name), "damping", b.name) for b in rotor.bearings]
     return tuple(out)
 
 
@@ -175,10 +269,10 @@ def apply_design(rotor, variables, values: dict):
     by_target: dict = {}
     for v in variables:
         if v.name in values:
-            by_target.setdefault(v.target, {})[v.kind] = values[v.name]
+            by_target.setdefault((KINDS[v.kind].element, v.target), {})[v.kind] = values[v.name]
     segments = []
     for s in rotor.segments:
-        change = by_target.get(s.name)
+        change = by_target.get(("segment", s.name))
         if not change:
             segments.append(s)
             continue
@@ -188,15 +282,41 @@ def apply_design(rotor, variables, values: dict):
                                 length_m=change.get("length", s.length_m)))
     bearings = []
     for b in rotor.bearings:
-        change = by_target.get(b.name)
+        change = by_target.get(("bearing", b.name))
         if not change:
             bearings.append(b)
             continue
-        bearings.append(replace(b, stiffness_N_per_m=change.get("stiffness", b.stiffness_N_per_m),
-                                damping_Ns_per_m=change.get("damping", b.damping_Ns_per_m)))
+        bearings.append(replace(b, **{KINDS[k].field: value for k, value in change.items()}))
     return replace(rotor, segments=tuple(segments), bearings=tuple(bearings))
 
 
 def derived_geometry(rotor) -> dict:
     """Inner radii of every segment (reported beside the design) [m]."""
     return {f"{s.name}_inner_radius_m": s.inner_radius_m for s in rotor.segments}
+
+
+def _thesis_targets() -> dict:
+    """name -> (kind, target) of the thesis variables, by the grammar."""
+    out = {}
+    for name in THESIS_VARIABLES:
+        kind = kind_of(name)
+        target = next((seg for seg, var in NSA_LENGTH_VARIABLES.items() if var == name), None)
+        out[name] = (kind, target if target is not None else kind.pattern.match(name).group("target"))
+    return out
+
+
+#: the reduced model's RotorParameters field each thesis variable sets (a wall: the bore)
+REDUCED_FIELDS = {name: kind.reduced_field.format(target=target) for name, (kind, target) in _thesis_targets().items()}
+
+
+def with_reduced_design(params, design: dict):
+    """The reduced model's parameters (:class:`~sizer.model.RotorParameters`) with the thesis
+    variables of ``design`` substituted [SI]: inner radius = outer radius - wall."""
+    changes = {}
+    for name, (kind, target) in _thesis_targets().items():
+        if kind.name == "wall":
+            changes[REDUCED_FIELDS[name]] = design[KINDS["outer_radius"].variable_name(target)] - design[name]
+        else:
+            changes[REDUCED_FIELDS[name]] = design[name]
+    return replace(params, **changes)
+

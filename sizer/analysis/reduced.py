@@ -10,12 +10,13 @@ imported by the ``plot`` methods.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
 
 from ..architecture import Architecture
+from ..design import with_reduced_design
 from ..model import CONVENTIONS, LOAD_CASES, RotorParameters, evaluate
 from ..model import campbell as campbell_model
 from ..model import loads as loads_model
@@ -257,12 +258,4 @@ def analyze(architecture: Architecture, convention: str = "corrected") -> Analys
 
 def with_design(params: RotorParameters, design: dict) -> RotorParameters:
     """Parameters with the design variables of ``sizer size`` substituted [SI]."""
-    ro_a, ro_b = design["shaft_a_outer_radius_m"], design["shaft_b_outer_radius_m"]
-    return replace(
-        params,
-        shaft_a_outer_radius_m=ro_a, shaft_a_inner_radius_m=ro_a - design["shaft_a_wall_m"],
-        shaft_b_outer_radius_m=ro_b, shaft_b_inner_radius_m=ro_b - design["shaft_b_wall_m"],
-        bearing_rear_stiffness_N_per_m=design["bearing_rear_stiffness_N_per_m"],
-        bearing_front_stiffness_N_per_m=design["bearing_front_stiffness_N_per_m"],
-        span_m=design["bearing_span_m"],
-    )
+    return with_reduced_design(params, design)

@@ -24,14 +24,14 @@ import numpy as np
 from ..analysis import with_design
 from ..architecture import Architecture
 from ..constraints import DESIGN_VARIABLES, ConstraintSet
+from ..design import REDUCED_FIELDS
 from ..model import MountGeometry, RotorParameters, evaluate
 from .rows import Row, build_rows, limit_of, objective_terms, objective_value
 from .variables import resolve_bounds
 from .. import _interrupt
 
 #: RotorParameters fields that the design variables set (with_design)
-_DESIGN_FIELDS = {"span_m", "shaft_a_inner_radius_m", "shaft_a_outer_radius_m", "shaft_b_inner_radius_m",
-                  "shaft_b_outer_radius_m", "bearing_rear_stiffness_N_per_m", "bearing_front_stiffness_N_per_m"}
+_DESIGN_FIELDS = set(REDUCED_FIELDS.values())
 _ROTOR_FIELDS = [f.name for f in fields(RotorParameters) if f.name not in _DESIGN_FIELDS | {"mounts"}]
 _MOUNT_FIELDS = [f.name for f in fields(MountGeometry)]
 _EXTRA_FIELDS = ["windmill_low_rad_s", "windmill_high_rad_s"]

@@ -6,6 +6,7 @@ from dataclasses import asdict, dataclass, field
 from typing import Any
 
 from ..constraints import DESIGN_VARIABLES
+from ..design import unit_of
 
 
 @dataclass(frozen=True)
@@ -39,8 +40,7 @@ class ConstraintResult:
         return self.margin_percent < -1e-4
 
 
-DESIGN_UNITS = {v: ("N/m" if "stiffness" in v else "m") for v in DESIGN_VARIABLES}
-DESIGN_UNITS.update({"shaft_a_inner_radius_m": "m", "shaft_b_inner_radius_m": "m"})
+DESIGN_UNITS = {v: unit_of(v) for v in (*DESIGN_VARIABLES, "shaft_a_inner_radius_m", "shaft_b_inner_radius_m")}
 
 
 @dataclass
