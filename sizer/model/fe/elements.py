@@ -27,9 +27,17 @@ Element formulations (per element, DOFs (r1, phi1, r2, phi2), length L):
   no gyroscopics of the shaft; disks keep theirs).
 
 Every function here runs on floats and on CasADi symbols (see :mod:`sizer.model._math`).
+
+:class:`Element` is the common face of the rotor's parts, as ROSS's ``ShaftElement``,
+``DiskElement`` and ``BearingElement``: each gives its M, C, K and G (G = P above, the
+gyroscopic matrix) on its own degrees of freedom, and :func:`sizer.model.fe.rotor.assemble`
+adds them up. The segments, disks and bearings of :mod:`sizer.model.fe.rotor` implement it.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, ClassVar
 
 import casadi as ca
 import numpy as np
@@ -155,3 +163,30 @@ def disk_element(mass_kg, polar_inertia_kg_m2, transverse_inertia_kg_m2):
     M = matrix([[mass_kg, 0.0], [0.0, transverse_inertia_kg_m2]])
     P = matrix([[0.0, 0.0], [0.0, polar_inertia_kg_m2]])
     return M, P
+
+
+@dataclass(frozen=True)
+class ElementMatrices:
+    """One element's matrices on its degrees of freedom (None: the element adds nothing there).
+
+    M mass, C damping, K stiffness, G gyroscopic (the polar-inertia matrix P of
+    ``M q'' + (C - i Omega G) q' + K q = F``). 1-DOF elements (a bearing on r) give scalars.
+    """
+
+    M: Any = None
+    C: Any = None
+    K: Any = None
+    G: Any = None
+
+
+class Element:
+    """A part of the rotor that contributes M, C, K, G.
+
+    ``DOFS`` consecutive complex degrees of freedom from the first DOF of the element's first
+    node: 4 for a shaft element (r1, phi1, r2, phi2), 2 for a disk (r, phi), 1 for a bearing (r).
+    """
+
+    DOFS: ClassVar[int] = 0
+
+    def matrices(self, theory: str = "timoshenko") -> ElementMatrices:
+        raise NotImplementedError

@@ -21,12 +21,17 @@ import casadi as ca
 import numpy as np
 
 from .._math import is_symbolic
-from .elements import THEORIES, disk_element, section_properties, shaft_element
+from .elements import THEORIES, Element, ElementMatrices, disk_element, section_properties, shaft_element
 
 
 @dataclass(frozen=True)
-class Segment:
-    """A uniform hollow shaft segment [SI]; ``elements`` beam elements of equal length."""
+class Segment(Element):
+    """A uniform hollow shaft segment [SI]; ``elements`` beam elements of equal length.
+
+    As an :class:`~.elements.Element` it gives the matrices of each of those beam elements.
+    """
+
+    DOFS = 4
 
     name: str
     length_m: Any
@@ -38,10 +43,18 @@ class Segment:
     elements: int
     carries_torque: bool = True
 
+    def matrices(self, theory: str = "timoshenko") -> ElementMatrices:
+        """K, M and G of one of the segment's ``elements`` equal beam elements (no damping)."""
+        k, m, g = shaft_element(self.length_m / self.elements, self.inner_radius_m, self.outer_radius_m,
+                                self.youngs_modulus_Pa, self.poisson_ratio, self.density_kg_per_m3, theory)
+        return ElementMatrices(M=m, K=k, G=g)
+
 
 @dataclass(frozen=True)
-class Disk:
+class Disk(Element):
     """A rigid disk at a station: mass [kg], polar and transverse inertia [kg m^2]."""
+
+    DOFS = 2
 
     name: str
     station: int
@@ -49,9 +62,14 @@ class Disk:
     polar_inertia_kg_m2: Any
     transverse_inertia_kg_m2: Any
 
+    def matrices(self, theory: str = "timoshenko") -> ElementMatrices:
+        """M and G on (r, phi): the rigid disk has no stiffness or damping of its own."""
+        m, g = disk_element(self.mass_kg, self.polar_inertia_kg_m2, self.transverse_inertia_kg_m2)
+        return ElementMatrices(M=m, G=g)
+
 
 @dataclass(frozen=True)
-class Bearing:
+class Bearing(Element):
     """A linear isotropic bearing support at a station.
 
     stiffness_N_per_m : k [N/m] in the analysed (for the front bearing: post-fuse) state
@@ -60,12 +78,18 @@ class Bearing:
     fuse_load_N : the load at which the fuse breaks [N], or None
     """
 
+    DOFS = 1
+
     name: str
     station: int
     stiffness_N_per_m: Any
     damping_Ns_per_m: Any = 0.0
     intact_stiffness_N_per_m: Any = None
     fuse_load_N: Any = None
+
+    def matrices(self, theory: str = "timoshenko", stiffness=None) -> ElementMatrices:
+        """K and C on r (scalars); ``stiffness`` in place of the analysed one (e.g. intact)."""
+        return ElementMatrices(K=self.stiffness_N_per_m if stiffness is None else stiffness, C=self.damping_Ns_per_m)
 
 
 @dataclass(frozen=True)
@@ -276,7 +300,9 @@ class Matrices:
 
     def take(self, rows) -> "Matrices":
         """Rotors ``rows`` of a stack of matrices (*batch, n, n); a single rotor's are kept."""
-        pick = (lambda a: np.asarray(a)[rows] if np.ndim(a) == 3 else a)
+        def pick(a):
+            return np.asarray(a)[rows] if np.ndim(a) == 3 else a
+
         return replace(self, K=pick(self.K), M=pick(self.M), P=pick(self.P), C=pick(self.C), element_blocks=[])
 
 
@@ -304,29 +330,30 @@ def assemble(model: RotorModel, bearing_stiffness: dict | None = None) -> Matric
 
     nodes = model.station_nodes()
     blocks = []
+
+    def add(first_dof, element: Element, em: ElementMatrices):
+        if element.DOFS == 1:
+            idx = at(first_dof, first_dof)
+        else:
+            sl = slice(first_dof, first_dof + element.DOFS)
+            idx = at(sl, sl)
+        for target, block in ((K, em.K), (M, em.M), (P, em.G), (C, em.C)):
+            if block is not None:
+                target[idx] += block
+
     node = 0
     for s in model.segments:
-        le = s.length_m / s.elements
-        ke, me, pe = shaft_element(le, s.inner_radius_m, s.outer_radius_m, s.youngs_modulus_Pa, s.poisson_ratio,
-                                   s.density_kg_per_m3, model.theory)
+        em = s.matrices(model.theory)
         for _ in range(s.elements):
-            sl = slice(2 * node, 2 * node + 4)
-            K[at(sl, sl)] += ke
-            M[at(sl, sl)] += me
-            P[at(sl, sl)] += pe
-            blocks.append((ke, me, pe))
+            add(2 * node, s, em)
+            blocks.append((em.K, em.M, em.G))
             node += 1
     for d in model.disks:
-        md, pd = disk_element(d.mass_kg, d.polar_inertia_kg_m2, d.transverse_inertia_kg_m2)
-        i = 2 * nodes[d.station]
-        M[at(slice(i, i + 2), slice(i, i + 2))] += md
-        P[at(slice(i, i + 2), slice(i, i + 2))] += pd
+        add(2 * nodes[d.station], d, d.matrices(model.theory))
     bearing_dofs = {}
     for b in model.bearings:
         i = 2 * nodes[b.station]
-        k = (bearing_stiffness or {}).get(b.name, b.stiffness_N_per_m)
-        K[at(i, i)] += k
-        C[at(i, i)] += b.damping_Ns_per_m
+        add(i, b, b.matrices(model.theory, (bearing_stiffness or {}).get(b.name)))
         bearing_dofs[b.name] = i
     fan_dof = 2 * nodes[model.fan.station]
     return Matrices(K, M, P, C, fan_dof, bearing_dofs, blocks)
