@@ -51,29 +51,7 @@ NOT_EVALUATED = {
 
 def design_tree(architecture, design: dict | None) -> dict:
     """The validated layout tree with ``design`` (design-variable values, SI) written in."""
-    tree = copy.deepcopy(dict(architecture.data))
-    variables = architecture.variables("fe")
-    names = {v.name for v in variables}
-    values = {k: float(v) for k, v in (design or {}).items() if k in names}
-    rotor = apply_design(architecture.rotor, variables, values)
-    if architecture.form == "two-part":
-        for part in ("a", "b"):
-            s = rotor.segment(f"shaft_{part}")
-            tree["shaft"][part]["outer_radius_m"] = float(s.outer_radius_m)
-            tree["shaft"][part]["inner_radius_m"] = float(s.inner_radius_m)
-        tree["rotor"]["bearing_span_m"] = float(rotor.segment("shaft_a").length_m)
-        for b in rotor.bearings:
-            tree["bearings"][f"{b.name}_stiffness_N_per_m"] = float(b.stiffness_N_per_m)
-            tree["bearings"][f"{b.name}_damping_Ns_per_m"] = float(b.damping_Ns_per_m)
-    else:
-        for i, s in enumerate(rotor.segments):
-            entry = tree["rotor"]["segment"][i]
-            entry.update(outer_radius_m=float(s.outer_radius_m), inner_radius_m=float(s.inner_radius_m),
-                         length_m=float(s.length_m), elements=int(s.elements))
-        for j, b in enumerate(rotor.bearings):
-            entry = tree["rotor"]["bearing"][j]
-            entry.update(stiffness_N_per_m=float(b.stiffness_N_per_m), damping_Ns_per_m=float(b.damping_Ns_per_m))
-    return tree
+    return architecture.design_tree(design)
 
 
 def design_architecture(architecture, design: dict | None):
