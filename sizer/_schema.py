@@ -94,6 +94,11 @@ class Field:
         return what
 
 
+def length_field(description: str) -> Field:
+    """A length [m], > 0, in the range of the ``length`` class."""
+    return Field(unit="m", description=description, quantity="length", positive=True)
+
+
 @dataclass(frozen=True)
 class Table:
     """A nested TOML table; ``open_keys`` accepts any key with the ``value`` schema."""

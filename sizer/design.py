@@ -174,10 +174,6 @@ class DesignVariable:
         return KINDS[self.kind].unit
 
     @property
-    def display_unit(self) -> str:
-        return KINDS[self.kind].display_unit
-
-    @property
     def quantity(self) -> str:
         return KINDS[self.kind].quantity
 

@@ -12,16 +12,13 @@ import math
 import numpy as np
 
 from .._schema import QUANTITIES, Field, Table
+from .._schema import length_field as _length
 from ..errors import InputError
 from ..model import fan as fan_model
 from .checks import check as _check
 from .checks import check_bore as _check_bore
 
 _POS = dict(positive=True)
-
-
-def _length(description):
-    return Field(unit="m", description=description, quantity="length", **_POS)
 
 
 _FAN_COMMON = {

@@ -15,16 +15,13 @@ from __future__ import annotations
 from typing import Mapping
 
 from .._schema import Field
+from .._schema import length_field as _length
 from ..design import NSA_LENGTH_VARIABLES
 from ..errors import InputError
 from ..model import MountGeometry, RotorParameters
 from .rotor import DEFAULT_POISSON_RATIO, ELEMENT_FIELD, SPEED_SCHEMA
 
 _POS = dict(positive=True)
-
-
-def _length(description):
-    return Field(unit="m", description=description, quantity="length", **_POS)
 
 
 ROTOR_SCHEMA = {

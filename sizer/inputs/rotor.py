@@ -16,6 +16,7 @@ import math
 from typing import Mapping
 
 from .._schema import Field, Table, TableList
+from .._schema import length_field as _length
 from ..design import KINDS
 from ..model.fe.elements import THEORIES
 from ..model.fe.rotor import Bearing, Disk, MountLayout, Point, RotorModel, Segment
@@ -30,10 +31,6 @@ DEFAULT_POISSON_RATIO = 0.3
 #: Segments without an element count: one element per this length, at least 2.
 DEFAULT_ELEMENT_LENGTH_M = 0.1
 ELEMENT_THEORIES = THEORIES
-
-
-def _length(description):
-    return Field(unit="m", description=description, quantity="length", **_POS)
 
 
 #: the speeds and the torque of the rotor, in both forms of a layout
