@@ -79,8 +79,8 @@ class VariableKind:
         return self.grammar.replace("<segment>", target).replace("<bearing>", target)
 
 
-#: Every kind of design variable, in the order of :func:`variables_for` and of name matching
-#: (the length grammar takes what the others leave).
+#: Every kind of design variable, in the order of :func:`variables_for` (names are matched in
+#: :data:`MATCH_ORDER`: the length grammar takes what the others leave).
 KINDS = {k.name: k for k in (
     VariableKind("outer_radius", "segment", "<segment>_outer_radius_m",
                  re.compile(rf"^(?P<target>{_ID})_outer_radius_m$"), "m", "mm", "radius", "outer_radius_m",
@@ -111,9 +111,6 @@ KINDS = {k.name: k for k in (
 #: the order names are matched in: the bearing kinds (whose names end in ..._per_m) first, the
 #: catch-all length grammar last
 MATCH_ORDER = ("damping", "stiffness", "outer_radius", "wall", "length")
-
-#: SI unit of each kind
-KIND_UNITS = {k.name: k.unit for k in KINDS.values()}
 
 
 def kind_of(name: str) -> VariableKind | None:
@@ -214,9 +211,6 @@ NSA_BOUNDS = {
 THESIS_VARIABLES = tuple(NSA_BOUNDS)
 #: the segment whose length ``bearing_span_m`` is in the two-part form
 NSA_LENGTH_VARIABLES = {"shaft_a": "bearing_span_m"}
-
-#: default bounds of each kind (kept for callers that read them by kind)
-GENERIC_BOUNDS = {k.name: k.bounds for k in KINDS.values()}
 
 
 def _variable(name, kind, target) -> DesignVariable:

@@ -52,6 +52,10 @@ def _variants():
     t = _tree("nsa_1hpt")
     t["shaft"]["a"]["poisson_ratio"], t["shaft"]["b"]["poisson_ratio"] = 0.29, 0.33
     out["nsa_1hpt poisson"] = t
+    t = _tree("nsa_1hpt")
+    t["fan"]["polar_inertia_kg_m2"], t["fan"]["transverse_inertia_kg_m2"] = 10.0, 30.0     # a slender fan
+    t["bearings"].pop("front_intact_stiffness_N_per_m")
+    out["nsa_1hpt slender fan, no fuse stiffness"] = t
     t = _tree("nsa_1hpt_3brg")
     t["rotor"]["element"] = "rayleigh"
     for s in t["rotor"]["segment"]:
