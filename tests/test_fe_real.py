@@ -32,6 +32,7 @@ from sizer.model.fe.structure import (
     GroundSupport,
     Mount,
     PointMass,
+    Pylon,
     RigidCasing,
     Structure,
     casing_on_mounts,
@@ -333,22 +334,73 @@ def test_massless_housing_is_a_series_spring():
 
 
 def test_mount_forces_balance_the_casing():
-    """A casing with mass: the mounts carry the bearing forces less the casing's own inertia,
-    m w^2 x_cg (translation, per direction) — Newton's law on the casing, checked per revolution."""
+    """A casing with mass and pitch inertia: Newton's laws on it, per direction, hold for the
+    complex amplitudes (every instant of a revolution). Forces: the bearings' on the casing f_b
+    at z_b, the mounts' on the pylon f_m at z_m (so -f_m on the casing); then
+    -m w^2 x_cg = sum f_b - sum f_m, and for the rotations (x = x_cg + theta_y (z - z_cg),
+    y = y_cg - theta_x (z - z_cg)) -J w^2 theta_y = sum f_bx (z_b - z_cg) - sum f_mx (z_m - z_cg),
+    -J w^2 theta_x = -sum f_by (z_b - z_cg) + sum f_my (z_m - z_cg)."""
     rotor, coefficients = _jeffcott(KXX, KYY)
     casing = RigidCasing("casing", mass_kg=50.0, cg_z_m=0.3, transverse_inertia_kg_m2=3.0)
+    mounts = {"front": 0.7, "rear": 0.05}
     structure = Structure(
         bodies=(casing,),
         bearings=(BearingSupport("a", coefficients["a"], "casing"), BearingSupport("b", coefficients["b"], "casing")),
-        mounts=(Mount("front", "casing", Coefficients(2e7, 3e7, cyy=2e3), z_m=0.7),
-                Mount("rear", "casing", Coefficients(1e7, 1.5e7, cxx=1e3), z_m=0.05)))
+        mounts=(Mount("front", "casing", Coefficients(2e7, 3e7, kxy=4e6, cyy=2e3), z_m=mounts["front"]),
+                Mount("rear", "casing", Coefficients(1e7, 1.5e7, cxx=1e3), z_m=mounts["rear"])))
     system = coupled_system(rotor, structure)
-    spin = 350.0
-    result = unbalance_response(system, spin, rotor)
-    u = result.amplitude[system.bodies["casing"]]
-    bearings = sum(np.array([f.x, f.y]) for f in result.forces("bearing").values())
-    mounts = sum(np.array([f.x, f.y]) for f in result.forces("mount").values())
-    inertia = -casing.mass_kg * spin**2 * np.array([u[0], u[1]])
-    assert mounts == pytest.approx(bearings - inertia, rel=1e-9, abs=1e-9 * np.max(np.abs(bearings)))
+    z_bearing = {"a": 0.0, "b": SPAN}
+    for spin in (150.0, 350.0, 600.0):
+        result = unbalance_response(system, spin, rotor)
+        x, y, tx, ty = result.amplitude[system.bodies["casing"]]
+        fb = {k: np.array([f.x, f.y]) for k, f in result.forces("bearing").items()}
+        fm = {k: np.array([f.x, f.y]) for k, f in result.forces("mount").items()}
+        scale = max(np.max(np.abs(f)) for f in fb.values())
+        w2 = spin**2
+        force = sum(fb.values()) - sum(fm.values())
+        assert -casing.mass_kg * w2 * np.array([x, y]) == pytest.approx(force, rel=1e-9, abs=1e-9 * scale)
+        arm_b = {k: z - casing.cg_z_m for k, z in z_bearing.items()}
+        arm_m = {k: z - casing.cg_z_m for k, z in mounts.items()}
+        moment_y = sum(fb[k][0] * arm_b[k] for k in fb) - sum(fm[k][0] * arm_m[k] for k in fm)
+        moment_x = -sum(fb[k][1] * arm_b[k] for k in fb) + sum(fm[k][1] * arm_m[k] for k in fm)
+        j = casing.transverse_inertia_kg_m2
+        assert -j * w2 * ty == pytest.approx(moment_y, rel=1e-9, abs=1e-9 * scale)
+        assert -j * w2 * tx == pytest.approx(moment_x, rel=1e-9, abs=1e-9 * scale)
     with pytest.raises(ValueError, match="every bearing is placed once"):
         coupled_system(rotor, replace(structure, bearings=structure.bearings[:1]))
+
+
+def test_pylon_spring_mass():
+    """Mounts to a pylon of mass m_p on its own spring k_p: Newton's law on the pylon,
+    -m_p w^2 x_p = sum f_m - f_p; a massless pylon is the mounts in series with k_p (one mount:
+    one series spring)."""
+    rotor, coefficients = _jeffcott(KXX, KYY)
+    casing = RigidCasing("casing", 40.0, 0.4, 2.0)
+    mount = Coefficients(3e7, 2e7, cxx=5e3, cyy=5e3)
+    pylon_k = Coefficients(5e7, 8e7, cxx=1e4, cyy=1e4)
+    bearings = (BearingSupport("a", coefficients["a"], "casing"), BearingSupport("b", coefficients["b"], "casing"))
+    structure = Structure(bodies=(casing,), bearings=bearings, mounts=(Mount("m", "casing", mount, z_m=0.4),
+                                                                       Mount("n", "casing", mount, z_m=0.1)),
+                          pylon=Pylon(200.0, pylon_k))
+    system = coupled_system(rotor, structure)
+    spin = 300.0
+    result = unbalance_response(system, spin, rotor)
+    xp = result.amplitude[system.bodies["pylon"]]
+    fm = sum(np.array([f.x, f.y]) for f in result.forces("mount").values())
+    fp = result.force("pylon", "pylon")
+    assert -200.0 * spin**2 * xp == pytest.approx(fm - np.array([fp.x, fp.y]), rel=1e-9, abs=1e-9 * np.max(np.abs(fm)))
+    # massless pylon under one mount at the casing's centre of gravity: a series spring
+    one = replace(structure, mounts=(Mount("m", "casing", mount, z_m=0.4),), pylon=Pylon(0.0, pylon_k))
+    k_m, k_p = mount.dynamic(spin), pylon_k.dynamic(spin)
+    series = k_m @ np.linalg.solve(k_m + k_p, k_p)
+    direct = replace(one, pylon=None)
+    a = unbalance_response(coupled_system(rotor, one), spin, rotor)
+    # the series mount as one complex stiffness at this speed: K = Re, C = Im / w
+    equivalent = Coefficients(series[0, 0].real, series[1, 1].real, series[0, 1].real, series[1, 0].real,
+                              series[0, 0].imag / spin, series[1, 1].imag / spin, series[0, 1].imag / spin,
+                              series[1, 0].imag / spin)
+    b = unbalance_response(coupled_system(rotor, replace(direct, mounts=(Mount("m", "casing", equivalent, 0.4),))),
+                           spin, rotor)
+    assert a.fan_orbit.major == pytest.approx(b.fan_orbit.major, rel=1e-9)
+    fa, fb = a.force("m", "mount"), b.force("m", "mount")
+    assert (fa.major, fa.minor) == pytest.approx((fb.major, fb.minor), rel=1e-9)
