@@ -25,7 +25,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sizer.model.fe.real import Coefficients, Ellipse, complex_modes, grounded_system, unbalance_response
+from sizer.model.fe.real import Coefficients, Ellipse, campbell, complex_modes, grounded_system, unbalance_response
 from sizer.model.fe.rotor import Bearing, Disk, MountLayout, Point, RotorModel, Segment
 from sizer.model.fe.structure import BearingSupport, GroundSupport, PointMass, Structure, coupled_system
 
@@ -75,8 +75,9 @@ def test_rotor4_campbell():
         300.0: [82.48132723, 86.76734307, 245.49092844, 282.33294699, 614.05536277],
     }
     system = grounded_system(_rotor(), _both(ANISOTROPIC))
-    for spin, expected in desired.items():
-        assert _lateral(complex_modes(system, spin), 5) == pytest.approx(expected, rel=1e-7)
+    diagram = campbell(system, list(desired), max_frequency_rad_s=700.0)
+    for modes_at, expected in zip(diagram, desired.values()):
+        assert [m.frequency_rad_s for m in modes_at] == pytest.approx(expected, rel=1e-7)
 
 
 @pytest.mark.parametrize("spin, expected", [

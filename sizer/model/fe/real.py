@@ -24,8 +24,8 @@ the 2 x N operator of that relative displacement (right for an unsymmetric K_c a
 Analyses (numpy and SciPy; this module is not used inside the NLP):
 
 * :func:`complex_modes`: the quadratic eigenproblem (s^2 M + s (C + Omega G) + K) psi = 0 by the
-  generalised state-space form (massless DOFs, such as a massless casing, give infinite roots,
-  dropped), each root refined by Newton's method on the quadratic problem. A mode's whirl comes
+  state-space form (generalised when some DOFs have no mass, such as a massless casing: they give
+  infinite roots, dropped), each root refined by Newton's method on the quadratic problem. A mode's whirl comes
   from its orbits: every node pair (x, y) [or (theta_y, -theta_x)] is split into a forward and a
   backward circle, r = a_f e^{i w t} + a_b e^{-i w t}; the mode is forward when the forward
   circles carry more of its kinetic energy.
@@ -452,11 +452,16 @@ def complex_modes(system: RealSystem, spin_rad_s, max_frequency_rad_s=None, refi
 
     Non-oscillating roots, overdamped ones (damping ratio >= modes.OVERDAMPED) and the infinite
     roots of massless DOFs are dropped, as are modes above ``max_frequency_rad_s``."""
-    from scipy.linalg import eig
-
-    A, B = _state_pencil(system, float(spin_rad_s))
-    s, vecs = eig(A, B)
     n = system.dof_count
+    A, B = _state_pencil(system, float(spin_rad_s))
+    if np.all(np.diag(system.M) > 0) and np.linalg.cond(system.M) < 1e12:
+        # every DOF has mass: the standard form M^-1 is 3-4 times quicker than the QZ pencil
+        A[n:] = np.linalg.solve(system.M, A[n:])
+        s, vecs = np.linalg.eig(A)
+    else:
+        from scipy.linalg import eig
+
+        s, vecs = eig(A, B)
     finite = np.isfinite(s)
     s, vecs = s[finite], vecs[:, finite]
     scale = max(1.0, float(np.max(np.abs(s)))) if s.size else 1.0
