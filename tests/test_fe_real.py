@@ -366,6 +366,9 @@ def test_mount_forces_balance_the_casing():
         j = casing.transverse_inertia_kg_m2
         assert -j * w2 * ty == pytest.approx(moment_y, rel=1e-9, abs=1e-9 * scale)
         assert -j * w2 * tx == pytest.approx(moment_x, rel=1e-9, abs=1e-9 * scale)
+    with pytest.raises(ValueError, match="share a name"):
+        named_as_a_bearing = replace(structure, mounts=(Mount("a", "casing", Coefficients(1e7, 1e7), z_m=0.5),))
+        unbalance_response(coupled_system(rotor, named_as_a_bearing), 100.0, rotor).forces()
     with pytest.raises(ValueError, match="every bearing is placed once"):
         coupled_system(rotor, replace(structure, bearings=structure.bearings[:1]))
 

@@ -523,9 +523,12 @@ class RealResponse:
         return Ellipse(complex(f[0]), complex(f[1]))
 
     def forces(self, kind: str | None = None) -> dict:
-        """{name: force ellipse} of the connections of ``kind`` (every one when None: then a
-        bearing and a mount must not share a name)."""
-        return {c.name: self.force(c.name, c.kind) for c in self.system.connections if kind in (None, c.kind)}
+        """{name: force ellipse} of the connections of ``kind`` (every one when None, which needs
+        the names to differ across kinds)."""
+        chosen = [c for c in self.system.connections if kind in (None, c.kind)]
+        if len({c.name for c in chosen}) != len(chosen):
+            raise ValueError("connections of different kinds share a name: give the kind")
+        return {c.name: self.force(c.name, c.kind) for c in chosen}
 
 
 def unbalance_force_vector(system: RealSystem, spin_rad_s, unbalance_kg_m: dict) -> np.ndarray:
