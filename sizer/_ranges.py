@@ -30,6 +30,14 @@ QUANTITIES = {
     "stress": (1e5, 1e11, "Pa", "an allowable stress"),
     "stiffness": (1e3, 1e12, "N/m", "a support stiffness"),
     "damping": (0.0, 1e8, "N s/m", "a damping coefficient"),
+    # the engine around the rotor ([structure]): mounts and housings reach 1e16 N/m so that a limit
+    # test can make them "infinitely stiff" (1e15, seven decades above a bearing); cross-coupled
+    # terms (kxy, cxy) are signed
+    "mount_stiffness": (1e3, 1e16, "N/m", "a mount, housing or pylon stiffness"),
+    "cross_stiffness": (-1e16, 1e16, "N/m", "a cross-coupled stiffness"),
+    "cross_damping": (-1e8, 1e8, "N s/m", "a cross-coupled damping coefficient"),
+    "structure_mass": (0.0, 1e6, "kg", "a structural mass"),
+    "structure_inertia": (0.0, 1e7, "kg m^2", "a structural moment of inertia"),
     "speed": (1.0, 1e5, "rad/s", "a rotational speed"),
     "torque": (0.0, 1e8, "N m", "a shaft torque"),
     "force": (0.0, 1e10, "N", "a force"),
@@ -78,6 +86,15 @@ TYPICAL = {
     # squeeze-film dampers give 1e4-5e5 N s/m (Vance, Rotordynamics of Turbomachinery, ch. 6);
     # N s/mm lands 1000 x lower
     "damping": (1e3, 5e6, "N s/mm", None),
+    # engine mounts of wing-mounted turbofans are 1e6-1e8 N/m per direction (engine-on-pylon
+    # modes of 3-20 Hz); housings 1e8-1e10; N/mm or kN/m land 1000 x lower, "rigid" stand-ins above
+    "mount_stiffness": (1e5, 1e11, "N/mm or kN/m", "a stand-in for rigid"),
+    # cross-coupling (fluid-film bearings, seals) is at most about the direct stiffness
+    "cross_stiffness": (-5e9, 5e9, None, None),
+    "cross_damping": (-5e6, 5e6, None, None),
+    # a casing, pylon or housing of 1 kg to 50 t; grams land above
+    "structure_mass": (1.0, 5e4, "t", "g"),
+    "structure_inertia": (1e-3, 5e4, None, "g m^2 or kg cm^2"),
     # windmilling at 10 rad/s to a small fan's redline at 3000 rad/s (28,600 rpm); a speed in rpm
     # lands above (4287 for 448.9 rad/s)
     "speed": (10.0, 3e3, None, "rpm"),

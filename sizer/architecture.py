@@ -26,6 +26,7 @@ from .inputs import nsa
 from .inputs.checks import check_bore, check_speeds
 from .inputs.fan import FAN_SCHEMAS, resolve_fan
 from .inputs.rotor import EXPLICIT_MOUNTS_SCHEMA, EXPLICIT_ROTOR_SCHEMA, rotor_model
+from .inputs.structure import STRUCTURE_SCHEMA, bearing_coefficients, resolve_structure
 from .model import RotorParameters
 from .model import fan as fan_model
 from .model.fe.rotor import RotorModel
@@ -39,6 +40,8 @@ def _top_schema(method: str, form: str = "two-part") -> dict:
         "name": Field(kind="str", description="layout name used in reports"),
         "description": Field(kind="str", required=False, description="free text"),
         "fan": Table(FAN_SCHEMAS[method]),
+        "structure": Table(STRUCTURE_SCHEMA, required=False,
+                           description="the engine around the rotor: casing, mounts, pylon (default: rigid ground)"),
     }
     if form == "explicit":
         return {**common, "rotor": Table(EXPLICIT_ROTOR_SCHEMA), "mounts": Table(EXPLICIT_MOUNTS_SCHEMA)}
@@ -96,6 +99,10 @@ class Architecture:
     overrides: tuple = ()
     canonical: Mapping[str, Any] | None = field(default=None, compare=False, repr=False)
     file_keys: Mapping[str, str] | None = field(default=None, compare=False, repr=False)
+    #: the engine around the rotor (``[structure]``, :mod:`sizer.inputs.structure`), None for rigid ground
+    structure: Any = field(default=None, compare=False, repr=False)
+    #: bearing name -> Coefficients of the bearings given per direction (kxx, kyy, ...)
+    bearing_coefficients: Mapping[str, Any] = field(default_factory=dict, compare=False, repr=False)
     #: values allowed but unlikely to be meant (:class:`~sizer.errors.InputWarning`), found while
     #: validating; the command line prints them
     warnings: tuple = field(default=(), compare=False, repr=False)
@@ -294,10 +301,12 @@ def _architecture_from_dict(data: Mapping, source, sha256, overrides, validated)
         station_names = nsa.STATION_NAMES
     rotor, length_variables = rotor_model(source, canonical, fan_props, overrides, station_names,
                                           check_mounts=form == "explicit")
+    structure = resolve_structure(source, tree, canonical, rotor) if "structure" in tree else None
     return Architecture(name=tree["name"], source=str(source), sha256=sha256, data=tree, fan=fan_props,
                         parameters=params, rotor=rotor, description=tree.get("description", ""),
                         raw=copy.deepcopy(dict(data)), form=form, length_variables=length_variables,
-                        overrides=tuple(overrides), canonical=canonical, file_keys=file_keys)
+                        overrides=tuple(overrides), canonical=canonical, file_keys=file_keys, structure=structure,
+                        bearing_coefficients=bearing_coefficients(source, canonical) if form == "explicit" else {})
 
 
 def load_architecture(path, overrides: Mapping[str, Any] | None = None) -> Architecture:

@@ -23,6 +23,7 @@ from ..model.fe.rotor import Bearing, Disk, MountLayout, Point, RotorModel, Segm
 from .checks import IDENT as _IDENT
 from .checks import check as _check
 from .checks import check_bore as _check_bore
+from .structure import coefficient_fields, coefficients_of, has_anisotropic_keys
 
 _POS = dict(positive=True)
 
@@ -77,10 +78,13 @@ DISK_SCHEMA = {
 BEARING_SCHEMA = {
     "name": Field(description="bearing name (variables: bearing_<name>_stiffness_N_per_m)", **_NAME),
     "at": Field(kind="str", description='station: "<segment>.start" or "<segment>.end"'),
-    "stiffness_N_per_m": Field(unit="N/m", description="support stiffness (post-fuse for a fused bearing)",
-                               quantity="stiffness", **_POS),
+    "stiffness_N_per_m": Field(unit="N/m", required=False, quantity="stiffness", **_POS,
+                               description="support stiffness (post-fuse for a fused bearing); or kxx and kyy"),
     "damping_Ns_per_m": Field(unit="N s/m", required=False, default=0.0, nonnegative=True, quantity="damping",
-                              description="squeeze-film damper c"),
+                              description="squeeze-film damper c; or cxx and cyy"),
+    # per direction (the engine around the rotor, README): kxx, kyy, kxy, kyx, cxx, cyy, cxy, cyx
+    **{k: v for k, v in coefficient_fields("stiffness", what="support").items()
+       if k not in ("stiffness_N_per_m", "damping_Ns_per_m")},
     "intact_stiffness_N_per_m": Field(unit="N/m", required=False, positive=True, quantity="stiffness",
                                       description="support stiffness before the fuse breaks"),
     "fuse_load_N": Field(unit="N", required=False, positive=True, quantity="force_limit",
@@ -182,7 +186,14 @@ def rotor_model(source, canonical: Mapping, fan_props, overrides=(), station_nam
         st = station(f"{key}.at", b["at"])
         _check(all(x.station != st for x in bearings), source, f"{key}.at", b["at"],
                "another bearing sits at this station already")
-        bearings.append(Bearing(b["name"], st, b["stiffness_N_per_m"], b.get("damping_Ns_per_m", 0.0),
+        stiffness, damping = b.get("stiffness_N_per_m"), b.get("damping_Ns_per_m", 0.0)
+        if stiffness is None or has_anisotropic_keys(b):
+            # per direction: the real-coordinate analyses use every coefficient, the complex form (and
+            # the sizing) the mean of the direct ones (README "The engine around the rotor")
+            given = {k: v for k, v in b.items() if not (k == "damping_Ns_per_m" and v == 0.0)}  # the default
+            c = coefficients_of(source, f"{key}.", given)
+            stiffness, damping = 0.5 * (c.kxx + c.kyy), 0.5 * (c.cxx + c.cyy)
+        bearings.append(Bearing(b["name"], st, stiffness, damping,
                                 b.get("intact_stiffness_N_per_m"), b.get("fuse_load_N")))
     mo = canonical["mounts"]
     points = {k: Point(station(f"mounts.{k}.at", mo[k]["at"]), mo[k].get("offset_m", 0.0))
