@@ -174,6 +174,7 @@ def _cmd_analyze(args) -> int:
         data["flags"] = [f.to_dict() for f in analysis_flags(result)]
         data["design"] = arch.design("fe", result.rotor)
         data["design_source"] = args.design
+        structure = _structure_outputs(arch, result, data)      # issue 19: the engine around the rotor
     data = checked_result(data, [arch])
     if paths:
         result.campbell().plot(paths["campbell"])
@@ -194,7 +195,21 @@ def _cmd_analyze(args) -> int:
     else:
         print(fe_analysis_report(result, design=(args.design, arch.design("fe"), data["design"]) if args.design
                                  else None))
+        if structure is not None:
+            print("\n" + structure.report())
     return EXIT_OK
+
+
+def _structure_outputs(arch, result, data):
+    """The coupled engine's analysis (sizer.analysis.structure) of a layout with a [structure] or
+    bearings per direction, its keys added to ``data``; None otherwise (today's output unchanged)."""
+    from .analysis.structure import analyze_structure, has_structure_outputs
+
+    if not has_structure_outputs(arch):
+        return None
+    structure = analyze_structure(arch, result)
+    structure.add_to(data)
+    return structure
 
 
 def _plot_paths(folder, stem, kinds, inputs) -> dict:
