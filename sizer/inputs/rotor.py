@@ -23,7 +23,7 @@ from ..model.fe.rotor import Bearing, Disk, MountLayout, Point, RotorModel, Segm
 from .checks import IDENT as _IDENT
 from .checks import check as _check
 from .checks import check_bore as _check_bore
-from .structure import coefficient_fields, coefficients_of, has_anisotropic_keys
+from .structure import coefficient_fields, has_anisotropic_keys, rotor_bearing_coefficients
 
 _POS = dict(positive=True)
 
@@ -190,8 +190,7 @@ def rotor_model(source, canonical: Mapping, fan_props, overrides=(), station_nam
         if stiffness is None or has_anisotropic_keys(b):
             # per direction: the real-coordinate analyses use every coefficient, the complex form (and
             # the sizing) the mean of the direct ones (README "The engine around the rotor")
-            given = {k: v for k, v in b.items() if not (k == "damping_Ns_per_m" and v == 0.0)}  # the default
-            c = coefficients_of(source, f"{key}.", given)
+            c = rotor_bearing_coefficients(source, f"{key}.", b)
             stiffness, damping = 0.5 * (c.kxx + c.kyy), 0.5 * (c.cxx + c.cyy)
         bearings.append(Bearing(b["name"], st, stiffness, damping,
                                 b.get("intact_stiffness_N_per_m"), b.get("fuse_load_N")))

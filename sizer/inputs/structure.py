@@ -255,5 +255,12 @@ def bearing_coefficients(source, canonical: Mapping) -> dict:
     out = {}
     for i, b in enumerate(canonical["rotor"]["bearing"]):
         if has_anisotropic_keys(b):
-            out[b["name"]] = coefficients_of(source, f"rotor.bearing[{i}].", b)
+            out[b["name"]] = rotor_bearing_coefficients(source, f"rotor.bearing[{i}].", b)
     return out
+
+
+def rotor_bearing_coefficients(source, prefix: str, bearing: Mapping) -> Coefficients:
+    """The coefficients of a validated ``[[rotor.bearing]]``: its schema fills in damping_Ns_per_m =
+    0 when absent, which is no second form beside cxx and cyy."""
+    given = {k: v for k, v in bearing.items() if not (k == "damping_Ns_per_m" and v == 0.0)}
+    return coefficients_of(source, prefix, given)
