@@ -313,3 +313,47 @@ def test_an_anisotropic_bearing_whirls_elliptically(tmp_path, run_main, repo_roo
     assert front["orbit"]["minor_m"] < 0.95 * front["orbit"]["major_m"]
     assert data["structure"]["bearings"]["front"]["coefficients"]["kxy"] == 0.1e8
     assert data["structure"]["model"] == "rigid ground, real coordinates"
+
+
+# ------------------------------------------------------------------------------ the README
+def test_the_readme_paste_is_the_programs(run_main, repo_root):
+    readme = (repo_root / "README.md").read_text(encoding="utf-8")
+    import re
+
+    m = re.search(r"`sizer analyze architectures/coupled/nsa_1hpt_on_pylon.toml` prints today's report.*?\n\n```\n"
+                  r"(.*?)```", readme, re.S)
+    assert m, "the pasted on-pylon analyze run is gone from the README"
+    rc, out, err = run_main(["analyze", "architectures/coupled/nsa_1hpt_on_pylon.toml"])
+    assert rc == 0, err
+    assert out[out.index("The engine around the rotor ([structure])"):] == m.group(1)
+
+
+def test_every_structure_json_key_is_in_the_readme(tmp_path, run_main, repo_root):
+    import re
+
+    readme = (repo_root / "README.md").read_text(encoding="utf-8")
+    words = set(re.findall(r"[A-Za-z_][A-Za-z0-9_.]*", readme))
+    tree = _tree(repo_root / EXPLICIT)
+    b = tree["rotor"]["bearing"][2]
+    b.pop("stiffness_N_per_m")
+    b.update(kxx=0.8e8, kyy=1.4e8)
+    names = {"front", "rear", "lpt"}
+
+    def keys(node, out):
+        if isinstance(node, dict):
+            for k, v in node.items():
+                if k not in names:
+                    out.add(k)
+                keys(v, out)
+        elif isinstance(node, list):
+            for v in node:
+                keys(v, out)
+        return out
+
+    found = set()
+    for data in (_analyze(run_main, "architectures/coupled/nsa_1hpt_on_pylon.toml"),
+                 _analyze(run_main, _write(tmp_path, tree))):
+        found |= keys({"structure_modes": data["structure_modes"], "structure": data["structure"],
+                       "bearings": data["bearings"], "mounts": data["mounts"]}, set())
+    missing = sorted(k for k in found if k not in words and not re.fullmatch(r"(bearing|mount)_\w+_N", k))
+    assert not missing, missing
