@@ -357,3 +357,41 @@ def test_every_structure_json_key_is_in_the_readme(tmp_path, run_main, repo_root
                        "bearings": data["bearings"], "mounts": data["mounts"]}, set())
     missing = sorted(k for k in found if k not in words and not re.fullmatch(r"(bearing|mount)_\w+_N", k))
     assert not missing, missing
+
+
+# ------------------------------------------------------------------------------ housings and the pylon
+def _structure_numbers(data):
+    return {"structure_modes": data["structure_modes"],
+            "mounts": {n: {k: v for k, v in m.items() if k != "free_body_rotating_N"}      # rigid ground's
+                       for n, m in data["structure"]["mounts"].items()},
+            "fan_orbit": data["structure"]["fan_orbit"],
+            "forces": {n: b["coupled_force_N"] for n, b in data["bearings"].items()}}
+
+
+def test_a_massless_housing_is_a_spring_in_series(tmp_path, run_main, repo_root):
+    """housing_stiffness_N_per_m = k_h behind a bearing k_b is one spring k_b k_h / (k_b + k_h) on
+    the casing: the coupled modes, mount loads, fan orbit and bearing forces to 1e-9."""
+    k_b, k_h = 1.1e8, 4.0e8
+    housed = _on_pylon_tree(repo_root)
+    housed["structure"]["bearing"] = {"front": {"housing_stiffness_N_per_m": k_h}}
+    series = _on_pylon_tree(repo_root)
+    series["bearings"]["front_stiffness_N_per_m"] = k_b * k_h / (k_b + k_h)
+    a = _structure_numbers(_analyze(run_main, _write(tmp_path, housed, "housed.toml")))
+    b = _structure_numbers(_analyze(run_main, _write(tmp_path, series, "series.toml")))
+    for (key, x), (_, y) in zip(sorted(_numbers(a)), sorted(_numbers(b))):
+        assert x == pytest.approx(y, rel=1e-9, abs=1e-12), key
+
+
+def test_a_stiff_pylon_is_the_ground(tmp_path, run_main, repo_root):
+    """[structure.pylon] with a spring of 1e15 N/m: the mounts' loads and the modes of the pylon-less
+    layout to 1e-6 (the pylon's own mode, far above the ceiling, does not appear)."""
+    tree = _on_pylon_tree(repo_root)
+    tree["structure"]["pylon"] = {"mass_kg": 500.0, "stiffness_N_per_m": STIFF_MOUNT}
+    on_pylon = _analyze(run_main, _write(tmp_path, tree))
+    ground = _analyze(run_main, str(repo_root / ON_PYLON["NSA-1HPT"]))
+    assert on_pylon["structure"]["pylon"] == {"mass_kg": 500.0}
+    a, b = _structure_numbers(on_pylon), _structure_numbers(ground)
+    assert [m["speed_rad_s"] for m in a["structure_modes"]] == pytest.approx(
+        [m["speed_rad_s"] for m in b["structure_modes"]], rel=1e-6)
+    for name in ("front", "rear"):
+        assert a["mounts"][name]["force_N"] == pytest.approx(b["mounts"][name]["force_N"], rel=1e-6)
