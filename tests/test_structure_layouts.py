@@ -395,3 +395,13 @@ def test_a_stiff_pylon_is_the_ground(tmp_path, run_main, repo_root):
         [m["speed_rad_s"] for m in b["structure_modes"]], rel=1e-6)
     for name in ("front", "rear"):
         assert a["mounts"][name]["force_N"] == pytest.approx(b["mounts"][name]["force_N"], rel=1e-6)
+
+
+def test_a_housing_per_direction_but_isotropic_is_the_isotropic_one(tmp_path, run_main, repo_root):
+    iso, per = _on_pylon_tree(repo_root), _on_pylon_tree(repo_root)
+    iso["structure"]["bearing"] = {"rear": {"housing_stiffness_N_per_m": 3e8, "housing_damping_Ns_per_m": 1e3,
+                                            "housing_mass_kg": 20.0}}
+    per["structure"]["bearing"] = {"rear": {"housing_kxx": 3e8, "housing_kyy": 3e8, "housing_kxy": 0.0,
+                                            "housing_cxx": 1e3, "housing_cyy": 1e3, "housing_mass_kg": 20.0}}
+    _same(_analyze(run_main, _write(tmp_path, iso, "iso.toml")), _analyze(run_main, _write(tmp_path, per, "per.toml")),
+          skip=("architecture", "design_source"))

@@ -76,17 +76,20 @@ def coefficients_of(source, prefix: str, table: Mapping, required: bool = True) 
     """The :class:`Coefficients` of a validated spring table (``prefix`` its dotted key with the
     trailing dot), or None when it gives no stiffness and ``required`` is False. One line
     (InputError) for an ambiguous or incomplete combination."""
+    short = prefix.rsplit(".", 1)[-1]        # the keys' own prefix ("housing_"), named in the messages
+
     def group(iso, direct, cross):
         given = [k for k in direct + cross if k in table]
+        both, optional = " and ".join(short + k for k in direct), ", ".join(short + k for k in cross)
         if iso in table and given:
             raise InputError(source, f"{prefix}{given[0]}", table[given[0]],
-                             f"{prefix}{iso} = {table[iso]:g} is given too: give either {iso} (isotropic) or "
-                             f"{' and '.join(direct)} (with optional {', '.join(cross)}), not both")
+                             f"{prefix}{iso} = {table[iso]:g} is given too: give either {short}{iso} (isotropic) or "
+                             f"{both} (with optional {optional}), not both")
         if given:
             for k in direct:
                 if k not in table:
                     raise InputError(source, f"{prefix}{k}", allowed=f"missing; required with {prefix}{given[0]}: "
-                                     f"the per-direction form needs both {' and '.join(direct)}", has_value=False)
+                                     f"the per-direction form needs both {both}", has_value=False)
             return [table[k] for k in direct] + [table.get(k, 0.0) for k in cross]
         if iso in table:
             return [table[iso], table[iso], 0.0, 0.0]
@@ -97,8 +100,8 @@ def coefficients_of(source, prefix: str, table: Mapping, required: bool = True) 
     if k is None:
         if not required and c is None:
             return None
-        raise InputError(source, f"{prefix}stiffness_N_per_m", allowed="missing; required: stiffness_N_per_m "
-                         "(isotropic) or kxx and kyy (per direction)", has_value=False)
+        raise InputError(source, f"{prefix}stiffness_N_per_m", allowed=f"missing; required: {short}stiffness_N_per_m "
+                         f"(isotropic) or {short}kxx and {short}kyy (per direction)", has_value=False)
     c = c or [0.0, 0.0, 0.0, 0.0]
     return Coefficients(kxx=k[0], kyy=k[1], kxy=k[2], kyx=k[3], cxx=c[0], cyy=c[1], cxy=c[2], cyx=c[3])
 
@@ -122,10 +125,9 @@ BEARING_ON_CASING_SCHEMA = {
     "casing_at": Field(kind="str", required=False, description="the casing station it sits on (default: its own)"),
     "casing_offset_m": Field(unit="m", required=False, default=0.0, quantity="offset",
                              description="offset from casing_at, + forward"),
-    "housing_stiffness_N_per_m": Field(unit="N/m", required=False, positive=True, quantity="mount_stiffness",
-                                       description="a housing in series with the bearing (isotropic)"),
-    "housing_damping_Ns_per_m": Field(unit="N s/m", required=False, default=0.0, nonnegative=True,
-                                      quantity="damping", description="the housing's damping"),
+    # a housing in series with the bearing: housing_stiffness_N_per_m / housing_damping_Ns_per_m, or
+    # per direction housing_kxx, housing_kyy, ... (the spring keys with a housing_ prefix)
+    **{f"housing_{k}": v for k, v in coefficient_fields(what="housing").items()},
     "housing_mass_kg": Field(unit="kg", required=False, default=0.0, nonnegative=True, quantity="structure_mass",
                              description="the housing node's mass (0: a massless series spring)"),
 }
@@ -219,13 +221,11 @@ def resolve_structure(source, tree: Mapping, canonical: Mapping, rotor: RotorMod
         if where is None and b.get("casing_offset_m", 0.0) != 0.0:
             raise InputError(source, f"{key}.casing_offset_m", b["casing_offset_m"], "an offset from casing_at: "
                              "give casing_at too")
-        housing = None
-        if "housing_stiffness_N_per_m" in b:
-            housing = Coefficients.isotropic(b["housing_stiffness_N_per_m"], b.get("housing_damping_Ns_per_m", 0.0))
-        elif b.get("housing_damping_Ns_per_m", 0.0) or b.get("housing_mass_kg", 0.0):
-            what = "housing_damping_Ns_per_m" if b.get("housing_damping_Ns_per_m", 0.0) else "housing_mass_kg"
-            raise InputError(source, f"{key}.{what}", b[what], "belongs to a housing: give "
-                             "housing_stiffness_N_per_m too")
+        spring = {k[len("housing_"):]: v for k, v in b.items() if k.startswith("housing_") and k != "housing_mass_kg"}
+        housing = coefficients_of(source, f"{key}.housing_", spring, required=False)
+        if housing is None and b.get("housing_mass_kg", 0.0):
+            raise InputError(source, f"{key}.housing_mass_kg", b["housing_mass_kg"], "belongs to a housing: give "
+                             "housing_stiffness_N_per_m (or housing_kxx and housing_kyy) too")
         bearings.append((name, where, housing, float(b.get("housing_mass_kg", 0.0))))
     mounts = []
     if not s.get("mount"):
