@@ -26,7 +26,8 @@ from .inputs import nsa
 from .inputs.checks import check_bore, check_speeds
 from .inputs.fan import FAN_SCHEMAS, resolve_fan
 from .inputs.rotor import EXPLICIT_MOUNTS_SCHEMA, EXPLICIT_ROTOR_SCHEMA, rotor_model
-from .inputs.structure import STRUCTURE_SCHEMA, bearing_coefficients, resolve_structure
+from .inputs.structure import (ANISOTROPIC_KEYS, STRUCTURE_SCHEMA, bearing_coefficients, coefficients_for,
+                               resolve_structure)
 from .model import RotorParameters
 from .model import fan as fan_model
 from .model.fe.rotor import RotorModel
@@ -163,7 +164,12 @@ class Architecture:
                            f"rotor.segment[{i}].inner_radius_m": float(s.inner_radius_m),
                            f"rotor.segment[{i}].length_m": float(s.length_m),
                            f"rotor.segment[{i}].elements": int(s.elements)})
+        per_direction = coefficients_for(rotor, self.bearing_coefficients)
         for j, b in enumerate(rotor.bearings):
+            if b.name in per_direction:     # given per direction: scaled to the design's mean (structure.with_mean)
+                c = per_direction[b.name]
+                leaves.update({f"rotor.bearing[{j}].{k}": float(getattr(c, k)) for k in ANISOTROPIC_KEYS})
+                continue
             leaves.update({f"rotor.bearing[{j}].stiffness_N_per_m": float(b.stiffness_N_per_m),
                            f"rotor.bearing[{j}].damping_Ns_per_m": float(b.damping_Ns_per_m)})
         for key, value in leaves.items():

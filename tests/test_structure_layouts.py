@@ -405,3 +405,26 @@ def test_a_housing_per_direction_but_isotropic_is_the_isotropic_one(tmp_path, ru
                                             "housing_cxx": 1e3, "housing_cyy": 1e3, "housing_mass_kg": 20.0}}
     _same(_analyze(run_main, _write(tmp_path, iso, "iso.toml")), _analyze(run_main, _write(tmp_path, per, "per.toml")),
           skip=("architecture", "design_source"))
+
+
+def test_a_sized_stiffness_scales_a_bearing_given_per_direction(repo_root):
+    """The design variable of a bearing given per direction is its mean direct stiffness: a design
+    scales every coefficient by (design / layout) and the layout tree written back (design_tree,
+    what the uncertainty study re-validates) holds the scaled coefficients, not a second form."""
+    from sizer.architecture import architecture_from_dict
+    from sizer.design import apply_design
+
+    tree = _tree(repo_root / EXPLICIT)
+    b = tree["rotor"]["bearing"][2]
+    b.pop("stiffness_N_per_m")
+    b.update(kxx=0.8e8, kyy=1.4e8, kxy=1e7, cxx=2e4, cyy=4e4)
+    arch = architecture_from_dict(tree)
+    assert arch.rotor.bearing("front").stiffness_N_per_m == pytest.approx(1.1e8)
+    design = {"bearing_front_stiffness_N_per_m": 2.2e8, "bearing_front_damping_Ns_per_m": 6e4}
+    rotor = apply_design(arch.rotor, arch.variables("fe"), design)
+    c = real_system(arch, rotor).connection("front", "bearing").coefficients
+    assert (c.kxx, c.kyy, c.kxy, c.kyx) == pytest.approx((1.6e8, 2.8e8, 2e7, 0.0), rel=1e-12)
+    assert (c.cxx, c.cyy) == pytest.approx((4e4, 8e4), rel=1e-12)
+    again = architecture_from_dict(arch.design_tree(design), validated=True)
+    assert again.bearing_coefficients["front"] == c
+    assert again.rotor.bearing("front").stiffness_N_per_m == pytest.approx(2.2e8, rel=1e-12)

@@ -71,8 +71,10 @@ def synchronous_criticals(system: RealSystem, ceiling_rad_s: float) -> list:
 def real_system(architecture, rotor=None) -> RealSystem:
     """The layout's rotor (or ``rotor``, a sized one) on its structure, or on rigid ground in real
     coordinates when it has none."""
+    from ..inputs.structure import coefficients_for
+
     rotor = rotor or architecture.rotor
-    coefficients = dict(getattr(architecture, "bearing_coefficients", {}) or {})
+    coefficients = coefficients_for(rotor, getattr(architecture, "bearing_coefficients", {}) or {})
     if architecture.structure is None:
         return grounded_system(rotor, coefficients)
     return coupled_system(rotor, architecture.structure.build(rotor, coefficients))
@@ -331,8 +333,7 @@ def analyze_structure(architecture, fe_result, rotor=None) -> StructureAnalysis:
     z_st = rotor.station_z()
     z_bearing = {b.name: float(z_st[b.station]) for b in rotor.bearings}
     bearings = connection_loads(system, response, "bearing", z_bearing)
-    structure = architecture.structure.build(rotor, dict(architecture.bearing_coefficients or {})) \
-        if architecture.structure is not None else None
+    structure = architecture.structure.build(rotor) if architecture.structure is not None else None
     z_mount = {m.name: float(m.z_m) for m in structure.mounts} if structure is not None else {}
     mounts = connection_loads(system, response, "mount", z_mount)
     free_body = {n: (float(m.static_N), float(m.rotating_N)) for n, m in fe_result.mounts.items() if n in mounts}

@@ -264,3 +264,27 @@ def rotor_bearing_coefficients(source, prefix: str, bearing: Mapping) -> Coeffic
     0 when absent, which is no second form beside cxx and cyy."""
     given = {k: v for k, v in bearing.items() if not (k == "damping_Ns_per_m" and v == 0.0)}
     return coefficients_of(source, prefix, given)
+
+
+def with_mean(c: Coefficients, stiffness_N_per_m, damping_Ns_per_m) -> Coefficients:
+    """``c`` scaled so that its mean direct stiffness and damping are the given ones (a sized
+    design's bearing stiffness and damper applied to a bearing given per direction: the
+    anisotropy and the cross-coupling keep their ratios). Unchanged when they already are."""
+    k_mean, c_mean = 0.5 * (c.kxx + c.kyy), 0.5 * (c.cxx + c.cyy)
+    rk = float(stiffness_N_per_m) / k_mean
+    if c_mean > 0:
+        rc = float(damping_Ns_per_m) / c_mean
+        damping = dict(cxx=c.cxx * rc, cyy=c.cyy * rc, cxy=c.cxy * rc, cyx=c.cyx * rc)
+    else:
+        damping = dict(cxx=float(damping_Ns_per_m), cyy=float(damping_Ns_per_m), cxy=c.cxy, cyx=c.cyx)
+    return Coefficients(kxx=c.kxx * rk, kyy=c.kyy * rk, kxy=c.kxy * rk, kyx=c.kyx * rk, **damping)
+
+
+def coefficients_for(rotor: RotorModel, given: Mapping) -> dict:
+    """name -> Coefficients of the bearings given per direction (``given``, the layout's), following
+    ``rotor``'s bearing stiffness and damping (a sized design's; :func:`with_mean`)."""
+    out = {}
+    for name, c in given.items():
+        b = rotor.bearing(name)
+        out[name] = with_mean(c, b.stiffness_N_per_m, b.damping_Ns_per_m)
+    return out
