@@ -43,7 +43,7 @@ sys.path.insert(0, str(ROOT))
 from sizer.architecture import architecture_from_dict, load_architecture  # noqa: E402
 from sizer.constraints import load_constraints  # noqa: E402
 from sizer.sizing.fe_problem import EvalSpec, evaluate_design  # noqa: E402
-from sizer.studies.distributed import DaskExecutor, SerialExecutor  # noqa: E402
+from sizer._distributed import DaskExecutor, SerialExecutor  # noqa: E402
 from sizer.uncertainty import load_uncertainty  # noqa: E402
 from sizer.uncertainty.evaluate import BatchEvaluator, design_architecture, sample_architecture  # noqa: E402
 from sizer.uncertainty.sampling import monte_carlo  # noqa: E402

@@ -386,7 +386,7 @@ def _cmd_trade(args) -> int:
     layouts = [_load_inputs(argparse.Namespace(command="trade", architecture=p))[0] for p in layout_paths]
     sets = [_load_inputs(argparse.Namespace(command="trade", architecture=layout_paths[0], constraints=p))[1]
             for p in set_paths]
-    from .studies.distributed import cluster_or_none
+    from ._distributed import cluster_or_none
     from .studies.trade import check_case
 
     for cons in sets:
@@ -425,7 +425,7 @@ def _cmd_whatif(args) -> int:
     axes = [parse_vary(v, arch) for v in args.vary]
     if args.model == "reduced":
         _require_reduced(arch)
-    from .studies.distributed import cluster_or_none
+    from ._distributed import cluster_or_none
     from .studies.whatif import check_sweep
 
     check_sweep(arch, cons, axes, args.model, args.workers)

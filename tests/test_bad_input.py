@@ -599,7 +599,7 @@ def no_work(monkeypatch):
     import sizer.transient
     import sizer.uncertainty.robust
     import sizer.uncertainty.study
-    from sizer.studies.distributed import DaskExecutor
+    from sizer._distributed import DaskExecutor
 
     def work(*args, **kwargs):
         pytest.fail("the work started")

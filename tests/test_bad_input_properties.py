@@ -356,7 +356,7 @@ def test_transient_inputs_never_crash(data):
 def test_uncertainty_inputs_never_crash(data):
     """Every flag of sizer uncertainty, every key of an uncertainty file, a --design."""
     import sizer.uncertainty.study
-    from sizer.studies.distributed import DaskExecutor
+    from sizer._distributed import DaskExecutor
 
     edited = []
     with tempfile.TemporaryDirectory() as tmp:
@@ -394,7 +394,7 @@ def test_uncertainty_inputs_never_crash(data):
 def test_robust_sizing_inputs_never_crash(data):
     """Every flag of sizer size --robust, and every key of its uncertainty file."""
     import sizer.uncertainty.robust
-    from sizer.studies.distributed import DaskExecutor
+    from sizer._distributed import DaskExecutor
 
     edited = []
     with tempfile.TemporaryDirectory() as tmp:

@@ -23,7 +23,7 @@ def dask_executor():
         if os.environ.get("SIZER_REQUIRE_DASK") == "1":
             pytest.fail("SIZER_REQUIRE_DASK=1 but dask.distributed is not installed")
         pytest.skip("dask.distributed is not installed")
-    from sizer.studies.distributed import DaskExecutor
+    from sizer._distributed import DaskExecutor
 
     with DaskExecutor(workers=2) as ex:
         yield ex
@@ -81,7 +81,7 @@ def test_a_second_embedded_cluster_starts_without_dashboard_noise(dask_executor,
     import socket
     import warnings
 
-    from sizer.studies.distributed import DaskExecutor
+    from sizer._distributed import DaskExecutor
 
     blocker = socket.socket()
     try:

@@ -167,7 +167,7 @@ def trade_study(architectures: list[Architecture], constraint_sets: list[Constra
     compare_reduced : with the FE model, also size each two-part layout on the reduced model
         and re-check that optimum on the FE rotor, so the workbook shows both answers
     workers : processes (default: one per core, at most two); each takes the next case when free
-    executor : an entered :class:`~sizer.studies.distributed.DaskExecutor` (``--scheduler``): each
+    executor : an entered :class:`~sizer._distributed.DaskExecutor` (``--scheduler``): each
         constraint set's cases go to the cluster as one task
     """
     names = [a.name for a in architectures]

@@ -258,7 +258,7 @@ def whatif_study(architecture: Architecture, constraints: ConstraintSet, axes: l
     axes : one or two SweepAxis (from :func:`parse_vary`); two make a grid
     workers : processes to run the points in (contiguous blocks)
     progress : optional callable(done, total), called in the main process
-    executor : an entered :class:`~sizer.studies.distributed.DaskExecutor` (``--scheduler``): the
+    executor : an entered :class:`~sizer._distributed.DaskExecutor` (``--scheduler``): the
         blocks (one per worker, or ``workers`` of them) run on its cluster instead
     """
     check_sweep(architecture, constraints, axes, model, workers)

@@ -71,7 +71,7 @@ def add_robust_arguments(p):
 
 def check_executor_arguments(args) -> None:
     """--scheduler / --workers refused before any work (nothing is started here)."""
-    from ..studies.distributed import DaskExecutor
+    from .._distributed import DaskExecutor
 
     DaskExecutor.check_arguments(getattr(args, "scheduler", None), getattr(args, "workers", None))
 
@@ -90,7 +90,7 @@ def check_robust_options_unused(args) -> None:
 
 
 def executor_for(args, n_items: int):
-    from ..studies.distributed import DaskExecutor, SerialExecutor
+    from .._distributed import DaskExecutor, SerialExecutor
 
     check_executor_arguments(args)
     if getattr(args, "scheduler", None):

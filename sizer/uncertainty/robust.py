@@ -222,7 +222,7 @@ def _calibrated_backoffs(architecture, constraints, spec, design, percentile, sa
     from .evaluate import BatchEvaluator, BatchResult, evaluate_chunk_margins
     from .sampling import monte_carlo
     from .spec import bind
-    from ..studies.distributed import SerialExecutor, chunks
+    from .._distributed import SerialExecutor, chunks
     from .evaluate import DEFAULT_CHUNK
 
     arch_d = design_architecture(architecture, design)

@@ -10,7 +10,7 @@
 
 Every sample is drawn up front from the seed (:mod:`.sampling`), cut into fixed chunks and
 evaluated by the batched FE rotor (:mod:`.evaluate`) on the executor given (serial, a Dask
-LocalCluster or a remote cluster: :mod:`sizer.studies.distributed`); the chunks come back in
+LocalCluster or a remote cluster: :mod:`sizer._distributed`); the chunks come back in
 order, so the numbers are the same wherever they ran.
 """
 
@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import InputError
-from ..studies.distributed import SerialExecutor, chunks
+from .._distributed import SerialExecutor, chunks
 from . import stats
 from .evaluate import (DEFAULT_CHUNK, BatchEvaluator, BatchResult, design_architecture, evaluate_chunk,
                        simulate_chunk, transient_rows)
@@ -154,8 +154,8 @@ def run_uncertainty(architecture, constraints, spec: UncertaintySpec, design: di
     sobol : Saltelli's design and Sobol indices (SALib); N (d + 2) evaluations with N the next
         power of two of ``samples``. Needs independent inputs: with a [correlation] table the
         study falls back to plain Monte Carlo and rank correlations (noted).
-    executor : :class:`~sizer.studies.distributed.SerialExecutor` (default) or an entered
-        :class:`~sizer.studies.distributed.DaskExecutor`
+    executor : :class:`~sizer._distributed.SerialExecutor` (default) or an entered
+        :class:`~sizer._distributed.DaskExecutor`
     chunk : samples per task (the cut is fixed by the sample count and this alone)
     transient_samples : with [transient.limits] in the set, simulate the blade-off event on the
         first K samples (each a full simulation, about a second): the peaks' percentiles and each

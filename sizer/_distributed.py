@@ -1,5 +1,6 @@
 """Where the work of a study runs: in this process, on an embedded Dask LocalCluster, or on an
-existing Dask cluster (``--scheduler tcp://HOST:PORT``).
+existing Dask cluster (``--scheduler tcp://HOST:PORT``). The trade and what-if studies
+(:mod:`sizer.studies`) and the uncertainty studies (:mod:`sizer.uncertainty`) share these executors.
 
 A study hands an executor a function and a list of work items (chunks of samples, blocks of
 what-if points, groups of trade cases); the executor returns the results in the order of the
@@ -22,9 +23,9 @@ import signal
 import threading
 import uuid
 
-from .. import _interrupt
-from .._counts import check_workers
-from ..errors import InputError
+from . import _interrupt
+from ._counts import check_workers
+from .errors import InputError
 
 
 class SerialExecutor:
