@@ -16,9 +16,7 @@ def _label(name: str) -> str:
 
 
 def _sens_text(result, name, top=2):
-    from ..uncertainty.study import ranked_sensitivities
-
-    items = ranked_sensitivities(result, name, top)
+    items = result.ranked_sensitivities(name, top)
     return ", ".join(f"{k} ({m} {v:+.2f})" for k, m, v in items if abs(v) >= 0.05) or "-"
 
 

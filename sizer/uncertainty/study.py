@@ -88,6 +88,23 @@ class UncertaintyResult:
     def seed(self) -> int:
         return self.samples.seed
 
+    @property
+    def key_quantities(self) -> list:
+        """The quantities the workbook charts (:data:`KEY_PATTERNS`), in that order."""
+        return key_quantities(self.quantities)
+
+    def ranked_sensitivities(self, name: str, top: int = 3) -> list:
+        """The inputs that matter most for one quantity: [(key, measure, value)], largest first
+        (Sobol's total index ST where the study computed it, else Spearman's rho)."""
+        sens = self.sensitivities
+        if "sobol" in sens and name in sens["sobol"]:
+            st = sens["sobol"][name]["ST"]
+            order = sorted(st, key=lambda k: -abs(st[k]))
+            return [(k, "ST", st[k]) for k in order[:top]]
+        rho = sens["spearman"].get(name, {})
+        order = sorted(rho, key=lambda k: -abs(rho[k]))
+        return [(k, "rho", rho[k]) for k in order[:top] if math.isfinite(rho[k])]
+
     def to_dict(self) -> dict:
         s = self.samples
         return {
@@ -292,15 +309,3 @@ def sensitivities(bound, draw, values, rows, seed, use_sobol) -> dict:
         out["sobol_estimator"] = ("SALib sobol.analyze: first-order (Saltelli 2010) and total (Jansen 1999) "
                                   "indices, 95 % bootstrap intervals")
     return out
-
-
-def ranked_sensitivities(result: UncertaintyResult, name: str, top: int = 3) -> list:
-    """The inputs that matter most for one quantity: [(key, measure, value)], largest first."""
-    sens = result.sensitivities
-    if "sobol" in sens and name in sens["sobol"]:
-        st = sens["sobol"][name]["ST"]
-        order = sorted(st, key=lambda k: -abs(st[k]))
-        return [(k, "ST", st[k]) for k in order[:top]]
-    rho = sens["spearman"].get(name, {})
-    order = sorted(rho, key=lambda k: -abs(rho[k]))
-    return [(k, "rho", rho[k]) for k in order[:top] if math.isfinite(rho[k])]

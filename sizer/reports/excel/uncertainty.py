@@ -291,11 +291,9 @@ def _spec_sheet(wb, r):
 
 def write_uncertainty_workbook(result, path, architecture, constraints, provenance) -> str:
     """The workbook, written to a temporary file and renamed (never half-written)."""
-    from ...uncertainty.study import key_quantities
-
     wb = Workbook()
     _summary(wb, result)
-    keys = key_quantities(result.quantities)
+    keys = result.key_quantities
     _distributions(wb, result, keys)
     _sensitivity(wb, result, keys)
     _spec_sheet(wb, result)
