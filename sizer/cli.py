@@ -574,7 +574,9 @@ def _cmd_transient(args) -> int:
     data["flags"] = [f.to_dict() for f in flags]
     data = checked_result(data, [arch])
     if png is not None:
-        result.plot(png)
+        from .reports.plots import plot_transient
+
+        plot_transient(result, png)
         print(f"plots: {png}", file=sys.stderr)
     if out is not None:
         from .reports.excel.transient import write_transient_workbook

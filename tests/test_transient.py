@@ -189,7 +189,9 @@ def test_transient_plot_speed_and_loads_in_their_own_colours(nsa_architectures):
     from matplotlib.colors import to_hex
 
     arch = nsa_architectures["NSA-2HPT"]
-    fig = simulate(arch, event=_constant(0.05), check_convergence=False).plot()
+    from sizer.reports.plots import plot_transient
+
+    fig = plot_transient(simulate(arch, event=_constant(0.05), check_convergence=False))
     try:
         ax_t = fig.axes[0]
         twin = next(ax for ax in fig.axes if ax.get_ylabel().startswith("speed"))

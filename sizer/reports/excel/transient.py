@@ -82,10 +82,7 @@ def write_transient_sheet(wb, result, title="Transient", history_points=600):
                 if isinstance(v, float):
                     cell.number_format = "#,##0.000"
             row += 1
-    # decimated history
-    from ...transient.simulation import decimate
-
-    h = decimate(r.history, history_points)
+    h = r.decimated(history_points)
     loads = sorted(k for k in h if k.startswith("bearing_") and k.endswith("_N")) + sorted(
         k for k in h if k.startswith("mount_"))
     keys = ["t_s", "speed_rad_s", "fan_orbit_m"] + loads
