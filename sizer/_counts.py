@@ -2,7 +2,8 @@
 
 One place for every count on the command line and in the API (multistart, processes,
 sweep points, the critical-speed ceiling), each refused with its limit stated (exit 2)
-before any work starts.
+before any work starts; and the sizing's windmill grid, which the help of
+``sizer uncertainty --windmill-speeds`` states without loading the model.
 """
 
 from __future__ import annotations
@@ -20,6 +21,9 @@ MAX_POINTS_PER_KEY = 1000
 MAX_SWEEP_POINTS = 10_000
 #: --ceiling: critical speeds are searched up to this multiple of the FBO speed at most
 MAX_CEILING = 20.0
+#: speeds of the windmill band at which the sizing NLP evaluates the response (the edges included);
+#: the verification checks a fine grid and moves the nearest of these where a maximum escapes
+WINDMILL_GRID = 5
 
 
 def _whole(value) -> bool:

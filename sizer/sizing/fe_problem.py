@@ -38,11 +38,9 @@ from .fe_rows import (Branch, FEContext, build_rows, crossed_criticals, exclusio
                       tracked_counts)
 from .problem import IPOPT_OPTIONS, WARM_START_OPTIONS, RawSolution
 from .. import _interrupt
+from .._counts import WINDMILL_GRID
 
 #: a converging FE solve takes 20-110 iterations; one that runs past 200 is a start that failed
-#: speeds of the windmill band at which the NLP evaluates the response (the edges included); the
-#: verification checks a fine grid and moves the nearest of these where a maximum escapes
-WINDMILL_GRID = 5
 WINDMILL_CHECK_POINTS = 61
 
 FE_IPOPT_OPTIONS = dict(IPOPT_OPTIONS, **{"ipopt.tol": 1e-9, "ipopt.acceptable_tol": 1e-9,

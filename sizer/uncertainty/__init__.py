@@ -8,7 +8,7 @@ __all__ = ["UncertaintySpec", "bind", "load_uncertainty", "uncertainty_from_dict
 
 
 def __getattr__(name):
-    # on first use: the CLI registers this package's commands without loading SciPy
+    # on first use: importing a module of this package does not load SciPy
     if name in __all__:
         from . import spec
         return getattr(spec, name)

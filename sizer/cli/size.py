@@ -1,0 +1,75 @@
+"""``sizer size``: shaft radii, bearing stiffnesses and span sized with IPOPT (``--robust``: to a
+percentile of the uncertain inputs, :mod:`.robust`)."""
+
+from __future__ import annotations
+
+from .._counts import check_starts
+from .common import (
+    EXIT_INFEASIBLE,
+    EXIT_OK,
+    EXIT_SOLVER_FAILED,
+    WARNINGS,
+    _load_inputs,
+    _require_reduced,
+    _split_overrides,
+    checked_result,
+    print_json,
+    progress,
+    section,
+)
+from .outputs import report_sizing_outputs, sizing_outputs, write_sizing_outputs
+from .robust import add_robust_arguments, check_robust_options_unused, run_robust
+
+
+def register(subparsers, parents) -> None:
+    head = section()
+    head.add_argument("architecture", help="layout file (architectures/*.toml); its design is the start")
+    head.add_argument("-c", "--constraints", required=True, help="constraint file (constraints/*.toml)")
+    head.add_argument("--set", action="append", metavar="KEY=VALUE",
+                      help="override a constraint-file (or layout) key by its dotted path, e.g. "
+                           "limits.mount_front_N=250e3; repeatable")
+    tail = section()
+    tail.add_argument("--starts", type=int, default=4, metavar="N",
+                      help="multistart: the layout design plus N-1 space-filling points (default 4)")
+    tail.add_argument("--json", action="store_true", help="one JSON object on stdout (SI, signed)")
+    tail.add_argument("-o", "--output", metavar="DESIGN.xlsx", help="also write the sizing's workbook (Summary, "
+                                                                    "Constraints, Design, Campbell, Response, Inputs)")
+    tail.add_argument("--plots", metavar="DIR", help="write <layout>_<set>_<kind>.png here: the Campbell diagram, "
+                                                     "response, mode shapes and bending moment of the optimum, and "
+                                                     "the rotor drawn at the layout and at the optimum")
+    p = subparsers.add_parser("size", help="size shaft radii, bearing stiffnesses and span with IPOPT",
+                              description="Exit codes: 0 optimal, 1 solver failure (with --robust: also a limit "
+                                          "that misses its target in the independent check), 2 bad input, 3 "
+                                          "infeasible.",
+                              parents=[head, parents.model, tail, *add_robust_arguments(parents), parents.quiet,
+                                       parents.no_warnings])
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from ..reports.text import sizing_report
+    from ..sizing import check_inputs, size
+
+    check_starts(args.starts)
+    outputs = sizing_outputs(args)          # the output paths, checked before any work
+    cons_over, arch_over = _split_overrides(args.set)
+    arch, cons = _load_inputs(args, arch_over, cons_over)
+    model = args.model
+    if model == "reduced":
+        _require_reduced(arch)
+    if args.robust is not None or args.uncertainty:
+        return run_robust(args, arch, cons, outputs)
+    check_robust_options_unused(args)
+    check_inputs(arch, cons, model)
+    WARNINGS.flush()
+    bar = progress(args, "sizing")
+    result = size(arch, cons, starts=args.starts, model=model, progress=lambda fraction: bar(fraction, 1))
+    bar(1, 1, item=f"{arch.name} under '{cons.name}': {result.status}")
+    data = checked_result(result.to_dict(), [arch])
+    written = write_sizing_outputs(result, arch, cons, outputs)
+    if args.json:
+        print_json(data)
+    else:
+        print(sizing_report(result))
+    report_sizing_outputs(written, args.json)
+    return {"optimal": EXIT_OK, "infeasible": EXIT_INFEASIBLE}.get(result.status, EXIT_SOLVER_FAILED)

@@ -1,0 +1,73 @@
+"""``sizer trade``: every layout under every constraint set, sized and written to a workbook."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from .._counts import check_starts
+from .common import EXIT_OK, WARNINGS, _check_output, _load_inputs, checked_result, print_json, progress, section
+
+
+def register(subparsers, parents) -> None:
+    head = section()
+    head.add_argument("architectures", nargs="*", help="layout files (default: architectures/nsa_1hpt.toml and "
+                                                       "nsa_2hpt.toml)")
+    head.add_argument("-c", "--constraints", action="append", metavar="CONS.toml",
+                      help="constraint file; repeatable (default: every constraints/*.toml)")
+    head.add_argument("-o", "--output", default="outputs/trade_study.xlsx", help="workbook path "
+                                                                                  "(default outputs/trade_study.xlsx)")
+    tail = section()
+    tail.add_argument("--starts", type=int, default=4, metavar="N", help="multistart per case (default 4)")
+    tail.add_argument("--no-reduced", action="store_true",
+                      help="with --model fe, skip sizing each case on the reduced model for comparison")
+    tail.add_argument("--embed-plots", action="store_true", help="add a Plots sheet with the matplotlib figures")
+    tail.add_argument("--json", action="store_true", help='print {"cases": [one sizer size --json object per case]}')
+    tail.add_argument("--scheduler", metavar="ADDRESS", help="run the cases on an existing Dask cluster, e.g. "
+                                                             "tcp://10.0.0.5:8786 (one task per constraint set)")
+    p = subparsers.add_parser("trade", help="trade study: every layout under every constraint set, to Excel",
+                              description="With no files: the shipped NSA-1HPT and NSA-2HPT layouts under every "
+                                          "constraint set in ./constraints, written to outputs/trade_study.xlsx. "
+                                          "Exit codes: 0 every case ran (an infeasible or failed case is a result "
+                                          "of the study, counted on the closing line), 2 bad input, 130 "
+                                          "interrupted.",
+                              parents=[head, parents.model, tail, parents.quiet, parents.no_warnings])
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from ..studies import default_inputs, trade_study
+
+    check_starts(args.starts)
+    default_layouts, default_sets = (None, None)
+    if not args.architectures or not args.constraints:
+        default_layouts, default_sets = default_inputs()
+    layout_paths = args.architectures or default_layouts
+    set_paths = args.constraints or default_sets
+    out = _check_output(args.output, [*layout_paths, *set_paths])
+    layouts = [_load_inputs(argparse.Namespace(command="trade", architecture=p))[0] for p in layout_paths]
+    sets = [_load_inputs(argparse.Namespace(command="trade", architecture=layout_paths[0], constraints=p))[1]
+            for p in set_paths]
+    from .._distributed import cluster_or_none
+    from ..studies.trade import check_case
+
+    for cons in sets:
+        for arch in layouts:
+            check_case(arch, cons, args.model)
+    WARNINGS.flush()
+    with cluster_or_none(args.scheduler) as executor:
+        study = trade_study(layouts, sets, starts=args.starts, progress=progress(args, "trade study"),
+                            model=args.model, compare_reduced=not args.no_reduced, executor=executor)
+    from ..reports.excel import write_trade_workbook
+
+    data = checked_result(study.to_dict(), layouts)
+    write_trade_workbook(study, out, embed_plots=args.embed_plots)
+    from ..reports.text import study_outcome, trade_report
+
+    if args.json:
+        print_json(data)
+        print(f"Workbook: {out}\n{study_outcome(study.cases)}", file=sys.stderr)     # stdout holds the JSON alone
+    else:
+        print(trade_report(study, out))
+    # a study that ran every case succeeded: an infeasible or failed case is one of its results
+    return EXIT_OK
