@@ -392,12 +392,12 @@ def test_a_failed_run_makes_no_output_folder(in_repo, run_main, tmp_path):
 
 def test_a_failure_while_writing_removes_the_folder_it_made(in_repo, run_main, tmp_path, monkeypatch):
     """The Campbell plot is staged (folder made), then the next plot fails: nothing is left."""
-    from sizer.analysis.fe import FEAnalysisResult
+    from sizer.reports import plots
 
-    def broken(self, path):
+    def broken(analysis, path):
         raise InputError("plot", allowed="made to fail")
 
-    monkeypatch.setattr(FEAnalysisResult, "bending_moment_plot", broken)
+    monkeypatch.setattr(plots, "plot_bending_moment", broken)
     folder = tmp_path / "plots" / "here"
     rc, out, err = run_main(["analyze", L1, "--plots", str(folder)])
     assert rc == 2 and "made to fail" in err

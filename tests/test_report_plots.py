@@ -16,6 +16,7 @@ import pytest  # noqa: E402
 
 from sizer.analysis import analyze  # noqa: E402
 from sizer.architecture import load_architecture  # noqa: E402
+from sizer.reports.figures import campbell_figure, response_figure  # noqa: E402
 
 LAYOUT = "architectures/nsa_1hpt.toml"
 
@@ -41,7 +42,7 @@ def _listed(note):
 
 def test_fe_campbell_zoom_panel_and_off_plot_note(arch):
     a = analyze(arch, model="fe")
-    fig = a.campbell(points=41).plot()
+    fig = campbell_figure(a.campbell(points=41))
     try:
         full, zoom = _panels(fig)
         redline = a.operating_speed_rad_s
@@ -61,7 +62,7 @@ def test_fe_campbell_zoom_panel_and_off_plot_note(arch):
 def test_fe_response_off_plot_note(arch):
     a = analyze(arch, model="fe")
     curve = a.unbalance_response(points=60)
-    fig = curve.plot()
+    fig = response_figure(curve)
     try:
         top = curve.speeds_rad_s[-1]
         off = [c for c in curve.critical_speeds_rad_s if c > top]
@@ -75,7 +76,7 @@ def test_fe_response_off_plot_note(arch):
 def test_reduced_campbell_zoom_panel_and_off_plot_note(arch):
     a = analyze(arch, "corrected", model="reduced")
     d = a.campbell(points=61)
-    fig = d.plot()
+    fig = campbell_figure(d)
     try:
         full, zoom = _panels(fig)
         redline = a.operating_speed_rad_s
@@ -92,11 +93,11 @@ def test_reduced_campbell_zoom_panel_and_off_plot_note(arch):
 
 def test_no_note_when_every_critical_is_on_the_plot(arch):
     a = analyze(arch, model="fe")
-    fig = a.campbell(points=41).plot()
+    fig = campbell_figure(a.campbell(points=41))
     full = _panels(fig)[0]
     plt.close(fig)
     assert not _notes(full)
-    fig = a.unbalance_response(max_speed_rad_s=1.05 * a.ceiling_rad_s, points=60).plot()
+    fig = response_figure(a.unbalance_response(max_speed_rad_s=1.05 * a.ceiling_rad_s, points=60))
     try:
         assert not [n for ax in fig.axes for n in _notes(ax)]
     finally:
@@ -108,7 +109,7 @@ def test_fe_plots_of_an_analysis_draw_its_windmill_band(arch):
     a = analyze(arch, model="fe")
     lo, hi = a.windmill.band_rad_s
     label = f"windmill band {lo:.0f}-{hi:.0f} rad/s"
-    for fig in (a.campbell(points=41).plot(), a.unbalance_response(points=60).plot()):
+    for fig in (campbell_figure(a.campbell(points=41)), response_figure(a.unbalance_response(points=60))):
         try:
             for ax in _panels(fig) or fig.axes[:1]:
                 assert label in ax.get_legend_handles_labels()[1], ax.get_title()

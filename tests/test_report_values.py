@@ -539,7 +539,9 @@ def test_one_colour_per_quantity_in_every_chart_and_figure(fe_book):
     assert all(len(c) == 1 for c in seen.values()), {q: c for q, c in seen.items() if len(c) > 1}
     assert len({next(iter(seen[q])) for q in ("front bearing", "rear bearing", "fan orbit |r|", "front mount load",
                                               "rear mount load", "FBO speed")}) == 6
-    fig = cases[0].metrics.unbalance_response(points=40).plot()
+    from sizer.reports.figures import response_figure
+
+    fig = response_figure(cases[0].metrics.unbalance_response(points=40))
     try:
         drawn = {ln.get_label(): to_hex(ln.get_color()).lstrip("#").upper() for ax in fig.axes for ln in ax.get_lines()}
     finally:

@@ -312,16 +312,6 @@ class FEAnalysisResult:
         """The windmill band this analysis evaluated (drawn on its Campbell and response plots)."""
         return tuple(self.windmill.band_rad_s) if self.windmill is not None else None
 
-    def mode_shapes_plot(self, path=None):
-        from ..reports.plots import plot_mode_shapes
-
-        return plot_mode_shapes(self, path)
-
-    def bending_moment_plot(self, path=None):
-        from ..reports.plots import plot_bending_moment
-
-        return plot_bending_moment(self, path)
-
 
 @dataclass(frozen=True)
 class FECampbellDiagram:
@@ -368,11 +358,6 @@ class FECampbellDiagram:
             data[f"backward_{j + 1}_damping_ratio"] = self.backward_damping[:, j]
         return pd.DataFrame(data)
 
-    def plot(self, path=None):
-        from ..reports.plots import plot_fe_campbell
-
-        return plot_fe_campbell(self, path)
-
 
 @dataclass(frozen=True)
 class FEResponseCurve:
@@ -401,11 +386,6 @@ class FEResponseCurve:
         for name, f in self.mount_peak_N.items():
             data[f"mount_{name}_peak_N"] = f
         return pd.DataFrame(data)
-
-    def plot(self, path=None):
-        from ..reports.plots import plot_fe_response
-
-        return plot_fe_response(self, path)
 
 
 # ------------------------------------------------------------------------------ computations

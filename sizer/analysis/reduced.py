@@ -4,8 +4,8 @@
 >>> result = analyze(load_architecture("architectures/nsa_1hpt.toml"))
 >>> result.critical_speed_rad_s, result.loads["dynamic"].mount_front_N
 
-Everything here is numpy; plots live in :mod:`sizer.reports.plots` and are only
-imported by the ``plot`` methods.
+Everything here is numpy; the figures are drawn on the reports side
+(:mod:`sizer.reports.figures`).
 """
 
 from __future__ import annotations
@@ -172,11 +172,6 @@ class CampbellDiagram:
             data[f"{name.replace(' ', '_').replace('(', '').replace(')', '')}_rad_s"] = np.abs(self.whirl_rad_s[:, i])
         return pd.DataFrame(data)
 
-    def plot(self, path=None):
-        from ..reports.plots import plot_campbell
-
-        return plot_campbell(self, path)
-
 
 @dataclass(frozen=True)
 class ResponseCurve:
@@ -197,11 +192,6 @@ class ResponseCurve:
         return pd.DataFrame({"spin_speed_rad_s": self.speeds_rad_s, "spin_speed_rpm": rpm(self.speeds_rad_s),
                              "displacement_m": self.displacement_m, "tilt_rad": self.tilt_rad,
                              "dynamic_unbalance_force_N": self.dynamic_force_N})
-
-    def plot(self, path=None):
-        from ..reports.plots import plot_response
-
-        return plot_response(self, path)
 
 
 def _float(x) -> float:

@@ -85,13 +85,12 @@ def run(args) -> int:
         data["design_source"] = args.design
     data = checked_result(data, [arch])
     if paths:
-        result.campbell().plot(paths["campbell"])
-        result.unbalance_response().plot(paths["response"])
+        from ..reports.figures import analysis_figures
+
+        analysis_figures(result, paths)
         if model == "fe":
             from ..reports.plots import plot_rotor
 
-            result.mode_shapes_plot(paths["modes"])
-            result.bending_moment_plot(paths["bending_moment"])
             panels = [("layout design", arch.rotor)] + ([(f"design of {args.design}", result.rotor)]
                                                         if args.design else [])
             plot_rotor(panels, arch.name, paths["rotor"])

@@ -35,14 +35,10 @@ def write_sizing_outputs(result, arch, cons, outputs) -> list:
                                                           provenance([arch], [cons], {"model": result.model}))))
     paths = outputs["plots"]
     if paths:
+        from ..reports.figures import analysis_figures
         from ..reports.plots import plot_rotor, sizing_rotor_panels
 
-        analysis = result.metrics if result.metrics is not None else result.baseline_metrics
-        analysis.campbell().plot(paths["campbell"])
-        analysis.unbalance_response().plot(paths["response"])
-        if "modes" in paths:
-            analysis.mode_shapes_plot(paths["modes"])
-            analysis.bending_moment_plot(paths["bending_moment"])
+        analysis_figures(result.metrics if result.metrics is not None else result.baseline_metrics, paths)
         plot_rotor(sizing_rotor_panels(arch, result), f"{arch.name} under '{cons.name}'", paths["rotor"])
         written.append(("plots", ", ".join(str(p) for p in paths.values())))
     return written

@@ -156,13 +156,15 @@ def _embed_plots(wb, cases):
     import matplotlib.pyplot as plt
     from openpyxl.drawing.image import Image
 
+    from ..figures import campbell_figure, response_figure
+
     ws = wb.create_sheet("Plots")
     ws["A1"] = "matplotlib figures per case (the same curves as the Campbell and Response sheets)"
     ws["A1"].font = BOLD
     row = 3
     for case in cases:
         a = case_analysis(case)
-        for j, fig in enumerate((a.campbell().plot(), a.unbalance_response().plot())):
+        for j, fig in enumerate((campbell_figure(a.campbell()), response_figure(a.unbalance_response()))):
             buf = io.BytesIO()
             fig.savefig(buf, format="png", dpi=70)
             plt.close(fig)
