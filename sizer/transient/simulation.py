@@ -14,13 +14,15 @@ post-fuse front stiffness when the front-bearing force |k x + c x'| first passes
 (the instant bisected inside its step).
 
 Reduction: the modes of the post-fuse and the intact rotor up to DEFAULT_CUTOFF_FACTOR x the
-layout's operating speed, their static shapes under the fan force and at the fused bearing, and
-the damped steady responses at redline and at the windmill speed, made M-orthonormal; every
-coordinate is then dynamic. The number of coordinates is stated in the result.
+layout's operating speed, their static shapes under a unit force at the fan and at each bearing
+with an intact stiffness, and the damped steady responses at redline and (in a run-down) at the
+windmill speed, made M-orthonormal; every coordinate is then dynamic. The number of coordinates
+is stated in the result.
 
 Integration: the exponential integrator, REVS_PER_STEP of a revolution at redline per step,
-longer where the run-down slows (:meth:`~.marching.ExponentialMarcher.boundaries`), output at
-``points_per_rev`` samples per revolution at redline. ``integrator="cvodes"`` runs CasADi's
+longer where the run-down slows but not within CRITICAL_STEP_WINDOW of a forward critical speed
+(:meth:`~.marching.ExponentialMarcher.boundaries`), output at ``points_per_rev`` samples per
+revolution at redline. ``integrator="cvodes"`` runs CasADi's
 CVODES (Adams) on the same reduced equations instead (no fuse, no speed table: a cross-check).
 
 ``check_convergence`` re-runs with twice the cut-off and half the step (and a hundredth of the
@@ -60,7 +62,7 @@ def simulate(architecture, rotor: RotorModel | None = None, event: TransientEven
     architecture : validated layout (name, default rotor)
     rotor : the FE rotor [SI]; default ``architecture.rotor``
     event : the event (default: :func:`~.event.event_from_constraints` with no set)
-    cutoff_factor : dynamic modes kept up to this multiple of redline [-]; the rest quasi-static
+    cutoff_factor : the basis's modes up to this multiple of the operating speed [-]
     points_per_rev : output points per revolution at redline [-]
     revs_per_step : the step of the exponential scheme in revolutions at redline [-]
     check_convergence : re-run with twice the cut-off and half the step and report the change of
