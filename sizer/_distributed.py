@@ -17,10 +17,12 @@ single-threaded (see :mod:`sizer`).
 from __future__ import annotations
 
 import contextlib
+import glob
 import logging
 import os
 import signal
 import threading
+import time
 import uuid
 
 from . import _interrupt
@@ -117,7 +119,7 @@ class DaskExecutor:
                                  f"`dask worker {self.scheduler}`") from None
             self.client.wait_for_workers(1, timeout=self.timeout_s)
         else:
-            import dask
+            import dask  # only when a cluster starts: a serial run never loads Dask
 
             n = self.requested_workers or default_workers()
             with dask.config.set({f"distributed.nanny.pre-spawn-environ.{k}": v for k, v in WORKER_MALLOC.items()}):
@@ -214,8 +216,6 @@ def _workers_ignore_sigint():
 def _spawned_workers() -> set | None:
     """This process's children that are multiprocessing-spawned workers (Linux: from /proc), or
     None where /proc does not tell."""
-    import glob
-
     tasks = glob.glob(f"/proc/{os.getpid()}/task/*/children")
     if not tasks:
         return None
@@ -239,8 +239,6 @@ def _spawned_workers() -> set | None:
 def _wait_until_spawned(cluster, n: int, timeout_s: float, before: set | None) -> None:
     """Until the cluster's n worker processes have been forked: new spawned children of this
     process (Linux, a few tens of ms after ``scale``), else until each nanny knows its child's pid."""
-    import time
-
     end = time.monotonic() + timeout_s
     while time.monotonic() < end:
         now = _spawned_workers()

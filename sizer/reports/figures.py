@@ -8,14 +8,13 @@ numbers and no plotting, so nothing below the reports imports matplotlib's code.
 
 from __future__ import annotations
 
+from ..analysis.fe import FECampbellDiagram, FEResponseCurve
 from . import plots
 
 
 def campbell_figure(diagram, path=None):
     """The Campbell diagram of an FE (:class:`~sizer.analysis.fe.FECampbellDiagram`) or a reduced
     (:class:`~sizer.analysis.reduced.CampbellDiagram`) analysis; saved to ``path`` if given."""
-    from ..analysis.fe import FECampbellDiagram
-
     draw = plots.plot_fe_campbell if isinstance(diagram, FECampbellDiagram) else plots.plot_campbell
     return draw(diagram, path)
 
@@ -23,8 +22,6 @@ def campbell_figure(diagram, path=None):
 def response_figure(curve, path=None):
     """The unbalance response of an FE (:class:`~sizer.analysis.fe.FEResponseCurve`) or a reduced
     (:class:`~sizer.analysis.reduced.ResponseCurve`) analysis; saved to ``path`` if given."""
-    from ..analysis.fe import FEResponseCurve
-
     draw = plots.plot_fe_response if isinstance(curve, FEResponseCurve) else plots.plot_response
     return draw(curve, path)
 

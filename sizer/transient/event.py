@@ -18,8 +18,11 @@ import csv
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import casadi as ca
 import numpy as np
 
+from .._schema import Field, check_value
+from ..constraints import check_against_layout
 from ..errors import InputError
 
 #: run-down time constant when nothing is given: the fan of a high-bypass engine loses most of
@@ -84,8 +87,6 @@ class SpeedProfile:
     def casadi(self, t, theta_state=None):
         """(Omega, dOmega/dt, theta) as CasADi expressions of time t (the table form takes
         theta from the ODE state ``theta_state``)."""
-        import casadi as ca
-
         if self.kind == "constant":
             return self.initial_rad_s + 0 * t, 0 * t, self.initial_rad_s * t
         if self.kind == "exponential":
@@ -138,8 +139,6 @@ REDLINE_TOLERANCE = 1e-3
 def _cell(where, line, column, text, spec):
     """One cell of the table as a number checked against ``spec`` (InputError naming the line and
     the column)."""
-    from .._schema import check_value
-
     try:
         value = float(text)
     except ValueError:
@@ -150,8 +149,6 @@ def _cell(where, line, column, text, spec):
 def _read_table(constraints, path: Path, architecture):
     """(times, speeds) of a run-down table: every cell within the physical range of its column,
     times increasing from 0, the first speed at redline and none above it."""
-    from .._schema import Field
-
     try:
         raw = path.read_bytes()
     except OSError as exc:
@@ -212,8 +209,6 @@ def _read_table(constraints, path: Path, architecture):
 def event_from_constraints(architecture, constraints=None, constant_speed: bool = False,
                            duration_s: float | None = None) -> TransientEvent:
     """The event for a layout from a constraint set's ``[transient]`` (or the defaults)."""
-    from ..constraints import check_against_layout
-
     if constraints is not None:     # a peak limit on a bearing the layout lacks would go unchecked
         check_against_layout(constraints, architecture)
     redline = float(architecture.rotor.operating_speed_rad_s)

@@ -66,7 +66,7 @@ class TransientResult:
         }
 
     def frame(self):
-        import pandas as pd
+        import pandas as pd  # only frame() needs pandas, which is slow to load
 
         return pd.DataFrame(self.history)
 

@@ -16,17 +16,27 @@ order, so the numbers are the same wherever they ran.
 
 from __future__ import annotations
 
+import fnmatch
 import math
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import InputError
 from .._distributed import SerialExecutor, chunks
+from ..errors import InputError
+from ..model.fe import ritz
+from ..sizing.fe_solve import check_fe_inputs
 from . import stats
-from .evaluate import (DEFAULT_CHUNK, BatchEvaluator, BatchResult, design_architecture, evaluate_chunk,
-                       simulate_chunk, transient_rows)
+from .evaluate import (
+    DEFAULT_CHUNK,
+    BatchEvaluator,
+    BatchResult,
+    design_architecture,
+    evaluate_chunk,
+    simulate_chunk,
+    transient_rows,
+)
 from .sampling import monte_carlo, saltelli, saltelli_ab_rows
 from .spec import BoundSpec, UncertaintySpec, bind
 
@@ -40,8 +50,6 @@ TRANSIENT_CHUNK = 10
 
 
 def key_quantities(names) -> list:
-    import fnmatch
-
     return [n for pat in KEY_PATTERNS for n in names if fnmatch.fnmatchcase(n, pat)]
 
 
@@ -152,8 +160,6 @@ def check_seed(seed) -> int:
 
 def prepare(architecture, constraints, spec: UncertaintySpec, design: dict | None = None):
     """Every input check of a study (exit 2 before any work): (layout with the design, bound spec)."""
-    from ..sizing.fe_solve import check_fe_inputs
-
     check_fe_inputs(architecture, constraints)
     arch_d = design_architecture(architecture, design)
     bound = bind(spec, arch_d, constraints, layout=architecture if design else None)
@@ -265,8 +271,6 @@ def run_uncertainty(architecture, constraints, spec: UncertaintySpec, design: di
 
 def eigen_solver_summary(evaluator: BatchEvaluator, values: BatchResult, count: int) -> dict:
     """How the samples' critical speeds were solved (stated in the JSON and the text report)."""
-    from ..model.fe import ritz
-
     if evaluator.ritz_start is None:
         out = {"method": "dense", "samples": count,
                "description": "every eigenvalue of every sample (Cholesky standard form)"}
