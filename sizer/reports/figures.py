@@ -1,5 +1,5 @@
 """The figures of an analysis, drawn here on the reports side: the analysis results carry their
-numbers and no plotting, so nothing below the reports imports matplotlib's code.
+numbers and no plotting, and this module reads them without importing the analysis.
 
 >>> from sizer import analyze, load_architecture
 >>> from sizer.reports.figures import campbell_figure
@@ -8,21 +8,22 @@ numbers and no plotting, so nothing below the reports imports matplotlib's code.
 
 from __future__ import annotations
 
-from ..analysis.fe import FECampbellDiagram, FEResponseCurve
 from . import plots
 
 
 def campbell_figure(diagram, path=None):
     """The Campbell diagram of an FE (:class:`~sizer.analysis.fe.FECampbellDiagram`) or a reduced
-    (:class:`~sizer.analysis.reduced.CampbellDiagram`) analysis; saved to ``path`` if given."""
-    draw = plots.plot_fe_campbell if isinstance(diagram, FECampbellDiagram) else plots.plot_campbell
+    (:class:`~sizer.analysis.reduced.CampbellDiagram`, whose four whirl branches are
+    ``whirl_rad_s``) analysis; saved to ``path`` if given."""
+    draw = plots.plot_campbell if hasattr(diagram, "whirl_rad_s") else plots.plot_fe_campbell
     return draw(diagram, path)
 
 
 def response_figure(curve, path=None):
     """The unbalance response of an FE (:class:`~sizer.analysis.fe.FEResponseCurve`) or a reduced
-    (:class:`~sizer.analysis.reduced.ResponseCurve`) analysis; saved to ``path`` if given."""
-    draw = plots.plot_fe_response if isinstance(curve, FEResponseCurve) else plots.plot_response
+    (:class:`~sizer.analysis.reduced.ResponseCurve`, whose fan response is ``displacement_m``)
+    analysis; saved to ``path`` if given."""
+    draw = plots.plot_response if hasattr(curve, "displacement_m") else plots.plot_fe_response
     return draw(curve, path)
 
 
