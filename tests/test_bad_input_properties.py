@@ -282,7 +282,9 @@ def _design_text(data, edited) -> str:
         edited.append("design")
         return raw
     for _ in range(data.draw(st.integers(0, 3))):
-        field = data.draw(st.sampled_from(["architecture", "design", "status"] + sorted(result["design"])
+        design = result.get("design")          # an earlier edit may have replaced or removed it
+        field = data.draw(st.sampled_from(["architecture", "design", "status"]
+                                          + (sorted(design) if isinstance(design, dict) else [])
                                           + ["bearing_mid_stiffness_N_per_m"]))
         value = data.draw(st.one_of(absurd_numbers, wrong_types.filter(lambda v: not hasattr(v, "isoformat")),
                                     st.just(DELETE), st.sampled_from(["NSA-2HPT", "NSA-1HPT", "NSA-1HPT-3B"])))
