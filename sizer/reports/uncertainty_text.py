@@ -117,7 +117,8 @@ def robust_report(robust) -> str:
              f"(target P(exceeded) <= {r.target:.4g} per limit); linearised backoffs (mean + k sigma, "
              f"k = {r.k:.4f}): {times(ev['linearised'], 'evaluation')}, {times(rs['linearised'], 're-sizing')}; "
              f"sampled-quantile backoffs: {times(ev['sampled'], 'evaluation')}, {times(rs['sampled'], 're-sizing')}; "
-             "backoffs " + ("settled" if r.converged else "did NOT settle") + f" (last change {r.last_change:.3g} sigma)"]
+             "backoffs " + ("settled" if r.converged else "did NOT settle")
+             + f" (last change {r.last_change:.3g} sigma)"]
     lines.append(f"  {'constraint':<42} {'limit':>10} {'sigma lin.':>11} {'backoff lin.':>13} {'sigma MC':>10} "
                  f"{'backoff':>10}  unit")
     for name, b in r.backoffs.items():
@@ -141,7 +142,8 @@ def robust_report(robust) -> str:
         lines.append(f"  {'constraint':<42} {'P(exceeded)':>11}   {'95 % CI':>19}   verdict")
         for name, e in c.exceedance.items():
             verdict = r.verdicts.get(name, "")
-            lines.append(f"  {name:<42} {e['probability']:>11.4f}   [{e['ci_low']:.4f}, {e['ci_high']:.4f}]   {verdict}")
+            interval = f"[{e['ci_low']:.4f}, {e['ci_high']:.4f}]"
+            lines.append(f"  {name:<42} {e['probability']:>11.4f}   {interval}   {verdict}")
         for skip in c.not_evaluated:
             lines.append(f"  {skip['constraint']:<42} not evaluated: {skip['reason']}")
     lines.append(f"Robust check: {'PASSED' if r.passed else 'FAILED'} - {r.summary}")

@@ -13,8 +13,7 @@ from openpyxl.utils import get_column_letter
 
 from ...units import display, rpm
 from .. import palette
-from .common import (BOLD, NOTE_FONT, RED_FILL, TITLE, axis_titles, fit_columns, header, landscape, line_series,
-                     save)
+from .common import BOLD, NOTE_FONT, RED_FILL, TITLE, axis_titles, fit_columns, header, landscape, line_series, save
 from .inputs import write_inputs
 
 RIGHT = Alignment(horizontal="right")
@@ -29,8 +28,9 @@ def _summary(wb, r):
     s = r.samples
     ws["A1"] = f"Uncertainty study: {r.architecture} under '{r.constraint_set}', inputs '{r.spec.spec.name}'"
     ws["A1"].font = TITLE
+    sampling = "Saltelli design N = " + str(s.base) if s.design == "saltelli" else "Monte Carlo"
     ws["A2"] = (("Design: the sized design of " + str(r.design_source)) if r.design else "Design: the layout's") + (
-        f"; {s.count:,} evaluations ({'Saltelli design N = ' + str(s.base) if s.design == 'saltelli' else 'Monte Carlo'})"
+        f"; {s.count:,} evaluations ({sampling})"
         f", statistics from {r.rows_used.size:,} samples, seed {s.seed}; {r.executor}; {r.wall_time_s:.2f} s")
     ws["A2"].font = NOTE_FONT
     for cell in header(ws, 4, ["quantity (as in sizer analyze --json)", "unit", "deterministic", "mean", "std", "P5",
