@@ -32,9 +32,9 @@ SIZER = Path(__file__).resolve().parents[1] / "sizer"
 #: layer of each top-level module or package of sizer (the package root is "")
 LAYERS = {
     "": 0, "units": 0, "errors": 0, "_schema": 0, "_counts": 0, "_interrupt": 0, "_progress": 0,
-    "_distributed": 0,
+    "_distributed": 0, "_ranges": 0, "_toml": 0,
     "model": 1,
-    "architecture": 2, "constraints": 2, "design": 2,
+    "architecture": 2, "constraints": 2, "design": 2, "inputs": 2,
     "analysis": 3, "transient": 3, "uncertainty": 3, "sizing": 3,
     "studies": 4,
     "reports": 5,
