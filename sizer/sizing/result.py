@@ -39,8 +39,20 @@ class ConstraintResult:
         return self.margin_percent < -1e-4
 
 
-DESIGN_UNITS = {v: ("N/m" if "stiffness" in v else "m") for v in DESIGN_VARIABLES}
-DESIGN_UNITS.update({"shaft_a_inner_radius_m": "m", "shaft_b_inner_radius_m": "m"})
+#: SI units of design quantities by the suffix of their names (the design-variable grammar of
+#: :data:`sizer.design.NAME_PATTERN`, and the inner radii the reduced model derives)
+_UNIT_SUFFIXES = (("_stiffness_N_per_m", "N/m"), ("_damping_Ns_per_m", "N s/m"), ("_m", "m"))
+
+
+def design_unit(name: str) -> str:
+    """The SI unit of a design variable (or derived design length) from its name."""
+    for suffix, unit in _UNIT_SUFFIXES:
+        if name.endswith(suffix):
+            return unit
+    raise KeyError(name)
+
+
+DESIGN_UNITS = {v: design_unit(v) for v in DESIGN_VARIABLES + ("shaft_a_inner_radius_m", "shaft_b_inner_radius_m")}
 
 
 @dataclass
@@ -139,18 +151,20 @@ class SizingResult:
         return pd.DataFrame([asdict(c) for c in self.constraints])
 
     def design_frame(self):
-        """pandas DataFrame: design variable, unit, bounds, baseline, optimum."""
+        """pandas DataFrame: every design variable of the layout (in the layout's order, then the design
+        lengths the model derives, such as the reduced model's inner radii), its unit, bounds, baseline
+        and optimum."""
         import pandas as pd
 
+        names = list(self.bounds) + [k for k in self.baseline_design if k not in self.bounds]
         rows = []
-        for name in list(DESIGN_VARIABLES) + ["shaft_a_inner_radius_m", "shaft_b_inner_radius_m"]:
+        for name in names:
             b = self.bounds.get(name)
-            rows.append({"variable": name, "unit": DESIGN_UNITS[name],
+            rows.append({"variable": name, "unit": design_unit(name),
                          "lower": b.lower if b else None, "upper": b.upper if b else None,
-                         "frozen": b.frozen if b else None, "baseline": self.baseline_design[name],
-                         "optimum": self.design[name] if self.design else None})
+                         "frozen": b.frozen if b else None, "baseline": self.baseline_design.get(name),
+                         "optimum": self.design.get(name) if self.design else None})
         return pd.DataFrame(rows)
-
 
 
 def _json_verification(info):
