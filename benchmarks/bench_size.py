@@ -47,7 +47,8 @@ from sizer.architecture import load_architecture
 from sizer.constraints import DESIGN_VARIABLES, load_constraints
 from sizer.model import evaluate
 from sizer.sizing.problem import SizingNLP, extra_values
-from sizer.sizing.rows import build_rows, limit_of, margin_fraction, objective_terms, objective_value, reported_value
+from sizer.sizing.rows import (ReducedContext, build_rows, limit_of, margin_fraction, objective_terms, objective_value,
+                                reported_value)
 
 #: the issue's aims
 AIM_SPEEDUP = 30.0          # SLSQP time / IPOPT time per cold solve, at least
@@ -125,7 +126,7 @@ class Case:
         self.nd = len(DESIGN_VARIABLES)
         self.nx = self.nd + (1 if self.nlp.peak else 0)
         # the rows, rebuilt from sizer.sizing.rows: must be the NLP's rows, in the NLP's order
-        self.rows = build_rows(self.cons, self.side)
+        self.rows = build_rows(self.cons, "reduced", windmill_side=self.side)
         assert [r.name for r in self.rows] == [r.name for r in self.nlp.rows], "rows differ from the NLP's"
         self.terms = objective_terms(self.cons)
         self.extra = extra_values(self.arch, self.cons)
@@ -173,7 +174,7 @@ class Case:
         out = self.outputs(d)
         c = []
         for row, s, limit in zip(self.rows, self.nlp.row_scale, self.limits):
-            v = float(np.asarray(row.value(out, d, self.extra))) / s
+            v = float(np.asarray(row.value(ReducedContext(out, d, self.extra)))) / s
             if row.kind == "abs_upper":
                 c += [limit / s - v, v + limit / s]
             elif row.kind == "upper":

@@ -26,6 +26,8 @@ import re
 
 from ._schema import Field, PatternTable, Table, check_value, collecting_warnings, load_toml, validate
 from .design import NAME_PATTERN
+from .quantities import REGISTRY
+from .quantities import active as active_quantities
 from .architecture import apply_overrides
 from .errors import InputError, blame_override
 
@@ -43,24 +45,12 @@ LOAD_CASE_CHOICES = ("static", "dynamic", "both")
 LOAD_CASE_DEFAULTS = {"bearings": "static", "mounts": "dynamic", "bearing_deflection": "dynamic",
                       "shaft_strength": "dynamic"}
 
-#: [limits] key -> (unit, meaning)
-LIMITS = {
-    "mount_front_N": ("N", "|front engine-mount load|, eq. 134"),
-    "mount_rear_N": ("N", "|rear engine-mount load|, eq. 135"),
-    "bearing_front_N": ("N", "|front bearing load|, eq. 128"),
-    "bearing_rear_N": ("N", "|rear bearing load|, eq. 129"),
-    "bearing_front_deflection_m": ("m", "|front bearing load| / k_FB: radial room at the front bearing"),
-    "bearing_rear_deflection_m": ("m", "|rear bearing load| / k_RB: radial room at the rear bearing"),
-    "shaft_mass_kg": ("kg", "LP-shaft mass"),
-    "fan_orbit_m": ("m", "|r0| at the FBO speed, eq. 119: rub allowance at the fan"),
-    "fan_tilt_rad": ("rad", "|phi0| at the FBO speed, eq. 120: blade-tip rub from tilt"),
-}
+#: [limits] keys spelled out -> (unit, meaning): the registry's quantities the reduced model has
+#: (:mod:`sizer.quantities` declares every limited quantity; the tables below come from it)
+LIMITS = REGISTRY.fixed_keys("limits")
 
 #: [limits.windmill] fixed keys (the bearing and mount keys follow LIMIT_PATTERNS)
-WINDMILL_LIMITS = {
-    "fan_orbit_m": ("m", "largest fan orbit over the windmill band"),
-    "fan_tilt_rad": ("rad", "largest fan tilt over the windmill band"),
-}
+WINDMILL_LIMITS = REGISTRY.fixed_keys("limits.windmill")
 
 STRENGTH = {
     "shaft_a_allowable_stress_Pa": ("Pa", "allowable von Mises stress of part A at the front bearing"),
@@ -68,7 +58,7 @@ STRENGTH = {
 }
 
 #: the quantity class (sizer._schema.QUANTITIES) of a limit, by its SI unit
-LIMIT_QUANTITY = {"N": "force_limit", "m": "clearance", "kg": "mass", "rad": "angle", "Pa": "stress"}
+LIMIT_QUANTITY = {"N": "force_limit", "m": "clearance", "kg": "mass", "rad": "angle", "Pa": "stress", "-": "ratio"}
 
 
 def _limit_field(unit, description="", required=True):
@@ -91,15 +81,8 @@ def design_quantity(variable: str) -> str:
 
 
 _ID = r"[a-z][a-z0-9_]*?"
-#: FE limit keys named after the layout's bearings and mounts -> (unit, meaning)
-LIMIT_PATTERNS = (
-    (re.compile(rf"^bearing_({_ID})_deflection_m$"), "m",
-     "bearing {0}: journal orbit |x| at the FBO speed (radial room in the bearing)", "bearing_<name>_deflection_m"),
-    (re.compile(rf"^bearing_({_ID})_N$"), "N",
-     "bearing {0}: force amplitude |k + i w c| |x| at the FBO speed", "bearing_<name>_N"),
-    (re.compile(r"^mount_(front|rear)_N$"), "N",
-     "{0} engine mount: peak load over a revolution, |static| + |rotating|", "mount_<front|rear>_N"),
-)
+#: FE limit keys named after the layout's bearings and mounts -> (regex, unit, meaning, example)
+LIMIT_PATTERNS = tuple(REGISTRY.patterns("limits"))
 #: FE strength keys: per segment allowable (pattern) and the thin-wall checks
 STRENGTH_PATTERN = (re.compile(rf"^({_ID})_allowable_stress_Pa$"), "<segment>_allowable_stress_Pa")
 FE_STRENGTH = {
@@ -110,15 +93,13 @@ FE_STRENGTH = {
 }
 
 
-def limit_info(key: str) -> tuple[str, str]:
-    """(SI unit, meaning) of a [limits] key, fixed or named after a bearing or mount."""
-    if key in LIMITS:
-        return LIMITS[key]
-    for regex, unit, meaning, _ in LIMIT_PATTERNS:
-        m = regex.match(key)
-        if m:
-            return unit, meaning.format(m.group(1))
-    raise KeyError(key)
+def limit_info(key: str, table: str = "limits") -> tuple[str, str]:
+    """(SI unit, meaning) of a [limits] key, fixed or named after a bearing or mount (the active
+    registry's quantities)."""
+    q, subject = active_quantities().find(key, table)
+    if q is None:
+        raise KeyError(key)
+    return q.unit, q.describe(subject, reduced=table == "limits" and q.in_reduced(subject))
 
 
 def strength_info(key: str) -> tuple[str, str]:
@@ -155,12 +136,12 @@ def check_layout_names(constraints: ConstraintSet, rotor, layout_name: str) -> N
               ("transient.limits", constraints.transient_limits))
     for table, limits in tables:
         for key in limits:
-            if key.startswith("bearing_"):
-                name = key[len("bearing_"):].removesuffix("_deflection_m").removesuffix("_N")
-                if name not in rotor.bearing_names:
-                    raise constraints.input_error(f"{table}.{key}", allowed=f"{layout_name} has no bearing '{name}'; "
-                                                  f"its bearings are {', '.join(rotor.bearing_names)}",
-                                                  has_value=False)
+            q, name = active_quantities().find(key, table)
+            kind = q.subject if q is not None else None
+            names = {"bearing": rotor.bearing_names, "segment": rotor.segment_names}.get(kind)
+            if names is not None and name not in names:
+                raise constraints.input_error(f"{table}.{key}", allowed=f"{layout_name} has no {kind} '{name}'; "
+                                              f"its {kind}s are {', '.join(names)}", has_value=False)
     for key in constraints.strength:
         if key.endswith("_allowable_stress_Pa"):
             seg = key.removesuffix("_allowable_stress_Pa")
@@ -181,19 +162,13 @@ _DAMPING_ENTRY = dict(_DESIGN_ENTRY, lower=Field(nonnegative=True, required=Fals
 _DAMPING_NAME = re.compile(r"^bearing_[a-z][a-z0-9_]*_damping_Ns_per_m$")
 _OTHER_DESIGN_NAME = re.compile(r"^(?!bearing_[a-z][a-z0-9_]*_damping_Ns_per_m$)")
 
-SCHEMA = {
+_BASE_SCHEMA = {
     "name": Field(kind="str", required=False, description="constraint-set name (default: file name)"),
     "description": Field(kind="str", required=False),
     "objective": Table({"minimize": Field(kind="str", choices=tuple(OBJECTIVES))}),
     "load_cases": Table({k: Field(kind="str", choices=LOAD_CASE_CHOICES, required=False, default=v)
                          for k, v in LOAD_CASE_DEFAULTS.items()}, required=False),
-    "limits": PatternTable({**{k: _limit_field(u, d, required=False) for k, (u, d) in LIMITS.items()},
-                            "windmill": PatternTable(
-                                {k: _limit_field(u, d, required=False) for k, (u, d) in WINDMILL_LIMITS.items()},
-                                tuple((rx, _limit_field(u, m), ex) for rx, u, m, ex in LIMIT_PATTERNS),
-                                required=False,
-                                description="the largest damped response over the windmill band (FE)")},
-                           tuple((rx, _limit_field(u, m), ex) for rx, u, m, ex in LIMIT_PATTERNS), required=False),
+    "limits": None,                 # limit_tables(): from the quantity registry
     "critical_speed": Table({
         "max_fraction_of_redline": Field(unit="-", positive=True, required=False, quantity="ratio",
                                          description="forward critical speed / FBO speed, upper limit"),
@@ -229,9 +204,7 @@ SCHEMA = {
                                 description="time over which the unbalance builds up (0: a step)"),
         "duration_s": Field(unit="s", positive=True, maximum=600.0, required=False, quantity="time",
                             description="simulated time from the release"),
-        "limits": PatternTable({"fan_orbit_m": _limit_field("m", "peak fan orbit in the event", required=False)},
-                               tuple((rx, _limit_field(u, m), ex) for rx, u, m, ex in LIMIT_PATTERNS), required=False,
-                               description="peak loads of the simulated event (FE sizing)"),
+        "limits": None,             # limit_tables(): from the quantity registry
     }, required=False),
     "strength": PatternTable(
         {**{k: _limit_field(u, d, required=False) for k, (u, d) in STRENGTH.items()},
@@ -248,6 +221,36 @@ SCHEMA = {
                                 (NAME_PATTERN, Table(_DESIGN_ENTRY), "<design variable>, e.g. bearing_span_m")),
                            required=False),
 }
+
+
+def _limit_table(registry, table, description=""):
+    return PatternTable({k: _limit_field(u, d, required=False) for k, (u, d) in registry.fixed_keys(table).items()},
+                        tuple((rx, _limit_field(u, m), ex) for rx, u, m, ex in registry.patterns(table)),
+                        required=False, description=description)
+
+
+def limit_tables(registry) -> tuple[PatternTable, PatternTable]:
+    """The [limits] table (with its [limits.windmill]) and [transient.limits], from the quantities
+    of ``registry``."""
+    limits = _limit_table(registry, "limits")
+    windmill = _limit_table(registry, "limits.windmill", "the largest damped response over the windmill band (FE)")
+    limits = dataclasses.replace(limits, fields={**limits.fields, "windmill": windmill})
+    return limits, _limit_table(registry, "transient.limits", "peak loads of the simulated event (FE sizing)")
+
+
+def schema(registry=None) -> dict:
+    """The constraint-file schema with the limit tables of ``registry`` (the active one by default)."""
+    registry = registry or active_quantities()
+    if registry is REGISTRY and "SCHEMA" in globals():
+        return SCHEMA
+    limits, transient_limits = limit_tables(registry)
+    out = dict(_BASE_SCHEMA, limits=limits)
+    out["transient"] = dataclasses.replace(_BASE_SCHEMA["transient"], fields={**_BASE_SCHEMA["transient"].fields,
+                                                                              "limits": transient_limits})
+    return out
+
+
+SCHEMA = schema(REGISTRY)
 
 
 @dataclass(frozen=True)
@@ -358,7 +361,7 @@ def constraints_from_dict(data: Mapping, source: str = "<dict>", sha256: str = "
 
 
 def _constraints_from_dict(data, source, sha256, default_name, overrides) -> ConstraintSet:
-    tree = validate(source, data, SCHEMA)
+    tree = validate(source, data, schema())
     crit = tree.get("critical_speed", {})
     if "windmill_band_rad_s" in crit and "windmill_side" not in crit:
         raise InputError(source, "critical_speed.windmill_side", allowed='missing; required with '

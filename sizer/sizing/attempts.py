@@ -6,13 +6,16 @@ point of its own: the layout design or a space-filling point (``cold``), a previ
 (``warm``), or a feasible point the elastic problem found (``elastic start``). The solves that
 carry a start on belong to it: its tracked modes re-seeded after they crossed others
 (``re-tracked``), a windmill grid speed moved onto a maximum that escaped the grid, the bounds made
-strict (reduced model), the search mesh's optimum polished on the layout's mesh (``polish``). A solve with the windmill limits relaxed prepares the start that follows
-it. A start *converged* when the last solve of its chain did, and is *verified* when one of its
-answers passed the independent check. Re-solves from the optimum with the transient surrogate's
-factors updated from a simulation are counted apart: they are not starts.
+strict (reduced model), the search mesh's optimum polished on the layout's mesh (``polish``). A solve
+with the windmill limits relaxed prepares the start that follows it. A start *converged* when the
+last solve of its chain did, and is *verified* when one of its answers passed the independent check.
+Re-solves from the optimum with the transient surrogate's factors updated from a simulation are
+counted apart: they are not starts.
 """
 
 from __future__ import annotations
+
+import time
 
 STARTS = ("cold", "warm", "elastic start")
 #: solves that carry the current start on -> their count's key
@@ -52,3 +55,38 @@ def solve_counts(attempts, verified=()) -> dict:
         counts["verified_starts"] += int(any(id(raw) in passed for raw in raws))
     counts["solves"] = len(attempts)
     return counts
+
+
+class SizingSteps:
+    """The progress of one sizing, 0 .. 1, to ``progress(fraction)``: the search's planned steps
+    (every branch's starts and an elastic diagnosis) and then the polish and the transient, the
+    last two steps. A search that runs more steps than planned stays below the polish's share."""
+
+    def __init__(self, progress, planned: int):
+        self.progress, self.planned, self.done = progress, max(planned, 3), 0
+
+    def __call__(self):
+        self.done = min(self.done + 1, self.planned - 3)
+        self._report()
+
+    def reach(self, last: int) -> None:
+        """The search done (1) or the transient too (2)."""
+        self.done = max(self.done, self.planned - 3 + last)
+        self._report()
+
+    def _report(self):
+        if self.progress is not None:
+            self.progress(self.done / (self.planned - 1))
+
+
+class StageTimes:
+    """Wall time per stage of a sizing, for ``solver.timings`` [s]."""
+
+    def __init__(self):
+        self.seconds: dict = {}
+        self._last = time.perf_counter()
+
+    def stop(self, name: str) -> None:
+        now = time.perf_counter()
+        self.seconds[name] = self.seconds.get(name, 0.0) + now - self._last
+        self._last = now

@@ -21,325 +21,46 @@ optimum is verified by a dense eigen-solve (:mod:`sizer.sizing.fe_verify`).
 
 from __future__ import annotations
 
-import copy
-import itertools
 import time
-from dataclasses import dataclass, replace
 
 import casadi as ca
 import numpy as np
 
+from .. import _interrupt
 from ..constraints import ConstraintSet
 from ..design import apply_design
-from ..model.fe import modes as fe_modes
 from ..model.fe import response as fe_response
-from ..model.fe.rotor import MountLayout, Point, RotorModel, assemble
-from .fe_rows import (Branch, FEContext, build_rows, crossed_criticals, exclusion_bands, objective_residuals, objective_value,
-                      tracked_counts)
-from .problem import IPOPT_OPTIONS, WARM_START_OPTIONS, RawSolution
-from .. import _interrupt
-
-#: a converging FE solve takes 20-110 iterations; one that runs past 200 is a start that failed
-#: speeds of the windmill band at which the NLP evaluates the response (the edges included); the
-#: verification checks a fine grid and moves the nearest of these where a maximum escapes
-WINDMILL_GRID = 5
-WINDMILL_CHECK_POINTS = 61
-
-FE_IPOPT_OPTIONS = dict(IPOPT_OPTIONS, **{"ipopt.tol": 1e-9, "ipopt.acceptable_tol": 1e-9,
-                                          # the monotone barrier: on the eight shipped cases it finds
-                                          # every optimum the adaptive one does and two more (one
-                                          # the adaptive strategy called infeasible), in 20 % less
-                                          # time; from a stale optimum after the transient factors
-                                          # move it converges in 76 iterations where the adaptive
-                                          # one regularised through 200 (11 s against 0.4 s)
-                                          "ipopt.mu_strategy": "monotone", "ipopt.max_iter": 200,
-                                          # AMD ordering: METIS (the default choice) fills in badly when
-                                          # IPOPT regularises a hard start (36 s against 2 s for 200
-                                          # iterations on NSA-1HPT with windmill blocks)
-                                          "ipopt.mumps_pivot_order": 0})
-#: warm starts begin near the solution: a monotone barrier from a small mu
-FE_WARM_OPTIONS = dict(WARM_START_OPTIONS, **{"ipopt.mu_strategy": "monotone"})
-PEAK_OBJECTIVES = ("peak_mount_load", "peak_bearing_load")
-
-
-# ------------------------------------------------------------------------------ the rotor as parameters
-def rotor_leaves(rotor: RotorModel) -> list[tuple[str, float]]:
-    """Every numeric field of the rotor as (path, value): what p holds besides the limits."""
-    out = [("eccentricity_m", rotor.eccentricity_m), ("operating_speed_rad_s", rotor.operating_speed_rad_s),
-           ("lp_shaft_torque_Nm", rotor.lp_shaft_torque_Nm)]
-    for i, s in enumerate(rotor.segments):
-        out += [(f"segments.{i}.{f}", getattr(s, f)) for f in ("length_m", "inner_radius_m", "outer_radius_m",
-                                                             "youngs_modulus_Pa", "poisson_ratio",
-                                                             "density_kg_per_m3")]
-    for i, d in enumerate(rotor.disks):
-        out += [(f"disks.{i}.{f}", getattr(d, f)) for f in ("mass_kg", "polar_inertia_kg_m2",
-                                                          "transverse_inertia_kg_m2")]
-    for i, b in enumerate(rotor.bearings):
-        out += [(f"bearings.{i}.stiffness_N_per_m", b.stiffness_N_per_m),
-                (f"bearings.{i}.damping_Ns_per_m", b.damping_Ns_per_m)]
-        if b.intact_stiffness_N_per_m is not None:
-            out.append((f"bearings.{i}.intact_stiffness_N_per_m", b.intact_stiffness_N_per_m))
-    g = rotor.mounts
-    for name in ("front", "rear", "centre_of_gravity", "thrust_point"):
-        out.append((f"mounts.{name}.offset_m", getattr(g, name).offset_m))
-    out += [(f"mounts.{f}", getattr(g, f)) for f in ("thrust_offset_m", "thrust_angle_rad", "net_thrust_N",
-                                                     "engine_mass_kg", "gravity_m_per_s2")]
-    return [(k, v) for k, v in out]
-
-
-def rotor_with_leaves(rotor: RotorModel, values: dict) -> RotorModel:
-    """``rotor`` with the fields named in ``values`` (paths of :func:`rotor_leaves`) replaced."""
-    segs = [replace(s, **{f: values.get(f"segments.{i}.{f}", getattr(s, f))
-                          for f in ("length_m", "inner_radius_m", "outer_radius_m", "youngs_modulus_Pa",
-                                    "poisson_ratio", "density_kg_per_m3")}) for i, s in enumerate(rotor.segments)]
-    disks = [replace(d, **{f: values.get(f"disks.{i}.{f}", getattr(d, f))
-                           for f in ("mass_kg", "polar_inertia_kg_m2", "transverse_inertia_kg_m2")})
-             for i, d in enumerate(rotor.disks)]
-    bearings = []
-    for i, b in enumerate(rotor.bearings):
-        intact = b.intact_stiffness_N_per_m
-        if intact is not None:
-            intact = values.get(f"bearings.{i}.intact_stiffness_N_per_m", intact)
-        bearings.append(replace(b, stiffness_N_per_m=values.get(f"bearings.{i}.stiffness_N_per_m", b.stiffness_N_per_m),
-                                damping_Ns_per_m=values.get(f"bearings.{i}.damping_Ns_per_m", b.damping_Ns_per_m),
-                                intact_stiffness_N_per_m=intact))
-    g = rotor.mounts
-    points = {n: Point(getattr(g, n).station, values.get(f"mounts.{n}.offset_m", getattr(g, n).offset_m))
-              for n in ("front", "rear", "centre_of_gravity", "thrust_point")}
-    mounts = MountLayout(**points, **{f: values.get(f"mounts.{f}", getattr(g, f))
-                                      for f in ("thrust_offset_m", "thrust_angle_rad", "net_thrust_N",
-                                                "engine_mass_kg", "gravity_m_per_s2")})
-    return replace(rotor, segments=tuple(segs), disks=tuple(disks), bearings=tuple(bearings), mounts=mounts,
-                   **{f: values.get(f, getattr(rotor, f)) for f in ("eccentricity_m", "operating_speed_rad_s",
-                                                                    "lp_shaft_torque_Nm")})
-
-
-def topology_key(rotor: RotorModel) -> tuple:
-    """What fixes the NLP's shape on the rotor side."""
-    return (rotor.theory, tuple((s.name, s.elements, s.carries_torque) for s in rotor.segments),
-            tuple((d.name, d.station) for d in rotor.disks),
-            tuple((b.name, b.station, b.intact_stiffness_N_per_m is not None) for b in rotor.bearings),
-            tuple(getattr(rotor.mounts, n).station for n in ("front", "rear", "centre_of_gravity", "thrust_point")))
-
-
-def intact_stiffness(rotor: RotorModel) -> dict:
-    return {b.name: b.intact_stiffness_N_per_m for b in rotor.bearings if b.intact_stiffness_N_per_m is not None}
-
-
-# ------------------------------------------------------------------------------ solve-time parameters
-def solve_parameters(architecture, constraints: ConstraintSet, rows) -> dict:
-    """Limits and other solve-time inputs by parameter name [SI]."""
-    rotor = architecture.rotor
-    out = {}
-    lim = constraints.limits
-    st = constraints.strength
-    crit = constraints.critical_speed
-    out.update({k: float(v) for k, v in lim.items()})
-    out.update({k: float(v) for k, v in st.items()})
-    out.setdefault("over_torque_factor", 1.0)
-    if "max_fraction_of_redline" in crit:
-        out["max_fraction_of_redline"] = float(crit["max_fraction_of_redline"])
-    if "min_damping_ratio" in crit:
-        out["min_damping_ratio"] = float(crit["min_damping_ratio"])
-    if crit.get("api684_margin"):
-        out["api684_margin"] = 0.0          # the row compares separation minus API 684's margin with 0
-    band = crit.get("windmill_band_rad_s", [1.0, 1.0])
-    out["windmill_low_rad_s"], out["windmill_high_rad_s"] = float(band[0]), float(band[1])
-    out["windmill_separation"] = float(crit.get("windmill_separation", 0.0))
-    for i, (lo, hi) in enumerate(exclusion_bands(constraints)):
-        out[f"band_{i}_low"], out[f"band_{i}_high"] = float(lo), float(hi)
-    margin = float(crit.get("intact_margin", 0.0))
-    redline = float(rotor.operating_speed_rad_s)
-    idle = architecture.idle_speed_rad_s
-    if idle is not None:
-        out["intact_low"] = float(idle) * (1.0 - margin) / redline
-    out["intact_high"] = 1.0 + margin
-    for i, s in enumerate(rotor.segments):
-        out[f"bore_{i}"] = float(s.outer_radius_m)
-        out[f"wall_scale_{i}"] = float(s.outer_radius_m - s.inner_radius_m)
-    if constraints.windmill_limits:
-        out.update({f"windmill.{k}": float(v) for k, v in constraints.windmill_limits.items()})
-        for i, w in enumerate(np.linspace(float(band[0]), float(band[1]), WINDMILL_GRID)):
-            out[f"windmill_grid_{i}"] = float(w)
-    for k, v in constraints.transient_limits.items():
-        out[f"transient.{k}"] = float(v)
-        out[f"transient_beta.{k}"] = 1.0
-    return out
-
-
-#: structural loss factor of the response at a crossed critical in the transient surrogate: the
-#: response stays finite on an undamped rotor (the surrogate's factor absorbs the difference)
-CROSSING_LOSS_FACTOR = 1e-2
-
-
-def lossy_response(model, mats, omega, loss_factor) -> np.ndarray:
-    """The synchronous response with structural damping: (K (1 + i eta) - omega^2 (M - P) +
-    i omega C) q = F (numpy)."""
-    re, im = fe_response.dynamic_stiffness_parts(mats, omega)
-    rhs = np.zeros(model.dof_count, dtype=complex)
-    rhs[mats.fan_dof] = fe_response.unbalance_force_N(model, omega)
-    return np.linalg.solve(np.asarray(re, float) + 1j * (np.asarray(im, float) + loss_factor * np.asarray(mats.K,
-                                                                                                      float)), rhs)
-
-
-def lossy_residual(model, mats, omega, q_re, q_im, loss_factor):
-    """D q - F with D = K (1 + i eta) - omega^2 (M - P) + i omega C, in real and imaginary parts."""
-    r_re, r_im = fe_response.response_residual(model, mats, omega, q_re, q_im)
-    return r_re - loss_factor * (mats.K @ q_im), r_im + loss_factor * (mats.K @ q_re)
-
-
-def windmill_grid(params) -> list:
-    """The windmill speeds of the NLP, from the parameters."""
-    return [params[f"windmill_grid_{i}"] for i in range(WINDMILL_GRID) if f"windmill_grid_{i}" in params]
-
-
-# ------------------------------------------------------------------------------ numbers at a design
-@dataclass
-class DesignState:
-    """A design evaluated with numpy: rotor, matrices, ordered forward criticals and modes, response."""
-
-    rotor: RotorModel
-    mats: object
-    forward: np.ndarray          # s_j ascending
-    forward_modes: np.ndarray    # (n, k)
-    intact: np.ndarray
-    intact_modes: np.ndarray
-    q: np.ndarray
-    ctx: FEContext
-    damped_mode: tuple = None        # (lambda, psi) of the damped forward-1 mode, when the spec asks
-
-
-@dataclass(frozen=True)
-class EvalSpec:
-    """What an NLP's rows need from a dense evaluation beyond the common set."""
-
-    crossed: tuple                   # crossed criticals (1-based) of the transient surrogate
-    damped_modes: int                # 1: the damped forward-1 eigenpair
-
-
-#: the last few dense evaluations on a layout's own rotor (a sweep over limits evaluates the same
-#: layout design at every point, a sizing at each branch)
-_EVALUATIONS: dict = {}
-_EVALUATIONS_KEPT = 16
-
-
-def evaluate_design(architecture, variables, design: dict, params: dict, rotor: RotorModel | None = None,
-                    max_modes: int = 8, spec: "EvalSpec | None" = None) -> DesignState:
-    """Everything the rows need at ``design``, by dense numpy solves (no NLP variables).
-
-    spec : what an NLP's rows need beyond the common set (:attr:`FESizingNLP.eval_spec`): the
-        responses at the crossed criticals (with structural damping) and the damped forward-1
-        eigenpair
-
-    On the layout's own rotor the numbers are kept for a repeated (rotor, design, windmill grid,
-    spec): the state comes back with this call's ``params`` (the rows read their limits there)."""
-    base = rotor if rotor is not None else architecture.rotor
-    values = {k: design[k] for k in (v.name for v in variables) if k in design}
-    key = None
-    if rotor is None:
-        key = (id(base), tuple(v.name for v in variables), tuple(values.items()), tuple(windmill_grid(params)),
-               max_modes, spec)
-        kept = _EVALUATIONS.get(key)
-        if kept is not None and kept[0] is base:
-            return _with_params(kept[1], params)
-    state = _evaluate(base, variables, values, design, params, max_modes, spec)
-    if key is not None:
-        if len(_EVALUATIONS) >= _EVALUATIONS_KEPT:
-            _EVALUATIONS.pop(next(iter(_EVALUATIONS)))
-        _EVALUATIONS[key] = (base, state)
-    return state
-
-
-def _with_params(state: DesignState, params: dict) -> DesignState:
-    ctx = copy.copy(state.ctx)          # the outputs stay; only the limits read from params change
-    ctx.params = params
-    return replace(state, ctx=ctx)
-
-
-def _evaluate(base, variables, values, design, params, max_modes, spec) -> DesignState:
-    r = apply_design(base, variables, values)
-    mats = assemble(r)
-    omega = float(r.operating_speed_rad_s)
-    w2, modes = fe_modes.synchronous_eigenpairs(mats.K, mats.M, mats.P, "forward")
-    fwd = np.sqrt(w2[:max_modes]) / omega
-    intact = np.array([])
-    intact_modes = np.zeros((mats.K.shape[0], 0))
-    stiff = intact_stiffness(r)
-    if stiff:
-        mats_i = assemble(r, bearing_stiffness=stiff)
-        wi2, intact_modes = fe_modes.synchronous_eigenpairs(mats_i.K, mats_i.M, mats_i.P, "forward")
-        intact = np.sqrt(wi2[:max_modes]) / omega
-        intact_modes = intact_modes[:, :max_modes]
-    q = fe_response.solve_response(r, mats, omega)
-    wind = []
-    for w in windmill_grid(params):
-        qw = fe_response.solve_response(r, mats, w)
-        wind.append((w, qw.real, qw.imag))
-    cross, damped_mode, dm = [], None, None
-    if spec and spec.crossed:
-        for j in spec.crossed:
-            w = float(fwd[j - 1] * omega)
-            qc = lossy_response(r, mats, w, CROSSING_LOSS_FACTOR)
-            cross.append((w, qc.real, qc.imag))
-    if spec and spec.damped_modes:
-        lam, psi = fe_modes.damped_mode_near(mats.K, mats.M, mats.P, mats.C, float(fwd[0] * omega), modes[:, 0])
-        damped_mode, dm = (lam.real, lam.imag), (lam, psi)
-    ctx = FEContext(r, mats, omega, q.real, q.imag, list(fwd), list(intact), params, design, wind,
-                    [modes[:, j] for j in range(min(max_modes, modes.shape[1]))], cross, damped_mode)
-    return DesignState(r, mats, fwd, modes[:, :max_modes], intact, intact_modes, q, ctx, dm)
-
-
-# ------------------------------------------------------------------------------ robust backoffs
-BACKOFF_PREFIX = "backoff."
-
-
-def backoff_name(row) -> str:
-    """The solve-time parameter that moves ``row``'s limit (robust sizing; 0 otherwise)."""
-    return BACKOFF_PREFIX + row.name
-
-
-def backed_off(params: dict, row) -> dict:
-    """``params`` with ``row``'s limit moved by its backoff b: U - b (upper), L + b (lower)."""
-    name = backoff_name(row)
-    if not row.limit_key or name not in params:
-        return params
-    out = dict(params)
-    b = params[name]
-    out[row.param] = params[row.param] - b if row.kind == "upper" else params[row.param] + b
-    return out
+from ..model.fe.rotor import assemble
+from .blocks import VariableBlocks
+from .fe_branches import branches_for, damped_structure
+from .fe_params import (
+    BACKOFF_PREFIX,
+    CROSSING_LOSS_FACTOR,
+    FE_IPOPT_OPTIONS,
+    FE_WARM_OPTIONS,
+    PEAK_OBJECTIVES,
+    WINDMILL_CHECK_POINTS,
+    WINDMILL_GRID,
+    backed_off,
+    backoff_name,
+    intact_stiffness,
+    lossy_residual,
+    lossy_response,
+    nlp_scales,
+    rotor_leaves,
+    rotor_with_leaves,
+    solve_parameters,
+    structure_key,
+    topology_key,
+    windmill_grid,
+)
+from .fe_rows import Branch, FEContext, crossed_criticals, objective_residuals, objective_value, tracked_counts
+from .fe_state import DesignState, EvalSpec, evaluate_design
+from .problem import RawSolution
+from .rows import build_rows
 
 
 # ------------------------------------------------------------------------------ the NLP
-def _pow2(values) -> np.ndarray:
-    """Scales rounded to powers of two: layouts of one topology and similar size share an NLP."""
-    v = np.abs(np.asarray(values, dtype=float))
-    return np.where(v > 0, 2.0 ** np.round(np.log2(np.where(v > 0, v, 1.0))), 1.0)
-
-
-def nlp_scales(architecture) -> dict:
-    """Variable, row and DOF scales of the NLP, from the layout design (rounded to powers of two)."""
-    ref = architecture.rotor
-    variables = architecture.variables("fe")
-    baseline = architecture.design("fe")
-    var_scale = _pow2([abs(float(baseline[v.name])) or v.scale for v in variables])
-    mats0 = assemble(ref)
-    k_diag = _pow2(np.abs(np.diag(mats0.K)))
-    ell = float(_pow2([sum(float(s.length_m) for s in ref.segments) / sum(s.elements for s in ref.segments)])[0])
-    n = ref.dof_count
-    dof_scale = np.tile([1.0, 1.0 / ell], n // 2)
-    q_ref = float(_pow2([float(ref.eccentricity_m)])[0])
-    return {"var": var_scale, "k_diag": k_diag, "dof": dof_scale, "q": q_ref * dof_scale}
-
-
-def structure_key(architecture, constraints: ConstraintSet, branch: Branch, damped: bool) -> tuple:
-    scales = nlp_scales(architecture)
-    return ("fe", topology_key(architecture.rotor), tuple(v.name for v in architecture.variables("fe")),
-            constraints.objective, tuple(sorted(constraints.limits)), tuple(sorted(constraints.strength)),
-            tuple(sorted(constraints.critical_speed)), tuple(sorted(constraints.windmill_limits)),
-            tuple(sorted(constraints.transient_limits)), branch, damped,
-            tuple(tuple(np.round(np.log2(v)).astype(int)) for v in scales.values()))
-
-
 class FESizingNLP:
     """The FE sizing NLP for one layout topology, constraint structure and branch.
 
@@ -366,7 +87,7 @@ class FESizingNLP:
         self.names = [v.name for v in self.variables]
         ref = architecture.rotor
         self.reference_rotor = ref
-        self.rows = build_rows(constraints, ref, branch, architecture.name)
+        self.rows = build_rows(constraints, "fe", rotor=ref, branch=branch, layout_name=architecture.name)
         self.n_fwd, self.n_intact = tracked_counts(constraints, branch)
         n = ref.dof_count
         self.n = n
@@ -381,22 +102,19 @@ class FESizingNLP:
         scales = nlp_scales(architecture)
         self.var_scale, self.k_diag, self.dof_scale, self.q_scale = (scales[k] for k in ("var", "k_diag", "dof", "q"))
 
-        # ---- symbols
+        # ---- the variables, one declaration per block (scaled to order one); their offsets follow
         nd = self.nd = len(self.variables)
-        x_parts = [ca.SX.sym("d", nd)]
-        if self.peak:
-            x_parts.append(ca.SX.sym("t", 1))
-        s_f = [ca.SX.sym(f"s{j}") for j in range(self.n_fwd)]
-        phi_f = [ca.SX.sym(f"phi{j}", n) for j in range(self.n_fwd)]
-        s_i = [ca.SX.sym(f"si{j}") for j in range(self.n_intact)]
-        phi_i = [ca.SX.sym(f"phii{j}", n) for j in range(self.n_intact)]
-        for s, ph in zip(s_f + s_i, phi_f + phi_i):
-            x_parts += [s, ph]
-        q_re = ca.SX.sym("q_re", n)
-        x_parts.append(q_re)
-        q_im = ca.SX.sym("q_im", n) if damped else None
-        if damped:
-            x_parts.append(q_im)
+        blocks = self.blocks = VariableBlocks()
+        d_hat = blocks.add("d", nd)
+        t_hat = blocks.add("t", 1, lower=0.0) if self.peak else None
+        # each tracked forward critical: s_j = omega_j / omega_redline and its mode shape (post-fuse, then intact)
+        s_f, phi_f, s_i, phi_i = [], [], [], []
+        for tag, speeds, shapes, count in (("", s_f, phi_f, self.n_fwd), ("i", s_i, phi_i, self.n_intact)):
+            for j in range(count):
+                speeds.append(blocks.add(f"s{tag}{j}", 1, lower=1e-3, upper=20.0))
+                shapes.append(blocks.add(f"phi{tag}{j}", n))
+        q_re = blocks.add("q_re", n)
+        q_im = blocks.add("q_im", n) if damped else None
         self.n_windmill = WINDMILL_GRID if constraints.windmill_limits else 0
         self.crossed = crossed_criticals(branch) if constraints.transient_limits else []
         # the response at each windmill grid speed and at each crossed critical, as variables
@@ -404,20 +122,15 @@ class FESizingNLP:
         extra = [(f"wm{j}", damped) for j in range(self.n_windmill)] + [(f"cr{j}", True) for j in self.crossed]
         extra_q = []
         for tag, cplx in extra:
-            qr_j = ca.SX.sym(f"q_{tag}_re", n)
-            qi_j = ca.SX.sym(f"q_{tag}_im", n) if cplx else None
-            x_parts += [qr_j] + ([qi_j] if cplx else [])
-            extra_q.append((qr_j, qi_j))
-        self.extra_blocks = [cplx for _, cplx in extra]
+            extra_q.append((blocks.add(f"q_{tag}_re", n), blocks.add(f"q_{tag}_im", n) if cplx else None))
+        self.extra_tags = [tag for tag, _ in extra]
         # the damped forward-1 eigenpair at its undamped critical speed, when a row reads its damping
         self.n_damped = 1 if any(r.needs_damped_mode for r in self.rows) else 0
         if self.n_damped:
-            dmode = [ca.SX.sym("sigma"), ca.SX.sym("omega_d"), ca.SX.sym("psi_re", n), ca.SX.sym("psi_im", n)]
-            x_parts += dmode
-        x = ca.vertcat(*x_parts)
+            dmode = [blocks.add("sigma"), blocks.add("omega_d"), blocks.add("psi_re", n), blocks.add("psi_im", n)]
+        x = blocks.vector()
         p = ca.SX.sym("p", len(self.p_names))
         pv = {name: p[i] for i, name in enumerate(self.p_names)}
-        d_hat = x_parts[0]
         design = {v.name: d_hat[i] * self.var_scale[i] for i, v in enumerate(self.variables)}
         rotor = apply_design(rotor_with_leaves(ref, {k: pv[k] for k in self.leaf_names}), self.variables, design)
         mats = assemble(rotor)
@@ -484,8 +197,8 @@ class FESizingNLP:
         obj_g = []
         obj_scale = pv["objective_scale"]
         if self.peak:
-            obj_g = objective_residuals(self.objective, ctx, x_parts[1], obj_scale)
-            f = x_parts[1]
+            obj_g = objective_residuals(self.objective, ctx, t_hat, obj_scale)
+            f = t_hat
         else:
             f = rotor.shaft_mass_kg() / obj_scale
         eq_g = ca.vertcat(*eq)
@@ -506,33 +219,24 @@ class FESizingNLP:
 
     # ----------------------------------------------------------------- layout of x
     def _offsets(self):
-        i = self.nd + (1 if self.peak else 0)
-        modes = []
-        for _ in range(self.n_fwd + self.n_intact):
-            modes.append((i, slice(i + 1, i + 1 + self.n)))
-            i += 1 + self.n
-        q_re = slice(i, i + self.n)
-        q_im = slice(i + self.n, i + 2 * self.n) if self.damped else None
-        return modes, q_re, q_im
+        """((index of s_j, slice of phi_j) per tracked mode, post-fuse then intact; q_re; q_im or None)."""
+        names = [f"{tag}{j}" for tag, count in (("", self.n_fwd), ("i", self.n_intact)) for j in range(count)]
+        b = self.blocks
+        modes = [(b[f"s{name}"].index, b[f"phi{name}"].slice) for name in names]
+        return modes, b["q_re"].slice, b["q_im"].slice if "q_im" in b else None
 
     def _extra_offsets(self):
         """Per extra response block (windmill grid speeds, then crossed criticals): (re, im or None)."""
-        i = self.nd + (1 if self.peak else 0) + (self.n_fwd + self.n_intact) * (1 + self.n) \
-            + (2 if self.damped else 1) * self.n
-        out = []
-        for cplx in self.extra_blocks:
-            re = slice(i, i + self.n)
-            im = slice(i + self.n, i + 2 * self.n) if cplx else None
-            i += (2 if cplx else 1) * self.n
-            out.append((re, im))
-        return out, i
+        b = self.blocks
+        return [(b[f"q_{tag}_re"].slice, b[f"q_{tag}_im"].slice if f"q_{tag}_im" in b else None)
+                for tag in self.extra_tags]
 
     def _damped_offset(self):
         """(sigma index, omega_d index, psi_re slice, psi_im slice) or None."""
         if not self.n_damped:
             return None
-        _, i = self._extra_offsets()
-        return i, i + 1, slice(i + 2, i + 2 + self.n), slice(i + 2 + self.n, i + 2 + 2 * self.n)
+        b = self.blocks
+        return b["sigma"].index, b["omega_d"].index, b["psi_re"].slice, b["psi_im"].slice
 
     @property
     def eval_spec(self):
@@ -566,15 +270,10 @@ class FESizingNLP:
                            for n in self.param_names])
 
     def numeric_bounds(self, bounds: dict):
-        lbx = np.full(self.nx, -np.inf)
-        ubx = np.full(self.nx, np.inf)
+        """(lbx, ubx, lbg, ubg): the blocks' declared bounds, the design block's from ``bounds``."""
+        lbx, ubx = self.blocks.bounds()
         for i, v in enumerate(self.variables):
             lbx[i], ubx[i] = bounds[v.name].lower / self.var_scale[i], bounds[v.name].upper / self.var_scale[i]
-        if self.peak:
-            lbx[self.nd], ubx[self.nd] = 0.0, np.inf
-        modes, _, _ = self._offsets()
-        for i_s, _ in modes:
-            lbx[i_s], ubx[i_s] = 1e-3, 20.0
         ng = self._g.shape[0]
         lbg = np.concatenate([np.full(self.n_row_g + self.n_obj_g, -np.inf), np.zeros(self.n_eq)])
         ubg = np.zeros(ng)
@@ -586,7 +285,7 @@ class FESizingNLP:
         for i, v in enumerate(self.variables):
             x0[i] = float(state.ctx.design[v.name]) / self.var_scale[i]
         if self.peak:
-            x0[self.nd] = 1.0001 * objective_value(self.objective, state.ctx) / self.objective_scale
+            x0[self.blocks["t"].index] = 1.0001 * objective_value(self.objective, state.ctx) / self.objective_scale
         modes, q_re, q_im = self._offsets()
         tracked = [(state.forward, state.forward_modes, j) for j in range(self.n_fwd)]
         tracked += [(state.intact, state.intact_modes, j) for j in range(self.n_intact)]
@@ -605,7 +304,7 @@ class FESizingNLP:
         if self.damped:
             x0[q_im] = state.q.imag / self.q_scale
         points = list(state.ctx.windmill) + list(state.ctx.crossing)
-        for (re, im), (_, qr_j, qi_j) in zip(self._extra_offsets()[0], points):
+        for (re, im), (_, qr_j, qi_j) in zip(self._extra_offsets(), points):
             x0[re] = qr_j / self.q_scale
             if im is not None:
                 x0[im] = qi_j / self.q_scale
@@ -684,59 +383,17 @@ class FESizingNLP:
                     g_rows.append(expr)
             eq = self._g[self.n_row_g + self.n_obj_g:]
             # the epigraph variable stays in x but no longer matters: pin it with a tiny weight
-            f = ca.sum1(slack) + (1e-12 * x[self.nd] if self.peak else 0.0)
+            f = ca.sum1(slack) + (1e-12 * x[self.blocks["t"].index] if self.peak else 0.0)
             nlp = {"x": ca.vertcat(x, slack), "p": self._p, "f": f, "g": ca.vertcat(*g_rows, eq)}
             self._solvers["elastic"] = (ca.nlpsol("fe_elastic", "ipopt", nlp, FE_IPOPT_OPTIONS), n_sl)
             self.build_time_s += time.perf_counter() - built
         return self._solvers["elastic"]
 
 
-def branches_for(architecture, constraints: ConstraintSet, params: dict) -> list[Branch]:
-    """The branches to solve, from the layout design's criticals (dense, on the NLP mesh).
 
-    Windmill side "below" keeps forward 1 below the band (forward 2 above), "above" all
-    above, "either" both. For an exclusion band, the number of criticals below its low edge
-    at the layout, or, if some lie inside it, both ways out. The intact state likewise
-    against the idle-to-redline range.
-    """
-    crit = constraints.critical_speed
-    baseline = architecture.design("fe")
-    state = evaluate_design(architecture, architecture.variables("fe"), baseline, params)
-    sides = constraints.windmill_sides()
-    windmill = [None] if not sides else [1 if s == "below" else 0 for s in sides]
-    band_choices = []
-    for lo, hi in exclusion_bands(constraints):
-        below = int(np.sum(state.forward < lo))
-        inside = int(np.sum((state.forward >= lo) & (state.forward <= hi)))
-        band_choices.append(sorted({below, below + inside}))
-    intact_choices = [None]
-    if "intact_margin" in crit and intact_stiffness(architecture.rotor) and architecture.idle_speed_rad_s:
-        lo, hi = params["intact_low"], params["intact_high"]
-        below = int(np.sum(state.intact < lo))
-        inside = int(np.sum((state.intact >= lo) & (state.intact <= hi)))
-        intact_choices = sorted({below, below + inside})
-    out = []
-    frac = crit.get("max_fraction_of_redline")
-    for w in windmill:
-        # forward 1 above the band is crossed in the run-down: API 617's margin is a min() of its
-        # formula and a cap, and each branch holds one of them
-        api = ("formula", "cap") if crit.get("api684_margin") and w == 0 and frac is not None else (None,)
-        for bands in itertools.product(*band_choices) if band_choices else [()]:
-            for it in intact_choices:
-                for a in api:
-                    b = Branch(w, tuple(bands), it, a)
-                    # prune what contradicts the first-critical limit: forward 1 above a band edge beyond it
-                    if frac is not None and any(k == 0 and lo_hi[0] > frac for k, lo_hi in
-                                                zip(bands, exclusion_bands(constraints))):
-                        continue
-                    out.append(b)
-    return out or [Branch(None, (), None)]
-
-
-def damped_structure(architecture, bounds: dict) -> bool:
-    """The response needs an imaginary part when some damper is non-zero or free."""
-    rotor = architecture.rotor
-    if any(float(b.damping_Ns_per_m) != 0.0 for b in rotor.bearings):
-        return True
-    return any(v.kind == "damping" and not bounds[v.name].frozen for v in architecture.variables("fe"))
-
+#: what other modules import from here (the NLP's parameters, states and branches live in their own modules)
+__all__ = ["BACKOFF_PREFIX", "Branch", "CROSSING_LOSS_FACTOR", "DesignState", "EvalSpec", "FEContext", "FESizingNLP",
+           "FE_IPOPT_OPTIONS", "FE_WARM_OPTIONS", "PEAK_OBJECTIVES", "WINDMILL_CHECK_POINTS", "WINDMILL_GRID",
+           "backed_off", "backoff_name", "branches_for", "damped_structure", "evaluate_design", "intact_stiffness",
+           "lossy_residual", "lossy_response", "nlp_scales", "rotor_leaves", "rotor_with_leaves", "solve_parameters",
+           "structure_key", "topology_key", "windmill_grid"]

@@ -9,13 +9,14 @@ the run's solve-time parameters; every solve it makes is recorded as ``(kind, ra
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 
 import numpy as np
 
-from .fe_problem import BACKOFF_PREFIX, FESizingNLP, evaluate_design, structure_key
-from .fe_verify import MESH_TOLERANCE, _move_windmill_grid, constraint_results, verify
-from .fe_rows import objective_value
 from .. import _interrupt
+from .fe_problem import BACKOFF_PREFIX, FESizingNLP, evaluate_design, structure_key
+from .fe_rows import objective_value
+from .fe_verify import MESH_TOLERANCE, _move_windmill_grid, constraint_results, verify
 
 RETRACK_LIMIT = 2
 GRID_MOVE_LIMIT = 3
@@ -31,6 +32,25 @@ REQUIRED_LIMIT_MARGIN = 1e-5
 DIAGNOSIS_SEEDS = 3
 #: ... and an elastic answer with at most this total relative violation is a cold start as well
 CLOSE_VIOLATION = 0.05
+
+
+#: the search mesh has half the layout's elements per segment, at least this many
+SEARCH_MESH_MINIMUM = 2
+#: the best distinct optima of the search mesh that are polished on the layout's mesh
+POLISH_CANDIDATES = 2
+
+
+def search_architecture(architecture):
+    """The layout on a mesh half as fine (at least SEARCH_MESH_MINIMUM elements a segment), where
+    the branches and starts are searched: a solve there costs a fraction of one on the layout's
+    mesh, and the optimum it finds is polished on the layout's mesh (:func:`_polish`). None when
+    halving changes no segment."""
+    rotor = architecture.rotor
+    coarse = {s.name: max(SEARCH_MESH_MINIMUM, s.elements // 2) for s in rotor.segments}
+    if all(coarse[s.name] >= s.elements for s in rotor.segments):
+        return None
+    return replace(architecture, rotor=rotor.with_mesh(coarse))
+
 
 
 class FEProblemCache:

@@ -10,22 +10,36 @@ the search failed (``failed``).
 from __future__ import annotations
 
 import time
-from dataclasses import replace
 
+from .._counts import check_starts
 from ..constraints import ConstraintSet
 from ..design import derived_geometry
-from ..errors import InputError, describe_source
-from .attempts import solve_counts
-from .fe_problem import BACKOFF_PREFIX, FE_IPOPT_OPTIONS, branches_for, damped_structure, evaluate_design, solve_parameters
-from .fe_search import BranchRun, FEProblemCache
-from .fe_transient import (TRANSIENT_ITERATIONS, TRANSIENT_TOLERANCE, factor_change, simulate_design,
-                           transient_factors, transient_summary)
-from .fe_verify import FEASIBILITY_TOLERANCE, constraint_results, verify
+from ..errors import describe_source
+from .attempts import SizingSteps, StageTimes, solve_counts
+from .fe_problem import (
+    BACKOFF_PREFIX,
+    FE_IPOPT_OPTIONS,
+    branches_for,
+    damped_structure,
+    evaluate_design,
+    solve_parameters,
+)
 from .fe_rows import objective_value
+from .fe_search import POLISH_CANDIDATES, BranchRun, FEProblemCache, search_architecture
+from .fe_transient import (
+    TRANSIENT_ITERATIONS,
+    TRANSIENT_TOLERANCE,
+    factor_change,
+    simulate_design,
+    transient_factors,
+    transient_summary,
+)
+from .fe_verify import FEASIBILITY_TOLERANCE, constraint_results, verify
+from .inputs import check_fe_inputs
 from .result import SizingResult
 from .starts import start_designs
-from .variables import check_design_keys, resolve_bounds
-from .._counts import check_starts
+from .variables import resolve_bounds
+
 
 # ------------------------------------------------------------------------------ size
 def size_fe(architecture, constraints: ConstraintSet, starts: int = 4, cache: FEProblemCache | None = None,
@@ -51,12 +65,12 @@ def size_fe(architecture, constraints: ConstraintSet, starts: int = 4, cache: FE
         params[BACKOFF_PREFIX + name] = float(b)
     damped = damped_structure(architecture, bounds)
     t_start = time.perf_counter()
-    clock = _Stages()
+    clock = StageTimes()
     state0 = evaluate_design(architecture, variables, baseline, params)
     designs = start_designs(variables, baseline, bounds, starts)
     candidates = branches_for(architecture, constraints, params)
     search = search_architecture(architecture)
-    step = _Steps(progress, len(candidates) * (len(designs) + 1) + 2)
+    step = SizingSteps(progress, len(candidates) * (len(designs) + 1) + 2)
 
     def runs_on(arch):
         out = []
@@ -179,7 +193,8 @@ def size_fe(architecture, constraints: ConstraintSet, starts: int = 4, cache: FE
     solver["timings"] = dict(clock.seconds, nlp_builds_s=sum(n.build_time_s for n in nlps.values()),
                              total_s=time.perf_counter() - t_start)
     result = SizingResult(
-        architecture=architecture.name, architecture_source=describe_source(architecture.source, architecture.overrides),
+        architecture=architecture.name,
+        architecture_source=describe_source(architecture.source, architecture.overrides),
         constraint_set=constraints.name, constraint_source=describe_source(constraints.source, constraints.overrides),
         status=status, objective_name=constraints.objective, objective_unit=constraints.objective_unit,
         objective_value=objective, baseline_objective=objective_value(constraints.objective, state0.ctx),
@@ -190,59 +205,6 @@ def size_fe(architecture, constraints: ConstraintSet, starts: int = 4, cache: FE
         raw=raw if status == "optimal" else None, nlp=nlp, model="fe", verification=verification,
         failure_reasons=reasons, transient=transient_report)
     return result
-
-
-class _Steps:
-    """The progress of one sizing, 0 .. 1, to ``progress(fraction)``: the search's planned steps
-    (every branch's starts and an elastic diagnosis) and then the polish and the transient, the
-    last two steps. A search that runs more steps than planned stays below the polish's share."""
-
-    def __init__(self, progress, planned: int):
-        self.progress, self.planned, self.done = progress, max(planned, 3), 0
-
-    def __call__(self):
-        self.done = min(self.done + 1, self.planned - 3)
-        self._report()
-
-    def reach(self, last: int) -> None:
-        """The search done (1) or the transient too (2)."""
-        self.done = max(self.done, self.planned - 3 + last)
-        self._report()
-
-    def _report(self):
-        if self.progress is not None:
-            self.progress(self.done / (self.planned - 1))
-
-
-class _Stages:
-    """Wall time per stage of a sizing, for ``solver.timings`` [s]."""
-
-    def __init__(self):
-        self.seconds: dict = {}
-        self._last = time.perf_counter()
-
-    def stop(self, name: str) -> None:
-        now = time.perf_counter()
-        self.seconds[name] = self.seconds.get(name, 0.0) + now - self._last
-        self._last = now
-
-
-#: the search mesh has half the layout's elements per segment, at least this many
-SEARCH_MESH_MINIMUM = 2
-#: the best distinct optima of the search mesh that are polished on the layout's mesh
-POLISH_CANDIDATES = 2
-
-
-def search_architecture(architecture):
-    """The layout on a mesh half as fine (at least SEARCH_MESH_MINIMUM elements a segment), where
-    the branches and starts are searched: a solve there costs a fraction of one on the layout's
-    mesh, and the optimum it finds is polished on the layout's mesh (:func:`_polish`). None when
-    halving changes no segment."""
-    rotor = architecture.rotor
-    coarse = {s.name: max(SEARCH_MESH_MINIMUM, s.elements // 2) for s in rotor.segments}
-    if all(coarse[s.name] >= s.elements for s in rotor.segments):
-        return None
-    return replace(architecture, rotor=rotor.with_mesh(coarse))
 
 
 def _warm(runs, warm_start):
@@ -404,40 +366,4 @@ def _transient_of_optimum(run: BranchRun, architecture, constraints: ConstraintS
         return summary, "after the transient factors' last update the check failed: " + "; ".join(info["failures"])
     run.verified = [(raw, design, info, state, objective_value(nlp.objective, state.ctx))]
     return summary, None
-
-
-def check_fe_inputs(architecture, constraints: ConstraintSet) -> None:
-    """Every input error of an FE sizing, raised before any solve (exit 2)."""
-    from ..constraints import check_against_layout
-
-    _check_fe_set(constraints)
-    check_design_keys(architecture.variables("fe"), constraints, architecture.name)
-    check_against_layout(constraints, architecture)
-    _check_params(architecture, constraints, None)
-    resolve_bounds(architecture.variables("fe"), architecture.design("fe"), constraints)
-    # every optimum is simulated through the set's blade-off event: a bad event is found now
-    from ..transient.event import event_from_constraints
-
-    event_from_constraints(architecture, constraints)
-
-
-def _check_fe_set(constraints: ConstraintSet) -> None:
-    """The FE model has no quasi-static load case; every load row is the redline response."""
-    for key, value in constraints.explicit_load_cases.items():
-        if value != "dynamic":
-            raise InputError(constraints.source, f"load_cases.{key}", value,
-                             '"dynamic" with --model fe: the FE rotor has no quasi-static ("static") case; every '
-                             "load is its response at the FBO speed (use --model reduced for the thesis's cases)")
-
-
-def _check_params(architecture, constraints, params):
-    crit = constraints.critical_speed
-    if "intact_margin" in crit:
-        if not any(b.intact_stiffness_N_per_m is not None for b in architecture.rotor.bearings):
-            raise InputError(constraints.source, "critical_speed.intact_margin", crit["intact_margin"],
-                             f"needs a bearing with an intact-state stiffness in {architecture.name}")
-        if architecture.idle_speed_rad_s is None:
-            raise InputError(constraints.source, "critical_speed.intact_margin", crit["intact_margin"],
-                             f"needs rotor.idle_speed_rad_s in {architecture.source}")
-
 

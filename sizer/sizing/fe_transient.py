@@ -2,7 +2,7 @@
 
 Every FE optimum is simulated through the event of its constraint set (:mod:`sizer.transient`)
 and the peaks are reported next to the steady values. With ``[transient.limits]`` the peaks are
-also constraints, through a surrogate the NLP can carry (see :func:`.fe_rows.transient_rows`):
+also constraints, through a surrogate the NLP can carry (see :func:`.row.fe_quantity_rows`):
 
     peak(key) ~= beta_key * max_i S_i(key)
 
@@ -37,7 +37,7 @@ def transient_factors(rows, state, peaks: dict) -> dict:
     for row in rows:
         if row.load_case != "transient":
             continue
-        key = row.param[len("transient."):]
+        key = row.key
         largest = max(row.points(state.ctx))
         out[f"transient_beta.{key}"] = float(peaks[key]["value"] / largest) if largest > 0 else 1.0
     return out

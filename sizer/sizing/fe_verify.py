@@ -19,7 +19,6 @@ An IPOPT ``Solve_Succeeded`` is reported as ``optimal`` only when the design pas
 
 from __future__ import annotations
 
-
 from ..analysis.fe import windmill_loads
 from ..constraints import ConstraintSet
 from ..model.fe import modes as fe_modes
@@ -28,6 +27,7 @@ from .fe_problem import WINDMILL_CHECK_POINTS, WINDMILL_GRID, FESizingNLP, evalu
 from .fe_rows import objective_value
 from .fe_transient import TRANSIENT_TOLERANCE
 from .result import ConstraintResult, SizingResult
+from .row import margin_fraction as _margin
 
 #: relative distance to a limit under which a row counts as active
 ACTIVE_TOLERANCE = 1e-6
@@ -42,11 +42,6 @@ MAC_MINIMUM = 0.99
 #: continues the mode to the spin where its whirl equals the spin (the damped critical), and the
 #: damping ratio moves a little with the spin
 DAMPING_TOLERANCE = 0.05
-
-
-def _margin(row, value, limit):
-    denom = abs(limit) if limit else 1.0
-    return (limit - value) / denom if row.kind == "upper" else (value - limit) / denom
 
 
 def _limit(row, params):
@@ -134,8 +129,9 @@ def verify(nlp: FESizingNLP, architecture, raw, design, params) -> tuple[bool, d
     damping = _damping_check(nlp, state, params)
     for d in damping:
         if not d["ok"]:
-            failures.append(f"damped eigen-solve: forward {d['mode']} has damping ratio {d['damping_ratio_eigen']:.4g}, "
-                            f"the NLP's (at the undamped critical's spin) {d['damping_ratio_nlp']:.4g}; the limit is "
+            failures.append(f"damped eigen-solve: forward {d['mode']} has damping ratio "
+                            f"{d['damping_ratio_eigen']:.4g}, the NLP's (at the undamped critical's spin) "
+                            f"{d['damping_ratio_nlp']:.4g}; the limit is "
                             f"{d['limit']:.4g}")
     windmill = _windmill_check(nlp, architecture, design, params, state)
     for w in windmill:
@@ -168,9 +164,9 @@ def _damping_check(nlp, state, params) -> list:
     ratio must meet the limit within DAMPING_TOLERANCE."""
     out = []
     for row in nlp.rows:
-        if not row.name.startswith("damping_ratio (forward "):
+        if row.quantity != "damping_ratio":
             continue
-        j = int(row.name.split("forward ")[1].rstrip(")"))
+        j = row.mode
         m = state.mats
         undamped = float(state.forward[j - 1] * state.rotor.operating_speed_rad_s)
         d = fe_modes.damped_synchronous_critical(m.K, m.M, m.P, m.C, undamped, state.forward_modes[:, j - 1])
@@ -194,7 +190,7 @@ def _windmill_check(nlp, architecture, design, params, state) -> list:
                            WINDMILL_CHECK_POINTS)
     out = []
     for r in rows:
-        value, speed = loads.maxima[r.name.removesuffix(" (windmill)")]
+        value, speed = loads.maxima[r.key]
         out.append({"row": r.name, "limit": float(params[r.param]), "grid_max": float(r.value(state.ctx)),
                     "fine_max": value, "speed_rad_s": speed})
     return out

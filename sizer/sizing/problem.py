@@ -21,13 +21,13 @@ from dataclasses import dataclass, fields
 import casadi as ca
 import numpy as np
 
+from .. import _interrupt
 from ..analysis import with_design
 from ..architecture import Architecture
 from ..constraints import DESIGN_VARIABLES, ConstraintSet
 from ..model import MountGeometry, RotorParameters, evaluate
-from .rows import Row, build_rows, limit_of, objective_terms, objective_value
+from .rows import ReducedContext, Row, build_rows, limit_of, objective_terms, objective_value
 from .variables import resolve_bounds
-from .. import _interrupt
 
 #: RotorParameters fields that the design variables set (with_design)
 _DESIGN_FIELDS = {"span_m", "shaft_a_inner_radius_m", "shaft_a_outer_radius_m", "shaft_b_inner_radius_m",
@@ -99,7 +99,7 @@ class SizingNLP:
     def __init__(self, constraints: ConstraintSet, windmill_side: str | None, reference: Architecture):
         self.key = structure_key(constraints, windmill_side)
         self.windmill_side = windmill_side
-        self.rows: list[Row] = build_rows(constraints, windmill_side)
+        self.rows: list[Row] = build_rows(constraints, "reduced", windmill_side=windmill_side)
         baseline = reference.design()
         self.var_scale = np.array([abs(float(baseline[v])) for v in DESIGN_VARIABLES])
         base_out = evaluate(reference.parameters)
@@ -114,7 +114,8 @@ class SizingNLP:
         design = {v: x[i] * self.var_scale[i] for i, v in enumerate(DESIGN_VARIABLES)}
         params, extra = self._unpack(p, design)
         out = evaluate(params, "corrected")
-        row_g = [r.value(out, design, extra) / s for r, s in zip(self.rows, self.row_scale)]
+        ctx = ReducedContext(out, design, extra)
+        row_g = [r.value(ctx) / s for r, s in zip(self.rows, self.row_scale)]
         epigraph_g = []
         if self.peak:
             t = x[nx - 1]
@@ -133,7 +134,7 @@ class SizingNLP:
     @staticmethod
     def _scale(row: Row, constraints: ConstraintSet, baseline: dict) -> float:
         if not row.limit_key:
-            return abs(float(baseline[row.name.replace("inner_radius", "outer_radius")]))
+            return abs(float(baseline[f"{row.subject}_outer_radius_m"]))
         if row.unit == "-":
             return 1.0
         limit = limit_of(row, constraints)
@@ -154,7 +155,8 @@ class SizingNLP:
         bounds not relaxed, see :data:`STRICT_BOUNDS_OPTIONS`)."""
         key = (warm, strict)
         if key not in self._solvers:
-            opts = dict(IPOPT_OPTIONS, **(WARM_START_OPTIONS if warm else {}), **(STRICT_BOUNDS_OPTIONS if strict else {}))
+            opts = dict(IPOPT_OPTIONS, **(WARM_START_OPTIONS if warm else {}),
+                        **(STRICT_BOUNDS_OPTIONS if strict else {}))
             name = "sizing" + ("_warm" if warm else "") + ("_strict" if strict else "")
             self._solvers[key] = ca.nlpsol(name, "ipopt", self._nlp, opts)
         return self._solvers[key]

@@ -1,110 +1,76 @@
-"""The constraint rows of a sizing problem: what each limit constrains, in one place.
+"""The rows of a sizing problem for either model, and the reduced model's row helpers.
 
-A row's value function is written once on the model outputs of
-:func:`sizer.model.evaluate` and so serves both the NLP (CasADi) and the
-verification and baseline checks (numpy).
+:func:`build_rows` is the one place a constraint set becomes rows: the limits on the registry's
+quantities (:mod:`sizer.quantities`, through :mod:`.row`) and then each model's own rows. A reduced
+row's value is written once on the model outputs of :func:`sizer.model.evaluate` (a
+:class:`~.row.ReducedContext`) and so serves both the NLP (CasADi) and the verification and
+baseline checks (numpy).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
 
-from ..constraints import LIMITS, OBJECTIVES, STRENGTH, ConstraintSet
+from ..constraints import OBJECTIVES, STRENGTH, ConstraintSet, check_layout_names
+from ..quantities import active as active_quantities
+from .fe_rows import fe_model_rows
+from .row import ReducedContext, Row, _cases, fe_quantity_rows, margin_fraction, reduced_quantity_rows
 
 
-@dataclass(frozen=True)
-class Row:
-    """One constraint of the NLP.
-
-    kind
-        ``abs_upper``: -U <= v <= U;  ``upper``: v <= U;  ``lower``: v >= L;
-        ``squared_upper``: v^2 <= U^2 with the NLP working on v^2 (never a sqrt).
-    limit_key
-        dotted constraint-file key the limit comes from ("" for geometry rows)
-    """
-
-    name: str
-    kind: str
-    unit: str
-    limit_key: str
-    load_case: str | None
-    description: str
-    value: Callable  # (outputs, design, extra) -> value (squared for squared_upper)
-    physical: bool = True
-
-
-def _cases(setting: str) -> tuple:
-    return ("static", "dynamic") if setting == "both" else (setting,)
-
-
-def _load(key):
-    return lambda case: (lambda o, d, e: o[f"{case}.{key}"])
-
-
-_LOAD_VALUES = {
-    "mount_front_N": _load("mount_front_N"),
-    "mount_rear_N": _load("mount_rear_N"),
-    "bearing_front_N": _load("bearing_front_N"),
-    "bearing_rear_N": _load("bearing_rear_N"),
-    "bearing_front_deflection_m": lambda case: (
-        lambda o, d, e: o[f"{case}.bearing_front_N"] / d["bearing_front_stiffness_N_per_m"]),
-    "bearing_rear_deflection_m": lambda case: (
-        lambda o, d, e: o[f"{case}.bearing_rear_N"] / d["bearing_rear_stiffness_N_per_m"]),
-}
-_CASE_SETTING = {"mount_front_N": "mounts", "mount_rear_N": "mounts", "bearing_front_N": "bearings",
-                 "bearing_rear_N": "bearings", "bearing_front_deflection_m": "bearing_deflection",
-                 "bearing_rear_deflection_m": "bearing_deflection"}
-_SCALAR_VALUES = {
-    "shaft_mass_kg": (lambda o, d, e: o["shaft_mass_kg"], "upper"),
-    "fan_orbit_m": (lambda o, d, e: o["displacement_m"], "abs_upper"),
-    "fan_tilt_rad": (lambda o, d, e: o["tilt_rad"], "abs_upper"),
-}
-
-
-def build_rows(constraints: ConstraintSet, windmill_side: str | None) -> list[Row]:
-    """Rows for every limit present in the set, in a fixed order (structure of the NLP)."""
+def reduced_model_rows(constraints: ConstraintSet, windmill_side: str | None) -> list[Row]:
+    """The reduced model's own rows after those of the registry's quantities: strength, the critical
+    speed and its windmill separation, and the bores, in a fixed order."""
     rows: list[Row] = []
     cases = constraints.load_cases
-    for key, value in constraints.limits.items():
-        if key not in LIMITS:
-            continue        # an FE-only limit (a named bearing): listed in the result's notes
-        unit, meaning = LIMITS[key]
-        if key in _LOAD_VALUES:
-            for case in _cases(cases[_CASE_SETTING[key]]):
-                rows.append(Row(f"{key} ({case})", "abs_upper", unit, f"limits.{key}", case, meaning,
-                                _LOAD_VALUES[key](case)))
-        else:
-            fn, kind = _SCALAR_VALUES[key]
-            rows.append(Row(key, kind, unit, f"limits.{key}", None, meaning, fn))
     for key in STRENGTH:
         if key in constraints.strength:
             part = key.split("_")[1]
             for case in _cases(cases["shaft_strength"]):
-                rows.append(Row(f"shaft_{part}_von_mises_Pa ({case})", "squared_upper", "Pa", f"strength.{key}",
-                                case, STRENGTH[key][1],
-                                (lambda c, pp: (lambda o, d, e: o[f"{c}.shaft_{pp}_von_mises_sq_Pa2"]))(case, part)))
+                rows.append(Row(f"shaft_{part}_von_mises_Pa ({case})", "squared_upper", "Pa", f"strength.{key}", "",
+                                STRENGTH[key][1], None,
+                                lambda c, case=case, part=part: c.outputs[f"{case}.shaft_{part}_von_mises_sq_Pa2"],
+                                load_case=case, quantity="von_mises", subject=f"shaft_{part}", key=key))
     crit = constraints.critical_speed
     if "max_fraction_of_redline" in crit:
-        rows.append(Row("critical_speed_fraction", "upper", "-", "critical_speed.max_fraction_of_redline", None,
-                        "forward critical speed / FBO speed (supercritical at redline)",
-                        lambda o, d, e: o["critical_speed_rad_s"] / e["operating_speed_rad_s"]))
+        rows.append(Row("critical_speed_fraction", "upper", "-", "critical_speed.max_fraction_of_redline", "",
+                        "forward critical speed / FBO speed (supercritical at redline)", None,
+                        lambda c: c.outputs["critical_speed_rad_s"] / c.extra["operating_speed_rad_s"],
+                        load_case=None, quantity="critical_speed_fraction", mode=1))
     if windmill_side == "below":
-        rows.append(Row("windmill_separation_below", "lower", "-", "critical_speed.windmill_separation", None,
-                        "1 - omega_cr / band low edge: critical speed below the windmill band",
-                        lambda o, d, e: 1.0 - o["critical_speed_rad_s"] / e["windmill_low_rad_s"]))
+        rows.append(Row("windmill_separation_below", "lower", "-", "critical_speed.windmill_separation", "",
+                        "1 - omega_cr / band low edge: critical speed below the windmill band", None,
+                        lambda c: 1.0 - c.outputs["critical_speed_rad_s"] / c.extra["windmill_low_rad_s"],
+                        load_case=None, quantity="windmill_separation_below", mode=1))
     elif windmill_side == "above":
-        rows.append(Row("windmill_separation_above", "lower", "-", "critical_speed.windmill_separation", None,
-                        "omega_cr / band high edge - 1: critical speed above the windmill band",
-                        lambda o, d, e: o["critical_speed_rad_s"] / e["windmill_high_rad_s"] - 1.0))
+        rows.append(Row("windmill_separation_above", "lower", "-", "critical_speed.windmill_separation", "",
+                        "omega_cr / band high edge - 1: critical speed above the windmill band", None,
+                        lambda c: c.outputs["critical_speed_rad_s"] / c.extra["windmill_high_rad_s"] - 1.0,
+                        load_case=None, quantity="windmill_separation_above", mode=1))
     for part in ("a", "b"):
-        rows.append(Row(f"shaft_{part}_inner_radius_m", "lower", "m", "", None,
-                        f"part {part.upper()} bore radius >= 0 (wall no thicker than the radius)",
-                        (lambda pp: (lambda o, d, e: d[f"shaft_{pp}_outer_radius_m"] - d[f"shaft_{pp}_wall_m"]))(part),
-                        physical=False))
+        rows.append(Row(f"shaft_{part}_inner_radius_m", "lower", "m", "", "",
+                        f"part {part.upper()} bore radius >= 0 (wall no thicker than the radius)", None,
+                        lambda c, p=f"shaft_{part}": c.design[f"{p}_outer_radius_m"] - c.design[f"{p}_wall_m"],
+                        physical=False, load_case=None, quantity="bore", subject=f"shaft_{part}"))
     return rows
+
+
+def build_rows(constraints: ConstraintSet, model: str = "fe", *, windmill_side: str | None = None, rotor=None,
+               branch=None, layout_name: str = "") -> list[Row]:
+    """Every row of the set for one model, in a fixed order (the structure of its NLP): the limits on
+    the registry's quantities (:func:`~.row.fe_quantity_rows`, :func:`~.row.reduced_quantity_rows`),
+    then the model's own rows.
+
+    FE: ``rotor`` (its topology: bearings, segments), ``branch`` (:class:`~.fe_rows.Branch`) and the
+    layout's name, for the error naming a bearing or segment the layout does not have. Reduced:
+    ``windmill_side`` ("below", "above" or None), the windmill branch."""
+    if model not in ("fe", "reduced"):
+        raise ValueError(f"model must be 'fe' or 'reduced', not {model!r}")
+    if model == "fe":
+        check_layout_names(constraints, rotor, layout_name)
+        return fe_quantity_rows(constraints) + fe_model_rows(constraints, rotor, branch)
+    return reduced_quantity_rows(constraints) + reduced_model_rows(constraints, windmill_side)
 
 
 def limit_of(row: Row, constraints: ConstraintSet) -> float:
@@ -130,7 +96,13 @@ def objective_terms(constraints: ConstraintSet) -> list[Callable]:
     if target is None:
         return []
     keys = ("mount_front_N", "mount_rear_N") if target == "mounts" else ("bearing_front_N", "bearing_rear_N")
-    return [_LOAD_VALUES[k](case) for case in _cases(constraints.load_cases[target]) for k in keys]
+    registry = active_quantities()
+    terms = []
+    for case in _cases(constraints.load_cases[target]):
+        for key in keys:
+            q, subject = registry.find(key)
+            terms.append(lambda o, d, e, q=q, s=subject, case=case: q.reduced(o, d, case, s))
+    return terms
 
 
 def objective_value(constraints: ConstraintSet, outputs, design, extra) -> float:
@@ -143,26 +115,14 @@ def objective_value(constraints: ConstraintSet, outputs, design, extra) -> float
 
 def reported_value(row: Row, outputs, design, extra) -> float:
     """The row's value in its reported unit (square root taken for squared rows)."""
-    v = float(np.asarray(row.value(outputs, design, extra)))
+    v = float(np.asarray(row.value(ReducedContext(outputs, design, extra))))
     return float(np.sqrt(v)) if row.kind == "squared_upper" else v
-
-
-def margin_fraction(row: Row, value: float, limit: float) -> float:
-    """Distance to the limit as a fraction of it (> 0 satisfied, < 0 violated).
-
-    Denominator: |limit|, or 1 for a zero limit (a separation of 0, a bore of 0).
-    """
-    denom = abs(limit) if limit != 0 else 1.0
-    if row.kind == "abs_upper":
-        return (limit - abs(value)) / denom
-    if row.kind in ("upper", "squared_upper"):
-        return (limit - value) / denom
-    return (value - limit) / denom
 
 
 def fe_only_keys(constraints: ConstraintSet) -> list[str]:
     """Keys of the set that only the FE model uses (the reduced model ignores them)."""
-    out = [f"limits.{k}" for k in constraints.limits if k not in LIMITS]
+    registry = active_quantities()
+    out = [f"limits.{k}" for k in constraints.limits if not _in_reduced(registry, k)]
     out += [f"strength.{k}" for k in constraints.strength if k not in STRENGTH]
     out += [f"critical_speed.{k}" for k in constraints.critical_speed
             if k in ("exclusion_bands_fraction_of_redline", "intact_margin", "min_damping_ratio", "api684_margin")]
@@ -171,3 +131,12 @@ def fe_only_keys(constraints: ConstraintSet) -> list[str]:
     out += [f"transient.limits.{k}" for k in constraints.transient_limits]
     out += [f"design.{k}" for k in constraints.design if "damping" in k]
     return out
+
+
+def _in_reduced(registry, key) -> bool:
+    q, subject = registry.find(key)
+    return q is not None and q.in_reduced(subject)
+
+
+__all__ = ["ReducedContext", "Row", "bounds_of", "build_rows", "fe_only_keys", "limit_of", "margin_fraction",
+           "objective_terms", "objective_value", "reported_value"]

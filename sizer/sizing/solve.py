@@ -13,19 +13,19 @@ import time
 
 import numpy as np
 
-from ..analysis import analyze_parameters, with_design
-from ..architecture import Architecture
-from ..constraints import DESIGN_VARIABLES, ConstraintSet, check_against_layout
-from ..errors import InputError, describe_source
-from ..model import evaluate
-from .attempts import solve_counts
-from .problem import IPOPT_OPTIONS, SizingNLP, extra_values, structure_key
-from .result import ConstraintResult, SizingResult
-from .starts import start_designs
-from .rows import bounds_of, fe_only_keys, limit_of, margin_fraction, objective_value, reported_value
-from .variables import check_design_keys, resolve_bounds
 from .. import _interrupt
 from .._counts import check_starts
+from ..analysis import analyze_parameters, with_design
+from ..architecture import Architecture
+from ..constraints import DESIGN_VARIABLES, ConstraintSet
+from ..errors import describe_source
+from ..model import evaluate
+from .attempts import solve_counts
+from .inputs import check_reduced_inputs
+from .problem import IPOPT_OPTIONS, SizingNLP, extra_values, structure_key
+from .result import ConstraintResult, SizingResult
+from .rows import bounds_of, fe_only_keys, limit_of, margin_fraction, objective_value, reported_value
+from .starts import start_designs
 
 #: relative distance to a limit under which a constraint counts as active
 ACTIVE_TOLERANCE = 1e-6
@@ -63,27 +63,6 @@ class ProblemCache:
         key = getattr(nlp, "structure_key", None)
         if key is not None:
             self._nlps.setdefault(key, nlp)
-
-
-def check_sizable(architecture: Architecture) -> None:
-    """The NLP's critical-speed form needs a disk-like fan (Jp >= Jt), as every turbofan fan is."""
-    p = architecture.parameters
-    if p.fan_polar_inertia_kg_m2 < p.fan_transverse_inertia_kg_m2:
-        raise InputError(architecture.source, "fan.polar_inertia_kg_m2", p.fan_polar_inertia_kg_m2,
-                         f"sizer size needs a disk-like fan, Jp >= Jt = {p.fan_transverse_inertia_kg_m2:g} "
-                         "(sizer analyze handles slender rotors)")
-
-
-def check_reduced_inputs(architecture: Architecture, constraints: ConstraintSet) -> None:
-    """Every input error of a sizing on the reduced model, raised before any solve (exit 2)."""
-    if not architecture.has_reduced_model:
-        raise InputError(architecture.source, "rotor", allowed="the reduced (thesis) model describes the two-part "
-                         "overhung rotor only ([shaft.a], [shaft.b], two bearings); size this layout with --model fe",
-                         has_value=False)
-    check_sizable(architecture)
-    check_design_keys(architecture.variables("fe"), constraints, architecture.name)
-    check_against_layout(constraints, architecture)
-    resolve_bounds(architecture.variables("reduced"), architecture.design(), constraints)
 
 
 def evaluate_constraints(nlp: SizingNLP, architecture, constraints, design, lam_g=None, outputs=None) -> list:
@@ -377,7 +356,8 @@ def size(architecture: Architecture, constraints: ConstraintSet, starts: int = D
                            "return_status": (b["best"][0] if b["best"] else b["chosen"]).return_status,
                            "chosen": b is chosen} for b in branches]
     return SizingResult(
-        architecture=architecture.name, architecture_source=describe_source(architecture.source, architecture.overrides),
+        architecture=architecture.name,
+        architecture_source=describe_source(architecture.source, architecture.overrides),
         constraint_set=constraints.name, constraint_source=describe_source(constraints.source, constraints.overrides),
         status=status, objective_name=constraints.objective, objective_unit=constraints.objective_unit,
         objective_value=objective, baseline_objective=baseline_objective, baseline_feasible=baseline_feasible,

@@ -1,16 +1,13 @@
 """The FE rotor evaluated for a batch of samples at once (numpy on stacked arrays).
 
-Nothing here is new physics. A batch of samples is a layout tree whose uncertain leaves are
-numpy arrays (one entry per sample); the layout builder (:func:`sizer.architecture.
-architecture_from_dict`, ``validated=True``) turns it into one :class:`RotorModel` whose
-fields are arrays, and the FE functions the analysis and the sizing use run on it unchanged:
-:func:`~sizer.model.fe.rotor.assemble` stacks the matrices (S, n, n),
-:func:`~sizer.model.fe.modes.synchronous_eigenvalues` solves the synchronous pencils of every
-sample (the same Cholesky standard form as the scalar path), :func:`~sizer.model.fe.response.
-solve_response` solves the stacked unbalance responses, and the bearing, mount and stress
-functions read them. Every constraint is checked by its own sizing row
-(:mod:`sizer.sizing.fe_rows`) on an :class:`FEContext` that holds arrays, so the Monte-Carlo
-exceedance and the sizing cannot disagree on what a limit means.
+Nothing here is new physics. A batch of samples is a layout tree whose uncertain leaves are numpy
+arrays (one entry per sample); the layout builder (:func:`sizer.architecture.architecture_from_dict`,
+``validated=True``) turns it into one :class:`RotorModel` whose fields are arrays, and the FE functions
+of the analysis and the sizing run on it unchanged (stacked matrices (S, n, n), the synchronous pencils
+of every sample, the stacked unbalance responses). Every constraint is checked by its own sizing row
+(:func:`sizer.sizing.rows.build_rows`) on an :class:`FEContext` that holds arrays, and every limited
+quantity is reported by its declaration (:mod:`sizer.quantities`), so the Monte-Carlo exceedance and
+the sizing cannot disagree on what a limit means.
 
 The design (the layout's, or a sized one) is written into the layout tree before sampling,
 so a relative spread is relative to the design's value.
@@ -24,15 +21,19 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..architecture import architecture_from_dict
-from ..design import apply_design
 from ..errors import InputError
 from ..model.fe import response as fe_response
-from ..model.fe.band import band_maxima
 from ..model.fe import ritz
+from ..model.fe.band import band_maxima
 from ..model.fe.modes import damped_mode_near, synchronous_eigenpairs, synchronous_eigenvalues
 from ..model.fe.rotor import assemble
-from ..sizing.fe_problem import WINDMILL_GRID, intact_stiffness, rotor_leaves, solve_parameters
-from ..sizing.fe_rows import Branch, FEContext, build_rows, exclusion_bands, tracked_counts
+from ..quantities import active as active_quantities
+from ..sizing.fe_problem import WINDMILL_GRID, intact_stiffness, solve_parameters
+from ..sizing.fe_rows import Branch, FEContext, exclusion_bands, tracked_counts
+from ..sizing.rows import build_rows
+from .layout import design_architecture, design_tree
+from .margins import MARGIN_STEPS, row_margins
+from .samples import sample_architecture, simulate_chunk, transient_rows
 from .spec import BoundSpec, tree_set
 
 #: critical speeds reported: those of the nominal design up to this multiple of redline (as analyze)
@@ -40,58 +41,11 @@ CEILING_FRACTION = 2.0
 #: samples per batch: the stacked matrices of 1000 samples of a 25-node rotor take about 100 MB
 DEFAULT_CHUNK = 1000
 
-RESPONSE_METHODS = ("banded", "dense")
-EIGEN_METHODS = ("ritz", "dense")
-
+RESPONSE_METHODS, EIGEN_METHODS = ("banded", "dense"), ("ritz", "dense")
 #: rows the batched evaluation does not carry, and why
 NOT_EVALUATED = {
     "transient": "needs the blade-off simulation of each sample: --transient-samples K simulates the first K",
 }
-
-
-def design_tree(architecture, design: dict | None) -> dict:
-    """The validated layout tree with ``design`` (design-variable values, SI) written in."""
-    tree = copy.deepcopy(dict(architecture.data))
-    variables = architecture.variables("fe")
-    names = {v.name for v in variables}
-    values = {k: float(v) for k, v in (design or {}).items() if k in names}
-    rotor = apply_design(architecture.rotor, variables, values)
-    if architecture.form == "two-part":
-        for part in ("a", "b"):
-            s = rotor.segment(f"shaft_{part}")
-            tree["shaft"][part]["outer_radius_m"] = float(s.outer_radius_m)
-            tree["shaft"][part]["inner_radius_m"] = float(s.inner_radius_m)
-        tree["rotor"]["bearing_span_m"] = float(rotor.segment("shaft_a").length_m)
-        for b in rotor.bearings:
-            tree["bearings"][f"{b.name}_stiffness_N_per_m"] = float(b.stiffness_N_per_m)
-            tree["bearings"][f"{b.name}_damping_Ns_per_m"] = float(b.damping_Ns_per_m)
-    else:
-        for i, s in enumerate(rotor.segments):
-            entry = tree["rotor"]["segment"][i]
-            entry.update(outer_radius_m=float(s.outer_radius_m), inner_radius_m=float(s.inner_radius_m),
-                         length_m=float(s.length_m), elements=int(s.elements))
-        for j, b in enumerate(rotor.bearings):
-            entry = tree["rotor"]["bearing"][j]
-            entry.update(stiffness_N_per_m=float(b.stiffness_N_per_m), damping_Ns_per_m=float(b.damping_Ns_per_m))
-    return tree
-
-
-def design_architecture(architecture, design: dict | None):
-    """The layout with the design written in, checked to be the rotor the sizing evaluates."""
-    if not design:
-        return architecture
-    tree = design_tree(architecture, design)
-    arch = architecture_from_dict(tree, architecture.source, architecture.sha256, validated=True)
-    arch = replace(arch, length_variables=architecture.length_variables)
-    expected = dict(rotor_leaves(apply_design(architecture.rotor, architecture.variables("fe"),
-                                              {k: v for k, v in design.items()
-                                               if k in {v.name for v in architecture.variables("fe")}})))
-    for path, value in rotor_leaves(arch.rotor):
-        ref = float(expected[path])
-        if abs(float(value) - ref) > 1e-12 * max(abs(ref), 1e-300) and abs(float(value) - ref) > 1e-15:
-            raise InputError(architecture.source, allowed=f"the design cannot be written into this layout: its "
-                             f"rotor's {path} would be {float(value):.6g}, the sizing's {ref:.6g}", has_value=False)
-    return arch
 
 
 @dataclass
@@ -199,7 +153,8 @@ class BatchEvaluator:
     @property
     def rows(self) -> list:
         if self._rows is None:
-            self._rows = build_rows(self.constraints, self.architecture.rotor, self.branch, self.architecture.name)
+            self._rows = build_rows(self.constraints, "fe", rotor=self.architecture.rotor, branch=self.branch,
+                                    layout_name=self.architecture.name)
         return self._rows
 
     def evaluated_rows(self) -> list:
@@ -363,22 +318,27 @@ class BatchEvaluator:
             out[f"critical_speeds.backward_{j + 1}.speed_rad_s"] = full(bwd[:, j])
         if damped is not None:
             out["damping_ratio_forward_1"] = full(-damped[0] / np.hypot(*damped)) + 0.0    # no -0.0
-        out["shaft_mass_kg"] = full(rotor.shaft_mass_kg())
+        registry, point = active_quantities(), ctx.redline_outputs
+
+        def registered(kind, subject=""):
+            """The registered quantities of one subject at the FBO speed, by their JSON names (in their order)."""
+            values = {q.json_of(subject): full(q.peak_value(point, subject)) for q in registry
+                      if q.point is not None and q.subject == kind}
+            return dict(sorted(values.items()))
+
+        out.update({q.json_of(): full(q.design(ctx, "")) for q in registry if q.design is not None})
         out["fan_mass_kg"] = full(rotor.fan.mass_kg)
         out["eccentricity_m"] = full(rotor.eccentricity_m)
         out["unbalance_force_N"] = full(fe_response.unbalance_force_N(rotor, omega))
-        f = mats.fan_dof
-        out["response.orbit_m"] = full(np.abs(q[f]))
-        out["response.tilt_amplitude_rad"] = full(np.abs(q[f + 1]))
-        for name, b in ctx.bearings.items():
-            out[f"bearings.{name}.deflection_m"] = full(np.sqrt(b["deflection_sq"]))
-            out[f"bearings.{name}.force_N"] = full(np.sqrt(b["force_sq"]))
+        out.update(registered(None))
+        for name in ctx.bearings:
+            out.update(registered("bearing", name))
         for name, m in ctx.mounts.items():
-            rot = full(np.sqrt(m["rotating_sq"]))
-            static = full(m["static"])
-            out[f"mounts.{name}.static_N"] = static
-            out[f"mounts.{name}.rotating_N"] = rot
-            out[f"mounts.{name}.peak_N"] = np.abs(static) + rot
+            out[f"mounts.{name}.static_N"] = full(m["static"])
+            out[f"mounts.{name}.rotating_N"] = full(np.sqrt(m["rotating_sq"]))
+            out.update(registered("mount", name))
+        for s in rotor.segments:
+            out.update(registered("segment", s.name))
         rows = fe_response.stress_outputs(rotor, mats, omega, q.real, q.imag)
         for i, s in enumerate(rotor.segments):
             sel = [r for r in rows if r[0] == i]
@@ -395,54 +355,6 @@ class BatchEvaluator:
         marg = {row.name: row_margins(row, ctx, S) for row in self.evaluated_rows()} if margins else None
         return BatchResult(out, exceeded, marg, raw["dense_eigen_solves"], dense_damped)
 
-
-#: bisection steps of :func:`row_margins` (the bracket shrinks by 2^-52: to rounding)
-MARGIN_STEPS = 52
-
-
-def row_margins(row, ctx, S: int) -> np.ndarray:
-    """Each sample's margin of ``row`` in row units, m = value - limit (upper limits) or
-    limit - value (lower limits), from the row's own residuals: the limit is moved by c
-    (U + c, or L - c) and the c at which the row turns from exceeded to met is found by
-    bisection, for every sample at once. Bracket: c > -U for an upper limit U > 0 and c < L for
-    a lower limit L > 0 (the rows divide by their limit); a margin beyond the bracket is
-    clipped to its end."""
-    base = ctx.params
-    limit = np.array(np.broadcast_to(np.asarray(base[row.param], dtype=float), (S,)))
-    upper = row.kind == "upper"
-
-    def exceeded(c):
-        p = dict(base)
-        p[row.param] = limit + c if upper else limit - c
-        ctx.params = p
-        try:
-            res = [np.broadcast_to(np.asarray(r, dtype=float), (S,)) for r in row.residuals(ctx)]
-        finally:
-            ctx.params = base
-        return np.max(res, axis=0) > 0.0 if res else np.zeros(S, dtype=bool)
-
-    span = max(float(np.max(np.abs(limit))), 1e-12)
-    tiny = 1e-12
-    if upper:
-        lo = np.where(limit > 0, -limit * (1 - tiny), -span)
-        hi = np.full(S, span)
-        for _ in range(60):                     # grow the top until no sample exceeds it
-            if not exceeded(hi).any():
-                break
-            hi = hi * 2.0
-    else:
-        hi = np.where(limit > 0, limit * (1 - tiny), span)
-        lo = np.full(S, -span)
-        for _ in range(60):                     # grow the bottom until every sample exceeds it
-            if exceeded(lo).all():
-                break
-            lo = lo * 2.0
-    for _ in range(MARGIN_STEPS):
-        mid = 0.5 * (lo + hi)
-        e = exceeded(mid)
-        lo = np.where(e, mid, lo)
-        hi = np.where(e, hi, mid)
-    return 0.5 * (lo + hi)
 
 
 def skipped(row) -> str | None:
@@ -469,39 +381,6 @@ def design_branch(constraints, params, forward, intact, architecture) -> Branch:
     return Branch(windmill, bands, it)
 
 
-def transient_rows(evaluator: BatchEvaluator) -> list:
-    """The rows of the set's [transient.limits] (checked by simulating samples, not in the batch)."""
-    return [r for r in evaluator.rows if r.physical and r.load_case == "transient"]
-
-
-def sample_architecture(evaluator: BatchEvaluator, row_values):
-    """One sample as a layout and solve-time parameters (the scalar route, as a sizing sees it)."""
-    tree = copy.deepcopy(evaluator.tree)
-    params = dict(evaluator.params)
-    for j, b in enumerate(evaluator.bound.inputs):
-        if b.target == "layout":
-            tree_set(tree, list(b.parts), float(row_values[j]))
-        else:
-            params[b.param] = float(row_values[j])
-    arch = architecture_from_dict(tree, evaluator.architecture.source, validated=True)
-    return replace(arch, length_variables=evaluator.architecture.length_variables), params
-
-
-def simulate_chunk(evaluator: BatchEvaluator, values) -> dict:
-    """The set's blade-off event simulated on each sample of ``values``: {key: (S,) peak [SI]} for
-    every [transient.limits] key, and {"limit." + key: (S,) the sample's limit}."""
-    from ..sizing.fe_transient import simulate_design
-
-    keys = [r.param[len("transient."):] for r in transient_rows(evaluator)]
-    out = {k: [] for k in keys} | {f"limit.{k}": [] for k in keys}
-    for row_values in np.asarray(values, dtype=float):
-        arch, params = sample_architecture(evaluator, row_values)
-        sim = simulate_design(arch, evaluator.constraints, arch.rotor)
-        for k in keys:
-            out[k].append(float(sim.peaks[k]["value"]))
-            out[f"limit.{k}"].append(float(params[f"transient.{k}"]))
-    return {k: np.array(v) for k, v in out.items()}
-
 
 def evaluate_chunk(evaluator: BatchEvaluator, values) -> BatchResult:
     """A module-level function for the executors (pickled by reference)."""
@@ -511,3 +390,9 @@ def evaluate_chunk(evaluator: BatchEvaluator, values) -> BatchResult:
 def evaluate_chunk_margins(evaluator: BatchEvaluator, values) -> BatchResult:
     """As :func:`evaluate_chunk`, with every row's margin per sample."""
     return evaluator(values, margins=True)
+
+
+__all__ = ["BatchEvaluator", "BatchResult", "CEILING_FRACTION", "DEFAULT_CHUNK", "EIGEN_METHODS", "MARGIN_STEPS",
+           "NOT_EVALUATED", "RESPONSE_METHODS", "design_architecture", "design_branch", "design_tree",
+           "evaluate_chunk", "evaluate_chunk_margins", "row_margins", "sample_architecture", "simulate_chunk",
+           "skipped", "transient_rows"]
