@@ -18,18 +18,21 @@ def _num(x, fmt="{:,.2f}"):
     return "n/a" if x is None else fmt.format(x)
 
 
+def _operating_point(r, *extra) -> list:
+    """The operating-point block both models' reports open with; ``extra`` rows before the shaft mass."""
+    speed = r.operating_speed_rad_s
+    lines = ["Operating point", _row("FBO speed (redline)", _num(speed), f"rad/s  ({rpm(speed):,.0f} rpm)"),
+             _row("fan mass after the loss", _num(r.fan_mass_kg, "{:,.3f}"), "kg"),
+             _row("fan Jp / Jt", f"{r.fan_polar_inertia_kg_m2:.4f} / {r.fan_transverse_inertia_kg_m2:.4f}", "kg m^2"),
+             _row("eccentricity", _num(r.eccentricity_m * 1e3, "{:.3f}"), "mm")]
+    return lines + [_row(*row) for row in extra] + [_row("LP-shaft mass", _num(r.shaft_mass_kg, "{:.2f}"), "kg")]
+
+
 def analysis_report(result) -> str:
     """The ``sizer analyze`` table."""
     r = result
     lines = [f"{r.architecture}: fan blade-off analysis ({r.convention} convention)", ""]
-    lines.append("Operating point")
-    lines.append(_row("FBO speed (redline)", _num(r.operating_speed_rad_s),
-                      f"rad/s  ({rpm(r.operating_speed_rad_s):,.0f} rpm)"))
-    lines.append(_row("fan mass after the loss", _num(r.fan_mass_kg, "{:,.3f}"), "kg"))
-    lines.append(_row("fan Jp / Jt", f"{r.fan_polar_inertia_kg_m2:.4f} / {r.fan_transverse_inertia_kg_m2:.4f}",
-                      "kg m^2"))
-    lines.append(_row("eccentricity", _num(r.eccentricity_m * 1e3, "{:.3f}"), "mm"))
-    lines.append(_row("LP-shaft mass", _num(r.shaft_mass_kg, "{:.2f}"), "kg"))
+    lines += _operating_point(r)
     lines.append("")
     lines.append("Stiffness (eq. 78)")
     lines.append(_row("k1", _num(r.k1_N_per_m / 1e6, "{:.3f}"), "MN/m"))
@@ -94,15 +97,7 @@ def fe_analysis_report(result, design=None) -> str:
                          f"{value * factor:>10,.2f}{mark}")
         lines.append("  (* the design differs from the layout)")
         lines.append("")
-    lines.append("Operating point")
-    lines.append(_row("FBO speed (redline)", _num(r.operating_speed_rad_s),
-                      f"rad/s  ({rpm(r.operating_speed_rad_s):,.0f} rpm)"))
-    lines.append(_row("fan mass after the loss", _num(r.fan_mass_kg, "{:,.3f}"), "kg"))
-    lines.append(_row("fan Jp / Jt", f"{r.fan_polar_inertia_kg_m2:.4f} / {r.fan_transverse_inertia_kg_m2:.4f}",
-                      "kg m^2"))
-    lines.append(_row("eccentricity", _num(r.eccentricity_m * 1e3, "{:.3f}"), "mm"))
-    lines.append(_row("unbalance force m eps omega^2", _num(r.unbalance_force_N / 1e3, "{:,.2f}"), "kN"))
-    lines.append(_row("LP-shaft mass", _num(r.shaft_mass_kg, "{:.2f}"), "kg"))
+    lines += _operating_point(r, ("unbalance force m eps omega^2", _num(r.unbalance_force_N / 1e3, "{:,.2f}"), "kN"))
     lines.append("")
     lines.append(f"Synchronous critical speeds up to {r.ceiling_rad_s:,.1f} rad/s "
                  f"({r.ceiling_rad_s / r.operating_speed_rad_s:.1f} x redline)")

@@ -26,7 +26,6 @@ import time
 import casadi as ca
 import numpy as np
 
-from .. import _interrupt
 from ..constraints import ConstraintSet
 from ..design import apply_design
 from ..model.fe import response as fe_response
@@ -56,7 +55,7 @@ from .fe_params import (
 )
 from .fe_rows import Branch, FEContext, crossed_criticals, objective_residuals, objective_value, tracked_counts
 from .fe_state import DesignState, EvalSpec, evaluate_design
-from .problem import RawSolution
+from .problem import RawSolution, run_solver
 from .rows import build_rows
 
 
@@ -325,20 +324,7 @@ class FESizingNLP:
     def solve(self, x0, lbx, ubx, lbg, ubg, p, lam_x0=None, lam_g0=None) -> RawSolution:
         """One IPOPT solve: warm when both multiplier vectors are given, else cold."""
         warm = lam_x0 is not None and lam_g0 is not None
-        args = dict(x0=np.clip(x0, lbx, ubx), lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, p=p)
-        if warm:
-            args.update(lam_x0=lam_x0, lam_g0=lam_g0)
-        solver = self.solver(warm)
-        start = time.perf_counter()
-        sol = solver(**args)
-        _interrupt.check()          # CasADi swallows a Ctrl-C inside IPOPT
-        elapsed = time.perf_counter() - start
-        stats = solver.stats()
-        return RawSolution(
-            x=np.array(sol["x"]).ravel(), lam_x=np.array(sol["lam_x"]).ravel(), lam_g=np.array(sol["lam_g"]).ravel(),
-            objective_scaled=float(sol["f"]), return_status=str(stats.get("return_status", "unknown")),
-            success=bool(stats.get("success", False)) and stats.get("return_status") == "Solve_Succeeded",
-            iterations=int(stats.get("iter_count", -1)), wall_time_s=elapsed)
+        return run_solver(self.solver(warm), x0, lbx, ubx, lbg, ubg, p, lam_x0, lam_g0)
 
     def design_of(self, x) -> dict:
         return {v.name: float(x[i]) * self.var_scale[i] for i, v in enumerate(self.variables)}

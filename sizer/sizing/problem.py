@@ -86,6 +86,24 @@ class RawSolution:
     wall_time_s: float
 
 
+def run_solver(solver, x0, lbx, ubx, lbg, ubg, p, lam_x0=None, lam_g0=None) -> RawSolution:
+    """One call of a CasADi IPOPT solver from ``x0`` (clipped to the bounds), warm from the multipliers
+    when both are given: its answer, status, iterations and wall time, for either model's NLP."""
+    args = dict(x0=np.clip(x0, lbx, ubx), lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, p=p)
+    if lam_x0 is not None and lam_g0 is not None:
+        args.update(lam_x0=lam_x0, lam_g0=lam_g0)
+    start = time.perf_counter()
+    sol = solver(**args)
+    _interrupt.check()          # CasADi swallows a Ctrl-C inside IPOPT
+    elapsed = time.perf_counter() - start
+    stats = solver.stats()
+    return RawSolution(
+        x=np.array(sol["x"]).ravel(), lam_x=np.array(sol["lam_x"]).ravel(), lam_g=np.array(sol["lam_g"]).ravel(),
+        objective_scaled=float(sol["f"]), return_status=str(stats.get("return_status", "unknown")),
+        success=bool(stats.get("success", False)) and stats.get("return_status") == "Solve_Succeeded",
+        iterations=int(stats.get("iter_count", -1)), wall_time_s=elapsed)
+
+
 class SizingNLP:
     """The NLP for one constraint structure (see :func:`structure_key`).
 
@@ -201,22 +219,7 @@ class SizingNLP:
     def solve(self, x0, lbx, ubx, lbg, ubg, p, lam_x0=None, lam_g0=None, strict: bool = False) -> RawSolution:
         """One IPOPT call; warm-started when multipliers are given; ``strict``: bounds not relaxed."""
         warm = lam_x0 is not None and lam_g0 is not None
-        args = dict(x0=np.clip(x0, lbx, ubx), lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, p=p)
-        if warm:
-            args.update(lam_x0=lam_x0, lam_g0=lam_g0)
-        solver = self.solver(warm, strict)
-        start = time.perf_counter()
-        sol = solver(**args)
-        _interrupt.check()          # CasADi swallows a Ctrl-C inside IPOPT
-        elapsed = time.perf_counter() - start
-        stats = solver.stats()
-        return RawSolution(
-            x=np.array(sol["x"]).ravel(), lam_x=np.array(sol["lam_x"]).ravel(),
-            lam_g=np.array(sol["lam_g"]).ravel(), objective_scaled=float(sol["f"]),
-            return_status=str(stats.get("return_status", "unknown")),
-            success=bool(stats.get("success", False)) and stats.get("return_status") == "Solve_Succeeded",
-            iterations=int(stats.get("iter_count", -1)), wall_time_s=elapsed,
-        )
+        return run_solver(self.solver(warm, strict), x0, lbx, ubx, lbg, ubg, p, lam_x0, lam_g0)
 
     def design_of(self, x) -> dict:
         """Unscaled design (the seven variables plus the two inner radii) from scaled x."""
