@@ -17,6 +17,7 @@ from .. import _interrupt
 from .fe_problem import BACKOFF_PREFIX, FESizingNLP, evaluate_design, structure_key
 from .fe_rows import objective_value
 from .fe_verify import MESH_TOLERANCE, _move_windmill_grid, constraint_results, verify
+from .result import limit_moves
 
 RETRACK_LIMIT = 2
 GRID_MOVE_LIMIT = 3
@@ -24,8 +25,6 @@ GRID_MOVE_LIMIT = 3
 WINDMILL_RELAXATION = 1e3
 #: ... unless the start's windmill loads are within this factor of their limits already
 WINDMILL_FAR = 2.0
-#: a diagnosed limit is asked for with this relative margin beyond the exact boundary
-REQUIRED_LIMIT_MARGIN = 1e-5
 #: the elastic problem starts from at most this many seeds: those of least violation among the
 #: layout design, the starts and where the branch's solves stopped (each elastic solve of an
 #: infeasible branch takes as long as a failed start)
@@ -286,16 +285,7 @@ def _diagnose(nlp, architecture, constraints, params, bounds, lbx, ubx, lbg, ubg
     design = nlp.design_of(np.clip(x[:nlp.nx], lbx, ubx)[:nlp.nd])
     state = evaluate_design(report_architecture or architecture, nlp.variables, design, params, spec=nlp.eval_spec)
     rows = constraint_results(nlp, state, params, objective_unit=constraints.objective_unit)
-    moves = []
-    for c in rows:
-        if not c.physical or c.margin_percent >= -1e-4:
-            continue
-        exact = c.value
-        margin = REQUIRED_LIMIT_MARGIN * max(abs(c.limit), abs(exact), 1e-12)
-        required = exact - margin if c.kind == "lower" else exact + margin
-        moves.append({"constraint": c.name, "limit_key": c.limit_key, "unit": c.unit, "limit": c.limit,
-                      "required_limit": required, "required_limit_exact": exact, "change": required - c.limit,
-                      "change_percent": 100.0 * (required - c.limit) / abs(c.limit) if c.limit else None})
+    moves = limit_moves(rows)
     binding = [c.name for c in rows if c.physical and c.active]
     method = (f"the least total violation of the elastic problem (every equation held, each limit's excess a "
               f"slack) from {len(seeds)} starting design{'s' if len(seeds) != 1 else ''}: a local minimum, "

@@ -39,6 +39,26 @@ class ConstraintResult:
         return self.margin_percent < -1e-4
 
 
+#: a diagnosed limit is asked for with this relative margin beyond the exact boundary (the exact
+#: value leaves a feasible set with no interior)
+REQUIRED_LIMIT_MARGIN = 1e-5
+
+
+def limit_move(name, limit_key, unit, kind, limit, exact) -> dict:
+    """How far one limit must move for a design to meet it: to ``exact`` and a hair beyond."""
+    margin = REQUIRED_LIMIT_MARGIN * max(abs(limit), abs(exact), 1e-12)
+    required = exact - margin if kind == "lower" else exact + margin
+    return {"constraint": name, "limit_key": limit_key, "unit": unit, "limit": limit, "required_limit": required,
+            "required_limit_exact": exact, "change": required - limit,
+            "change_percent": 100.0 * (required - limit) / abs(limit) if limit else None}
+
+
+def limit_moves(results) -> list:
+    """The move of every physical limit a design misses (its ConstraintResults) to that design's value."""
+    return [limit_move(c.name, c.limit_key, c.unit, c.kind, c.limit, abs(c.value) if c.kind == "abs_upper" else c.value)
+            for c in results if c.physical and c.margin_percent < -1e-4]
+
+
 #: SI units of design quantities by the suffix of their names (the design-variable grammar of
 #: :data:`sizer.design.NAME_PATTERN`, and the inner radii the reduced model derives)
 _UNIT_SUFFIXES = (("_stiffness_N_per_m", "N/m"), ("_damping_Ns_per_m", "N s/m"), ("_m", "m"))

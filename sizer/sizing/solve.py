@@ -23,7 +23,7 @@ from ..model import evaluate
 from .attempts import solve_counts
 from .inputs import check_reduced_inputs
 from .problem import IPOPT_OPTIONS, SizingNLP, extra_values, structure_key
-from .result import ConstraintResult, SizingResult
+from .result import ConstraintResult, SizingResult, limit_move, limit_moves
 from .rows import bounds_of, fe_only_keys, limit_of, margin_fraction, objective_value, reported_value
 from .starts import start_designs
 
@@ -36,8 +36,6 @@ FEASIBILITY_TOLERANCE = 1e-6
 DEFAULT_STARTS = 4
 #: seeds of the elastic (infeasibility) problem, at least
 DIAGNOSIS_STARTS = 4
-#: a diagnosed limit is asked for with this relative margin beyond the exact boundary
-REQUIRED_LIMIT_MARGIN = 1e-5
 
 
 class ProblemCache:
@@ -174,17 +172,7 @@ def _local_infeasibility(nlp, architecture, constraints, attempts, lbx, ubx):
         if best is None or total < best[0]:
             best = (total, design, rows)
     total, design, rows = best
-    moves = []
-    for c in rows:
-        if not c.physical or c.margin_percent >= -1e-4:
-            continue
-        exact = abs(c.value) if c.kind == "abs_upper" else c.value
-        margin = REQUIRED_LIMIT_MARGIN * max(abs(c.limit), abs(exact), 1e-12)
-        required = exact - margin if c.kind == "lower" else exact + margin
-        moves.append({"constraint": c.name, "limit_key": c.limit_key, "unit": c.unit, "limit": c.limit,
-                      "required_limit": required, "required_limit_exact": exact, "change": required - c.limit,
-                      "change_percent": 100.0 * (required - c.limit) / abs(c.limit) if c.limit else None})
-    return {"total_relative_violation": total, "elastic_starts": 0, "limits_to_move": moves,
+    return {"total_relative_violation": total, "elastic_starts": 0, "limits_to_move": limit_moves(rows),
             "binding_at_closest_design": [c.name for c in rows if c.physical and c.active], "closest_design": design,
             "closest_constraints": [c.__dict__ for c in rows],
             "method": "IPOPT found every start locally infeasible (the elastic problem did not converge): the limits "
@@ -255,13 +243,7 @@ def _diagnose(nlp, architecture, constraints, lbx, ubx, lbg, ubg, p, seeds):
             exact = limit - down[j] * s
         else:
             exact = limit + slack * s
-        # the exact value leaves a feasible set with no interior; ask for a hair more
-        margin = REQUIRED_LIMIT_MARGIN * max(abs(limit), abs(exact), 1e-12)
-        required = exact - margin if row.kind == "lower" else exact + margin
-        moves.append({"constraint": row.name, "limit_key": row.limit_key, "unit": row.unit,
-                      "limit": limit, "required_limit": required, "required_limit_exact": exact,
-                      "change": required - limit,
-                      "change_percent": 100.0 * (required - limit) / abs(limit) if limit else None})
+        moves.append(limit_move(row.name, row.limit_key, row.unit, row.kind, limit, exact))
     rows = evaluate_constraints(nlp, architecture, constraints, design)
     binding = [c.name for c in rows if c.physical and c.active]
     return {"total_relative_violation": total, "elastic_starts": len(seeds), "limits_to_move": moves,
