@@ -14,6 +14,7 @@ from dataclasses import replace
 import numpy as np
 
 from .. import _interrupt
+from .cache import NLPCache
 from .fe_problem import BACKOFF_PREFIX, FESizingNLP, evaluate_design, structure_key
 from .fe_rows import objective_value
 from .fe_verify import MESH_TOLERANCE, _move_windmill_grid, constraint_results, verify
@@ -52,12 +53,12 @@ def search_architecture(architecture):
 
 
 
-class FEProblemCache:
-    """The NLPs of one process's sizings, by structure (limits are parameters: a sweep over limits
-    reuses them), and the layouts' own analyses."""
+class FEProblemCache(NLPCache):
+    """The FE NLPs of one process's sizings, by structure (a sweep over limits reuses them), and the
+    layouts' own analyses."""
 
     def __init__(self):
-        self._nlps: dict = {}
+        super().__init__()
         self._analyses: dict = {}
 
     def layout_analysis(self, architecture):
@@ -70,19 +71,8 @@ class FEProblemCache:
         return kept[1]
 
     def get(self, architecture, constraints, branch, damped) -> FESizingNLP:
-        key = structure_key(architecture, constraints, branch, damped)
-        if key not in self._nlps:
-            self._nlps[key] = FESizingNLP(architecture, constraints, branch, damped)
-            self._nlps[key].structure_key = key
-        return self._nlps[key]
-
-    def adopt(self, nlp) -> None:
-        """Serve ``nlp`` (a warm start's, built in another cache) for its structure: limits are
-        parameters, so the same structure is the same NLP, and a warm start is only warm on the
-        NLP its point belongs to."""
-        key = getattr(nlp, "structure_key", None)
-        if key is not None:
-            self._nlps.setdefault(key, nlp)
+        return self.built(structure_key(architecture, constraints, branch, damped),
+                          lambda: FESizingNLP(architecture, constraints, branch, damped))
 
 
 class BranchRun:

@@ -21,6 +21,7 @@ from ..constraints import DESIGN_VARIABLES, ConstraintSet
 from ..errors import describe_source
 from ..model import evaluate
 from .attempts import solve_counts
+from .cache import NLPCache
 from .inputs import check_reduced_inputs
 from .problem import IPOPT_OPTIONS, SizingNLP, extra_values, structure_key
 from .result import ConstraintResult, SizingResult, limit_move, limit_moves
@@ -38,29 +39,14 @@ DEFAULT_STARTS = 4
 DIAGNOSIS_STARTS = 4
 
 
-class ProblemCache:
-    """NLPs by layout and constraint structure, so sweeps and repeated solves build each NLP once.
-
-    The layout is part of the key because its design sets the NLP's scaling and
-    therefore IPOPT's path: a case gives the same answer whatever else is cached.
-    """
-
-    def __init__(self):
-        self._nlps: dict = {}
+class ProblemCache(NLPCache):
+    """Reduced-model NLPs by layout and constraint structure, so sweeps and repeated solves build each
+    NLP once. The layout is part of the key because its design sets the NLP's scaling and therefore
+    IPOPT's path: a case gives the same answer whatever else is cached."""
 
     def get(self, constraints: ConstraintSet, side, reference: Architecture) -> SizingNLP:
-        key = (reference.name, reference.source, structure_key(constraints, side))
-        if key not in self._nlps:
-            self._nlps[key] = SizingNLP(constraints, side, reference)
-            self._nlps[key].structure_key = key
-        return self._nlps[key]
-
-    def adopt(self, nlp) -> None:
-        """Serve a warm start's ``nlp`` (built in another cache) for its structure (limits are
-        parameters: the same structure is the same NLP)."""
-        key = getattr(nlp, "structure_key", None)
-        if key is not None:
-            self._nlps.setdefault(key, nlp)
+        return self.built((reference.name, reference.source, structure_key(constraints, side)),
+                          lambda: SizingNLP(constraints, side, reference))
 
 
 def evaluate_constraints(nlp: SizingNLP, architecture, constraints, design, lam_g=None, outputs=None) -> list:
