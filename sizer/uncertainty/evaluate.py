@@ -134,7 +134,9 @@ class BatchEvaluator:
 
     def _ritz_start(self, rotor, mats):
         """The nominal rotor's modes: the start of every sample's certified Ritz solve."""
-        one = (lambda a: np.asarray(a)[0])
+        def one(a):
+            return np.asarray(a)[0]
+
         pencils = {"forward": (one(mats.K), one(mats.M), one(mats.P), "forward"),
                    "backward": (one(mats.K), one(mats.M), one(mats.P), "backward")}
         counts = {"forward": self.tracked, "backward": self.n_backward, "intact": self.n_intact}
