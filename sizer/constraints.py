@@ -26,6 +26,7 @@ from ._schema import Field, apply_overrides, check_value, collecting_warnings, v
 from ._toml import load_toml
 from .design import NAME_PATTERN, design_quantity, kind_of
 from .errors import InputError, blame_override
+from .quantities import active as active_quantities
 from .inputs.constraint_schema import (
     DESIGN_VARIABLES,
     FE_STRENGTH,
@@ -40,6 +41,8 @@ from .inputs.constraint_schema import (
     STRENGTH_PATTERN,
     WINDMILL_LIMITS,
     limit_info,
+    limit_tables,
+    schema,
     strength_info,
 )
 
@@ -47,7 +50,8 @@ from .inputs.constraint_schema import (
 __all__ = ["DESIGN_VARIABLES", "FE_STRENGTH", "LIMITS", "LIMIT_PATTERNS", "LIMIT_QUANTITY", "LOAD_CASE_CHOICES",
            "LOAD_CASE_DEFAULTS", "NAME_PATTERN", "OBJECTIVES", "SCHEMA", "STRENGTH", "STRENGTH_PATTERN",
            "WINDMILL_LIMITS", "ConstraintSet", "check_against_layout", "check_layout_names", "constraints_from_dict",
-           "design_quantity", "limit_info", "load_constraints", "parse_override", "strength_info"]
+           "design_quantity", "limit_info", "limit_tables", "load_constraints", "parse_override", "schema",
+           "strength_info"]
 
 
 def check_against_layout(constraints: ConstraintSet, architecture) -> None:
@@ -74,12 +78,12 @@ def check_layout_names(constraints: ConstraintSet, rotor, layout_name: str) -> N
               ("transient.limits", constraints.transient_limits))
     for table, limits in tables:
         for key in limits:
-            if key.startswith("bearing_"):
-                name = key[len("bearing_"):].removesuffix("_deflection_m").removesuffix("_N")
-                if name not in rotor.bearing_names:
-                    raise constraints.input_error(f"{table}.{key}", allowed=f"{layout_name} has no bearing '{name}'; "
-                                                  f"its bearings are {', '.join(rotor.bearing_names)}",
-                                                  has_value=False)
+            q, name = active_quantities().find(key, table)
+            kind = q.subject if q is not None else None
+            names = {"bearing": rotor.bearing_names, "segment": rotor.segment_names}.get(kind)
+            if names is not None and name not in names:
+                raise constraints.input_error(f"{table}.{key}", allowed=f"{layout_name} has no {kind} '{name}'; "
+                                              f"its {kind}s are {', '.join(names)}", has_value=False)
     for key in constraints.strength:
         if key.endswith("_allowable_stress_Pa"):
             seg = key.removesuffix("_allowable_stress_Pa")
@@ -196,7 +200,7 @@ def constraints_from_dict(data: Mapping, source: str = "<dict>", sha256: str = "
 
 
 def _constraints_from_dict(data, source, sha256, default_name, overrides) -> ConstraintSet:
-    tree = validate(source, data, SCHEMA)
+    tree = validate(source, data, schema())
     crit = tree.get("critical_speed", {})
     if "windmill_band_rad_s" in crit and "windmill_side" not in crit:
         raise InputError(source, "critical_speed.windmill_side", allowed='missing; required with '

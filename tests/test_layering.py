@@ -4,7 +4,8 @@ top-level packages or modules import each other (directly or round a longer circ
 Every ``import`` and ``from ... import`` of every module counts, the function-local ones too
 (they are where start-up time hides an arrow). The layers, low to high:
 
-0. helpers: units, errors, _schema, _counts, _interrupt, _progress, _distributed (and the
+0. helpers: units, errors, _schema, _ranges, _toml, _counts, _interrupt, _progress, _distributed,
+   quantities (the registry of limited quantities: declarations, no model import) (and the
    package root, whose ``__init__`` imports the error types only);
 1. the model (``model/``): the physics over plain data; it imports no input module;
 2. the inputs: architecture, constraints, design (files validated into the model's data);
@@ -32,7 +33,7 @@ SIZER = Path(__file__).resolve().parents[1] / "sizer"
 #: layer of each top-level module or package of sizer (the package root is "")
 LAYERS = {
     "": 0, "units": 0, "errors": 0, "_schema": 0, "_counts": 0, "_interrupt": 0, "_progress": 0,
-    "_distributed": 0, "_ranges": 0, "_toml": 0,
+    "_distributed": 0, "_ranges": 0, "_toml": 0, "quantities": 0,
     "model": 1,
     "architecture": 2, "constraints": 2, "design": 2, "inputs": 2,
     "analysis": 3, "transient": 3, "uncertainty": 3, "sizing": 3,

@@ -8,10 +8,13 @@ declarations (:data:`sizer.design.KINDS`), the same grammar as the layouts'.
 
 from __future__ import annotations
 
+import dataclasses
 import re
 
 from .._schema import Field, PatternTable, Table
 from ..design import KINDS, MATCH_ORDER, THESIS_VARIABLES
+from ..quantities import REGISTRY
+from ..quantities import active as active_quantities
 
 #: objective -> (unit, which structure loads it is the peak of, description)
 OBJECTIVES = {
@@ -27,24 +30,12 @@ LOAD_CASE_CHOICES = ("static", "dynamic", "both")
 LOAD_CASE_DEFAULTS = {"bearings": "static", "mounts": "dynamic", "bearing_deflection": "dynamic",
                       "shaft_strength": "dynamic"}
 
-#: [limits] key -> (unit, meaning)
-LIMITS = {
-    "mount_front_N": ("N", "|front engine-mount load|, eq. 134"),
-    "mount_rear_N": ("N", "|rear engine-mount load|, eq. 135"),
-    "bearing_front_N": ("N", "|front bearing load|, eq. 128"),
-    "bearing_rear_N": ("N", "|rear bearing load|, eq. 129"),
-    "bearing_front_deflection_m": ("m", "|front bearing load| / k_FB: radial room at the front bearing"),
-    "bearing_rear_deflection_m": ("m", "|rear bearing load| / k_RB: radial room at the rear bearing"),
-    "shaft_mass_kg": ("kg", "LP-shaft mass"),
-    "fan_orbit_m": ("m", "|r0| at the FBO speed, eq. 119: rub allowance at the fan"),
-    "fan_tilt_rad": ("rad", "|phi0| at the FBO speed, eq. 120: blade-tip rub from tilt"),
-}
+#: [limits] keys spelled out -> (unit, meaning): the registry's quantities the reduced model has
+#: (:mod:`sizer.quantities` declares every limited quantity; the tables below come from it)
+LIMITS = REGISTRY.fixed_keys("limits")
 
 #: [limits.windmill] fixed keys (the bearing and mount keys follow LIMIT_PATTERNS)
-WINDMILL_LIMITS = {
-    "fan_orbit_m": ("m", "largest fan orbit over the windmill band"),
-    "fan_tilt_rad": ("rad", "largest fan tilt over the windmill band"),
-}
+WINDMILL_LIMITS = REGISTRY.fixed_keys("limits.windmill")
 
 STRENGTH = {
     "shaft_a_allowable_stress_Pa": ("Pa", "allowable von Mises stress of part A at the front bearing"),
@@ -52,7 +43,7 @@ STRENGTH = {
 }
 
 #: the quantity class (sizer._schema.QUANTITIES) of a limit, by its SI unit
-LIMIT_QUANTITY = {"N": "force_limit", "m": "clearance", "kg": "mass", "rad": "angle", "Pa": "stress"}
+LIMIT_QUANTITY = {"N": "force_limit", "m": "clearance", "kg": "mass", "rad": "angle", "Pa": "stress", "-": "ratio"}
 
 
 def _limit_field(unit, description="", required=True):
@@ -62,15 +53,8 @@ def _limit_field(unit, description="", required=True):
 
 
 _ID = r"[a-z][a-z0-9_]*?"
-#: FE limit keys named after the layout's bearings and mounts -> (unit, meaning)
-LIMIT_PATTERNS = (
-    (re.compile(rf"^bearing_({_ID})_deflection_m$"), "m",
-     "bearing {0}: journal orbit |x| at the FBO speed (radial room in the bearing)", "bearing_<name>_deflection_m"),
-    (re.compile(rf"^bearing_({_ID})_N$"), "N",
-     "bearing {0}: force amplitude |k + i w c| |x| at the FBO speed", "bearing_<name>_N"),
-    (re.compile(r"^mount_(front|rear)_N$"), "N",
-     "{0} engine mount: peak load over a revolution, |static| + |rotating|", "mount_<front|rear>_N"),
-)
+#: FE limit keys named after the layout's bearings and mounts -> (regex, unit, meaning, example)
+LIMIT_PATTERNS = tuple(REGISTRY.patterns("limits"))
 #: FE strength keys: per segment allowable (pattern) and the thin-wall checks
 STRENGTH_PATTERN = (re.compile(rf"^({_ID})_allowable_stress_Pa$"), "<segment>_allowable_stress_Pa")
 FE_STRENGTH = {
@@ -81,15 +65,13 @@ FE_STRENGTH = {
 }
 
 
-def limit_info(key: str) -> tuple[str, str]:
-    """(SI unit, meaning) of a [limits] key, fixed or named after a bearing or mount."""
-    if key in LIMITS:
-        return LIMITS[key]
-    for regex, unit, meaning, _ in LIMIT_PATTERNS:
-        m = regex.match(key)
-        if m:
-            return unit, meaning.format(m.group(1))
-    raise KeyError(key)
+def limit_info(key: str, table: str = "limits") -> tuple[str, str]:
+    """(SI unit, meaning) of a [limits] key, fixed or named after a bearing or mount (the active
+    registry's quantities)."""
+    q, subject = active_quantities().find(key, table)
+    if q is None:
+        raise KeyError(key)
+    return q.unit, q.describe(subject, reduced=table == "limits" and q.in_reduced(subject))
 
 
 def strength_info(key: str) -> tuple[str, str]:
@@ -119,19 +101,13 @@ _DESIGN_PATTERNS = tuple((KINDS[k].pattern, _design_entry(KINDS[k]),
                           KINDS[k].grammar + (" (a segment's length_variable, e.g. bearing_span_m)"
                                               if k == "length" else "")) for k in MATCH_ORDER)
 
-SCHEMA = {
+_BASE_SCHEMA = {
     "name": Field(kind="str", required=False, description="constraint-set name (default: file name)"),
     "description": Field(kind="str", required=False),
     "objective": Table({"minimize": Field(kind="str", choices=tuple(OBJECTIVES))}),
     "load_cases": Table({k: Field(kind="str", choices=LOAD_CASE_CHOICES, required=False, default=v)
                          for k, v in LOAD_CASE_DEFAULTS.items()}, required=False),
-    "limits": PatternTable({**{k: _limit_field(u, d, required=False) for k, (u, d) in LIMITS.items()},
-                            "windmill": PatternTable(
-                                {k: _limit_field(u, d, required=False) for k, (u, d) in WINDMILL_LIMITS.items()},
-                                tuple((rx, _limit_field(u, m), ex) for rx, u, m, ex in LIMIT_PATTERNS),
-                                required=False,
-                                description="the largest damped response over the windmill band (FE)")},
-                           tuple((rx, _limit_field(u, m), ex) for rx, u, m, ex in LIMIT_PATTERNS), required=False),
+    "limits": None,                 # limit_tables(): from the quantity registry
     "critical_speed": Table({
         "max_fraction_of_redline": Field(unit="-", positive=True, required=False, quantity="ratio",
                                          description="forward critical speed / FBO speed, upper limit"),
@@ -167,9 +143,7 @@ SCHEMA = {
                                 description="time over which the unbalance builds up (0: a step)"),
         "duration_s": Field(unit="s", positive=True, maximum=600.0, required=False, quantity="time",
                             description="simulated time from the release"),
-        "limits": PatternTable({"fan_orbit_m": _limit_field("m", "peak fan orbit in the event", required=False)},
-                               tuple((rx, _limit_field(u, m), ex) for rx, u, m, ex in LIMIT_PATTERNS), required=False,
-                               description="peak loads of the simulated event (FE sizing)"),
+        "limits": None,             # limit_tables(): from the quantity registry
     }, required=False),
     "strength": PatternTable(
         {**{k: _limit_field(u, d, required=False) for k, (u, d) in STRENGTH.items()},
@@ -184,3 +158,33 @@ SCHEMA = {
         required=False),
     "design": PatternTable({}, _DESIGN_PATTERNS, required=False),
 }
+
+
+def _limit_table(registry, table, description=""):
+    return PatternTable({k: _limit_field(u, d, required=False) for k, (u, d) in registry.fixed_keys(table).items()},
+                        tuple((rx, _limit_field(u, m), ex) for rx, u, m, ex in registry.patterns(table)),
+                        required=False, description=description)
+
+
+def limit_tables(registry) -> tuple[PatternTable, PatternTable]:
+    """The [limits] table (with its [limits.windmill]) and [transient.limits], from the quantities
+    of ``registry``."""
+    limits = _limit_table(registry, "limits")
+    windmill = _limit_table(registry, "limits.windmill", "the largest damped response over the windmill band (FE)")
+    limits = dataclasses.replace(limits, fields={**limits.fields, "windmill": windmill})
+    return limits, _limit_table(registry, "transient.limits", "peak loads of the simulated event (FE sizing)")
+
+
+def schema(registry=None) -> dict:
+    """The constraint-file schema with the limit tables of ``registry`` (the active one by default)."""
+    registry = registry or active_quantities()
+    if registry is REGISTRY and "SCHEMA" in globals():
+        return SCHEMA
+    limits, transient_limits = limit_tables(registry)
+    out = dict(_BASE_SCHEMA, limits=limits)
+    out["transient"] = dataclasses.replace(_BASE_SCHEMA["transient"], fields={**_BASE_SCHEMA["transient"].fields,
+                                                                              "limits": transient_limits})
+    return out
+
+
+SCHEMA = schema(REGISTRY)

@@ -21,14 +21,14 @@ from dataclasses import dataclass, fields
 import casadi as ca
 import numpy as np
 
+from .. import _interrupt
 from ..analysis import with_design
 from ..architecture import Architecture
 from ..constraints import DESIGN_VARIABLES, ConstraintSet
 from ..design import REDUCED_FIELDS
 from ..model import MountGeometry, RotorParameters, evaluate
-from .rows import Row, build_rows, limit_of, objective_terms, objective_value
+from .rows import ReducedContext, Row, build_rows, limit_of, objective_terms, objective_value
 from .variables import resolve_bounds
-from .. import _interrupt
 
 #: RotorParameters fields that the design variables set (with_design)
 _DESIGN_FIELDS = set(REDUCED_FIELDS.values())
@@ -86,6 +86,24 @@ class RawSolution:
     wall_time_s: float
 
 
+def run_solver(solver, x0, lbx, ubx, lbg, ubg, p, lam_x0=None, lam_g0=None) -> RawSolution:
+    """One call of a CasADi IPOPT solver from ``x0`` (clipped to the bounds), warm from the multipliers
+    when both are given: its answer, status, iterations and wall time, for either model's NLP."""
+    args = dict(x0=np.clip(x0, lbx, ubx), lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, p=p)
+    if lam_x0 is not None and lam_g0 is not None:
+        args.update(lam_x0=lam_x0, lam_g0=lam_g0)
+    start = time.perf_counter()
+    sol = solver(**args)
+    _interrupt.check()          # CasADi swallows a Ctrl-C inside IPOPT
+    elapsed = time.perf_counter() - start
+    stats = solver.stats()
+    return RawSolution(
+        x=np.array(sol["x"]).ravel(), lam_x=np.array(sol["lam_x"]).ravel(), lam_g=np.array(sol["lam_g"]).ravel(),
+        objective_scaled=float(sol["f"]), return_status=str(stats.get("return_status", "unknown")),
+        success=bool(stats.get("success", False)) and stats.get("return_status") == "Solve_Succeeded",
+        iterations=int(stats.get("iter_count", -1)), wall_time_s=elapsed)
+
+
 class SizingNLP:
     """The NLP for one constraint structure (see :func:`structure_key`).
 
@@ -99,7 +117,7 @@ class SizingNLP:
     def __init__(self, constraints: ConstraintSet, windmill_side: str | None, reference: Architecture):
         self.key = structure_key(constraints, windmill_side)
         self.windmill_side = windmill_side
-        self.rows: list[Row] = build_rows(constraints, windmill_side)
+        self.rows: list[Row] = build_rows(constraints, "reduced", windmill_side=windmill_side)
         baseline = reference.design()
         self.var_scale = np.array([abs(float(baseline[v])) for v in DESIGN_VARIABLES])
         base_out = evaluate(reference.parameters)
@@ -114,7 +132,8 @@ class SizingNLP:
         design = {v: x[i] * self.var_scale[i] for i, v in enumerate(DESIGN_VARIABLES)}
         params, extra = self._unpack(p, design)
         out = evaluate(params, "corrected")
-        row_g = [r.value(out, design, extra) / s for r, s in zip(self.rows, self.row_scale)]
+        ctx = ReducedContext(out, design, extra)
+        row_g = [r.value(ctx) / s for r, s in zip(self.rows, self.row_scale)]
         epigraph_g = []
         if self.peak:
             t = x[nx - 1]
@@ -133,7 +152,7 @@ class SizingNLP:
     @staticmethod
     def _scale(row: Row, constraints: ConstraintSet, baseline: dict) -> float:
         if not row.limit_key:
-            return abs(float(baseline[row.name.replace("inner_radius", "outer_radius")]))
+            return abs(float(baseline[f"{row.subject}_outer_radius_m"]))
         if row.unit == "-":
             return 1.0
         limit = limit_of(row, constraints)
@@ -154,7 +173,8 @@ class SizingNLP:
         bounds not relaxed, see :data:`STRICT_BOUNDS_OPTIONS`)."""
         key = (warm, strict)
         if key not in self._solvers:
-            opts = dict(IPOPT_OPTIONS, **(WARM_START_OPTIONS if warm else {}), **(STRICT_BOUNDS_OPTIONS if strict else {}))
+            opts = dict(IPOPT_OPTIONS, **(WARM_START_OPTIONS if warm else {}),
+                        **(STRICT_BOUNDS_OPTIONS if strict else {}))
             name = "sizing" + ("_warm" if warm else "") + ("_strict" if strict else "")
             self._solvers[key] = ca.nlpsol(name, "ipopt", self._nlp, opts)
         return self._solvers[key]
@@ -199,22 +219,7 @@ class SizingNLP:
     def solve(self, x0, lbx, ubx, lbg, ubg, p, lam_x0=None, lam_g0=None, strict: bool = False) -> RawSolution:
         """One IPOPT call; warm-started when multipliers are given; ``strict``: bounds not relaxed."""
         warm = lam_x0 is not None and lam_g0 is not None
-        args = dict(x0=np.clip(x0, lbx, ubx), lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, p=p)
-        if warm:
-            args.update(lam_x0=lam_x0, lam_g0=lam_g0)
-        solver = self.solver(warm, strict)
-        start = time.perf_counter()
-        sol = solver(**args)
-        _interrupt.check()          # CasADi swallows a Ctrl-C inside IPOPT
-        elapsed = time.perf_counter() - start
-        stats = solver.stats()
-        return RawSolution(
-            x=np.array(sol["x"]).ravel(), lam_x=np.array(sol["lam_x"]).ravel(),
-            lam_g=np.array(sol["lam_g"]).ravel(), objective_scaled=float(sol["f"]),
-            return_status=str(stats.get("return_status", "unknown")),
-            success=bool(stats.get("success", False)) and stats.get("return_status") == "Solve_Succeeded",
-            iterations=int(stats.get("iter_count", -1)), wall_time_s=elapsed,
-        )
+        return run_solver(self.solver(warm, strict), x0, lbx, ubx, lbg, ubg, p, lam_x0, lam_g0)
 
     def design_of(self, x) -> dict:
         """Unscaled design (the seven variables plus the two inner radii) from scaled x."""

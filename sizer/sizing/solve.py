@@ -13,19 +13,20 @@ import time
 
 import numpy as np
 
-from ..analysis import analyze_parameters, with_design
-from ..architecture import Architecture
-from ..constraints import DESIGN_VARIABLES, ConstraintSet, check_against_layout
-from ..errors import InputError, describe_source
-from ..model import evaluate
-from .attempts import solve_counts
-from .problem import IPOPT_OPTIONS, SizingNLP, extra_values, structure_key
-from .result import ConstraintResult, SizingResult
-from .starts import start_designs
-from .rows import bounds_of, fe_only_keys, limit_of, margin_fraction, objective_value, reported_value
-from .variables import check_design_keys, resolve_bounds
 from .. import _interrupt
 from .._counts import check_starts
+from ..analysis import analyze_parameters, with_design
+from ..architecture import Architecture
+from ..constraints import DESIGN_VARIABLES, ConstraintSet
+from ..errors import describe_source
+from ..model import evaluate
+from .attempts import solve_counts
+from .cache import NLPCache
+from .inputs import check_reduced_inputs
+from .problem import IPOPT_OPTIONS, SizingNLP, extra_values, structure_key
+from .result import ConstraintResult, SizingResult, limit_move, limit_moves
+from .rows import bounds_of, fe_only_keys, limit_of, margin_fraction, objective_value, reported_value
+from .starts import start_designs
 
 #: relative distance to a limit under which a constraint counts as active
 ACTIVE_TOLERANCE = 1e-6
@@ -36,54 +37,16 @@ FEASIBILITY_TOLERANCE = 1e-6
 DEFAULT_STARTS = 4
 #: seeds of the elastic (infeasibility) problem, at least
 DIAGNOSIS_STARTS = 4
-#: a diagnosed limit is asked for with this relative margin beyond the exact boundary
-REQUIRED_LIMIT_MARGIN = 1e-5
 
 
-class ProblemCache:
-    """NLPs by layout and constraint structure, so sweeps and repeated solves build each NLP once.
-
-    The layout is part of the key because its design sets the NLP's scaling and
-    therefore IPOPT's path: a case gives the same answer whatever else is cached.
-    """
-
-    def __init__(self):
-        self._nlps: dict = {}
+class ProblemCache(NLPCache):
+    """Reduced-model NLPs by layout and constraint structure, so sweeps and repeated solves build each
+    NLP once. The layout is part of the key because its design sets the NLP's scaling and therefore
+    IPOPT's path: a case gives the same answer whatever else is cached."""
 
     def get(self, constraints: ConstraintSet, side, reference: Architecture) -> SizingNLP:
-        key = (reference.name, reference.source, structure_key(constraints, side))
-        if key not in self._nlps:
-            self._nlps[key] = SizingNLP(constraints, side, reference)
-            self._nlps[key].structure_key = key
-        return self._nlps[key]
-
-    def adopt(self, nlp) -> None:
-        """Serve a warm start's ``nlp`` (built in another cache) for its structure (limits are
-        parameters: the same structure is the same NLP)."""
-        key = getattr(nlp, "structure_key", None)
-        if key is not None:
-            self._nlps.setdefault(key, nlp)
-
-
-def check_sizable(architecture: Architecture) -> None:
-    """The NLP's critical-speed form needs a disk-like fan (Jp >= Jt), as every turbofan fan is."""
-    p = architecture.parameters
-    if p.fan_polar_inertia_kg_m2 < p.fan_transverse_inertia_kg_m2:
-        raise InputError(architecture.source, "fan.polar_inertia_kg_m2", p.fan_polar_inertia_kg_m2,
-                         f"sizer size needs a disk-like fan, Jp >= Jt = {p.fan_transverse_inertia_kg_m2:g} "
-                         "(sizer analyze handles slender rotors)")
-
-
-def check_reduced_inputs(architecture: Architecture, constraints: ConstraintSet) -> None:
-    """Every input error of a sizing on the reduced model, raised before any solve (exit 2)."""
-    if not architecture.has_reduced_model:
-        raise InputError(architecture.source, "rotor", allowed="the reduced (thesis) model describes the two-part "
-                         "overhung rotor only ([shaft.a], [shaft.b], two bearings); size this layout with --model fe",
-                         has_value=False)
-    check_sizable(architecture)
-    check_design_keys(architecture.variables("fe"), constraints, architecture.name)
-    check_against_layout(constraints, architecture)
-    resolve_bounds(architecture.variables("reduced"), architecture.design(), constraints)
+        return self.built((reference.name, reference.source, structure_key(constraints, side)),
+                          lambda: SizingNLP(constraints, side, reference))
 
 
 def evaluate_constraints(nlp: SizingNLP, architecture, constraints, design, lam_g=None, outputs=None) -> list:
@@ -195,17 +158,7 @@ def _local_infeasibility(nlp, architecture, constraints, attempts, lbx, ubx):
         if best is None or total < best[0]:
             best = (total, design, rows)
     total, design, rows = best
-    moves = []
-    for c in rows:
-        if not c.physical or c.margin_percent >= -1e-4:
-            continue
-        exact = abs(c.value) if c.kind == "abs_upper" else c.value
-        margin = REQUIRED_LIMIT_MARGIN * max(abs(c.limit), abs(exact), 1e-12)
-        required = exact - margin if c.kind == "lower" else exact + margin
-        moves.append({"constraint": c.name, "limit_key": c.limit_key, "unit": c.unit, "limit": c.limit,
-                      "required_limit": required, "required_limit_exact": exact, "change": required - c.limit,
-                      "change_percent": 100.0 * (required - c.limit) / abs(c.limit) if c.limit else None})
-    return {"total_relative_violation": total, "elastic_starts": 0, "limits_to_move": moves,
+    return {"total_relative_violation": total, "elastic_starts": 0, "limits_to_move": limit_moves(rows),
             "binding_at_closest_design": [c.name for c in rows if c.physical and c.active], "closest_design": design,
             "closest_constraints": [c.__dict__ for c in rows],
             "method": "IPOPT found every start locally infeasible (the elastic problem did not converge): the limits "
@@ -276,13 +229,7 @@ def _diagnose(nlp, architecture, constraints, lbx, ubx, lbg, ubg, p, seeds):
             exact = limit - down[j] * s
         else:
             exact = limit + slack * s
-        # the exact value leaves a feasible set with no interior; ask for a hair more
-        margin = REQUIRED_LIMIT_MARGIN * max(abs(limit), abs(exact), 1e-12)
-        required = exact - margin if row.kind == "lower" else exact + margin
-        moves.append({"constraint": row.name, "limit_key": row.limit_key, "unit": row.unit,
-                      "limit": limit, "required_limit": required, "required_limit_exact": exact,
-                      "change": required - limit,
-                      "change_percent": 100.0 * (required - limit) / abs(limit) if limit else None})
+        moves.append(limit_move(row.name, row.limit_key, row.unit, row.kind, limit, exact))
     rows = evaluate_constraints(nlp, architecture, constraints, design)
     binding = [c.name for c in rows if c.physical and c.active]
     return {"total_relative_violation": total, "elastic_starts": len(seeds), "limits_to_move": moves,
@@ -377,7 +324,8 @@ def size(architecture: Architecture, constraints: ConstraintSet, starts: int = D
                            "return_status": (b["best"][0] if b["best"] else b["chosen"]).return_status,
                            "chosen": b is chosen} for b in branches]
     return SizingResult(
-        architecture=architecture.name, architecture_source=describe_source(architecture.source, architecture.overrides),
+        architecture=architecture.name,
+        architecture_source=describe_source(architecture.source, architecture.overrides),
         constraint_set=constraints.name, constraint_source=describe_source(constraints.source, constraints.overrides),
         status=status, objective_name=constraints.objective, objective_unit=constraints.objective_unit,
         objective_value=objective, baseline_objective=baseline_objective, baseline_feasible=baseline_feasible,
