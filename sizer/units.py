@@ -9,10 +9,6 @@ def rpm(omega_rad_s: float) -> float:
     return omega_rad_s * RAD_S_TO_RPM
 
 
-def kN(force_N: float) -> float:
-    return force_N / 1e3
-
-
 #: How each SI unit is shown to a reader: (display unit, factor applied to the SI value)
 DISPLAY = {
     "N": ("kN", 1e-3),

@@ -28,10 +28,10 @@ def _kappa(ri, ro, nu):
 def _element(L, ri, ro, E, nu, rho):
     """(K, M, P) of a uniform Timoshenko element on (w1, w1', w2, w2')."""
     A = math.pi * (ro**2 - ri**2)
-    I = math.pi / 4 * (ro**4 - ri**4)
+    Ia = math.pi / 4 * (ro**4 - ri**4)          # second moment of area
     G = E / (2 * (1 + nu))
-    phi = 12 * E * I / (_kappa(ri, ro, nu) * G * A * L**2)
-    k = E * I / (L**3 * (1 + phi))
+    phi = 12 * E * Ia / (_kappa(ri, ro, nu) * G * A * L**2)
+    k = E * Ia / (L**3 * (1 + phi))
     K = k * np.array([[12, 6 * L, -12, 6 * L],
                       [6 * L, (4 + phi) * L**2, -6 * L, (2 - phi) * L**2],
                       [-12, -6 * L, 12, -6 * L],
@@ -47,7 +47,7 @@ def _element(L, ri, ro, E, nu, rho):
     g = (3 - 15 * phi) * L
     h = (4 + 5 * phi + 10 * phi**2) * L**2
     j = (-1 - 5 * phi + 5 * phi**2) * L**2
-    MR = rho * I / (30 * L * (1 + phi) ** 2) * np.array([[36, g, -36, g], [g, h, -g, j], [-36, -g, 36, -g],
+    MR = rho * Ia / (30 * L * (1 + phi) ** 2) * np.array([[36, g, -36, g], [g, h, -g, j], [-36, -g, 36, -g],
                                                          [g, j, -g, h]])
     return K, MT + MR, 2 * MR
 
@@ -56,7 +56,7 @@ class Rebuild:
     """The layout with ``design`` applied, on ``n_a`` + ``n_b`` elements (real coordinates)."""
 
     def __init__(self, tree: dict, design: dict, n_a: int = 32, n_b: int = 16):
-        sa, sb, br, fan, rotor = tree["shaft"]["a"], tree["shaft"]["b"], tree["bearings"], tree["fan"], tree["rotor"]
+        sa, sb, fan, rotor = tree["shaft"]["a"], tree["shaft"]["b"], tree["fan"], tree["rotor"]
         self.span = design["bearing_span_m"]
         self.overhang = rotor["overhang_m"]
         self.omega = rotor["operating_speed_rad_s"]

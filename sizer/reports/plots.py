@@ -9,7 +9,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from ..units import RAD_S_TO_RPM  # noqa: E402
+from ..units import RAD_S_TO_RPM, rpm  # noqa: E402
 from . import palette
 from ._atomic import atomic_path  # noqa: E402
 from .labels import label as quantity_label
@@ -169,10 +169,6 @@ def _fe_campbell_axes(ax, diagram, top, annotate):
     ax.set_ylabel("whirl frequency [rad/s]")
     ax.grid(True, alpha=0.3)
     _rpm_axis(ax)
-
-
-def rpm(w):
-    return w * RAD_S_TO_RPM
 
 
 def plot_fe_campbell(diagram, path=None):

@@ -2,16 +2,14 @@
 
 from __future__ import annotations
 
-import numpy as np
-from openpyxl.chart import Reference, ScatterChart, Series
+from openpyxl.chart import Reference, Series
 from openpyxl.chart.data_source import NumFmt
 from openpyxl.chart.marker import Marker
 from openpyxl.drawing.spreadsheet_drawing import AnchorMarker, TwoCellAnchor
-from openpyxl.formatting.rule import ColorScaleRule, FormulaRule
 from openpyxl.styles import Alignment, Font, PatternFill
 from openpyxl.utils import get_column_letter
 
-from ...units import RAD_S_TO_RPM, display, display_ratio
+from ...units import display
 from .._atomic import atomic_path
 from ..labels import unit as quantity_unit
 

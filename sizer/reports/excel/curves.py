@@ -30,13 +30,6 @@ def _vertical_line(ws, row, col, x, y0, y1, label):
     return row + 1, row + 2
 
 
-def _point(ws, row, col, x, label):
-    ws.cell(row=row, column=col, value=label).font = BOLD
-    ws.cell(row=row + 1, column=col, value=float(x))
-    ws.cell(row=row + 1, column=col + 1, value=float(x))
-    return row + 1
-
-
 def _band_outline(ws, row, col, band, top):
     """The windmill band as one series: up its low edge, across the top, down its high edge;
     returns the rows of its four points."""
