@@ -176,6 +176,15 @@ def test_fe_workbook_matches_json(fe_trade):
     assert hit[0][7] < 0 and np.isclose(hit[0][7], ref["margin_percent"])
 
 
+def test_fe_workbook_records_the_options_of_each_model_run(fe_trade):
+    """The FE cases ran with FE_IPOPT_OPTIONS (tol 1e-9), the reduced comparison with IPOPT_OPTIONS
+    (tol 1e-10): the Inputs sheet gives each its own rows."""
+    ws = fe_trade["wb"]["Inputs"]
+    rows = {ws.cell(row=r, column=1).value: ws.cell(row=r, column=2).value for r in range(1, ws.max_row + 1)}
+    assert rows["solver option ipopt.tol"] == "1e-09"
+    assert rows["reduced model's solver option ipopt.tol"] == "1e-10"
+
+
 def test_summary_counts_each_kind_of_solve_once(fe_trade):
     """The Solver group: starts run, converged and verified, the other solves by kind, the
     branches and every solve, each the --json solver value of its case (once "starts converged /

@@ -9,12 +9,18 @@ import platform
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
+import casadi
+import numpy
+
+from .. import __version__
+from .._counts import check_starts, check_workers
 from ..architecture import Architecture
 from ..constraints import LOAD_CASE_DEFAULTS, ConstraintSet
-from .._counts import check_starts, check_workers
 from ..errors import InputError
 from ..sizing import ProblemCache, SizingResult, check_inputs, size
+from ..sizing.fe_problem import FE_IPOPT_OPTIONS
 from ..sizing.fe_verify import recheck_on_fe
+from ..sizing.problem import IPOPT_OPTIONS
 from ._events import emit, handled_by, pool_map
 
 #: The shipped defaults (relative to the working directory, i.e. the repository root).
@@ -36,14 +42,19 @@ def default_inputs(root=".") -> tuple[list[Path], list[Path]]:
     return layouts, cons
 
 
-def provenance(architectures, constraint_sets, extra=None) -> dict:
-    """Where every number came from: tool and library versions, time, input hashes, solver."""
-    import casadi
-    import numpy
+#: the IPOPT options each model's NLP is solved with (a warm start adds its own on top)
+SOLVER_OPTIONS = {"fe": FE_IPOPT_OPTIONS, "reduced": IPOPT_OPTIONS}
 
-    from .. import __version__
-    from ..sizing.problem import IPOPT_OPTIONS
 
+def provenance(architectures, constraint_sets, extra=None, reduced_too: bool = False) -> dict:
+    """Where every number came from: tool and library versions, time, input hashes, solver.
+
+    The solver options are those of the model that was run, ``extra["model"]`` (default "fe",
+    the model of ``sizer size``, ``transient`` and ``uncertainty``); ``reduced_too``: the reduced
+    model answered the cases as well (an FE trade study's comparison), and its options are
+    recorded beside them as ``reduced_solver_options``.
+    """
+    model = (extra or {}).get("model", "fe")
     info = {
         "tool": f"fbo-sizer {__version__}",
         "created": _dt.datetime.now(_dt.timezone.utc).astimezone().isoformat(timespec="seconds"),
@@ -51,13 +62,15 @@ def provenance(architectures, constraint_sets, extra=None) -> dict:
         "casadi": casadi.__version__,
         "numpy": numpy.__version__,
         "solver": "IPOPT via CasADi nlpsol (exact Hessian)",
-        "solver_options": dict(IPOPT_OPTIONS),
+        "solver_options": dict(SOLVER_OPTIONS[model]),
         # the SHA-256 is of the file as read; "overrides" are the --set keys applied on top of it
         "inputs": [{"kind": "layout", "name": a.name, "file": a.source, "sha256": a.sha256,
                     "overrides": {k: v for k, v in a.overrides}} for a in architectures]
         + [{"kind": "constraint set", "name": c.name, "file": c.source, "sha256": c.sha256,
             "overrides": {k: v for k, v in c.overrides}} for c in constraint_sets],
     }
+    if reduced_too and model != "reduced":
+        info["reduced_solver_options"] = dict(SOLVER_OPTIONS["reduced"])
     info.update(extra or {})
     return info
 
@@ -240,7 +253,8 @@ def trade_study(architectures: list[Architecture], constraint_sets: list[Constra
     study.provenance = provenance(architectures, constraint_sets, {"starts_per_case": starts, "model": model,
                                                                    "workers": workers,
                                                                    **({"cluster": executor.describe()}
-                                                                      if executor is not None else {})})
+                                                                      if executor is not None else {})},
+                                  reduced_too=bool(study.reduced))
     return study
 
 

@@ -22,10 +22,11 @@ def write_inputs(wb, architectures, constraint_sets, provenance):
         ws.cell(row=r, column=1, value="varied")
         ws.cell(row=r, column=2, value=item)
         r += 1
-    for k, v in provenance.get("solver_options", {}).items():
-        ws.cell(row=r, column=1, value=f"solver option {k}")
-        ws.cell(row=r, column=2, value=str(v))
-        r += 1
+    for key, label in (("solver_options", "solver option"), ("reduced_solver_options", "reduced model's solver option")):
+        for k, v in provenance.get(key, {}).items():
+            ws.cell(row=r, column=1, value=f"{label} {k}")
+            ws.cell(row=r, column=2, value=str(v))
+            r += 1
     r += 1
     header(ws, r, ("input file", "kind", "name", "SHA-256 (of the file as read)", "--set overrides applied on top"))
     r += 1
