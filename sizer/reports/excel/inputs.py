@@ -22,7 +22,8 @@ def write_inputs(wb, architectures, constraint_sets, provenance):
         ws.cell(row=r, column=1, value="varied")
         ws.cell(row=r, column=2, value=item)
         r += 1
-    for key, label in (("solver_options", "solver option"), ("reduced_solver_options", "reduced model's solver option")):
+    for key, label in (("solver_options", "solver option"),
+                       ("reduced_solver_options", "reduced model's solver option")):
         for k, v in provenance.get(key, {}).items():
             ws.cell(row=r, column=1, value=f"{label} {k}")
             ws.cell(row=r, column=2, value=str(v))
