@@ -1,8 +1,15 @@
 """Analyses of one layout: the reduced (thesis) model and the finite-element rotor."""
 
 from .fe import FEAnalysisResult, analyze_fe
-from .reduced import (AnalysisResult, CampbellDiagram, CaseLoads, ResponseCurve, ShaftStress, analyze_parameters,
-                      with_design)
+from .reduced import (
+    AnalysisResult,
+    CampbellDiagram,
+    CaseLoads,
+    ResponseCurve,
+    ShaftStress,
+    analyze_parameters,
+    with_design,
+)
 from .reduced import analyze as analyze_reduced
 
 MODELS = ("fe", "reduced")
