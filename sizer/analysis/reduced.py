@@ -173,6 +173,8 @@ class CampbellDiagram:
         return pd.DataFrame(data)
 
     def plot(self, path=None):
+        # on call: reports is the layer above and loads matplotlib, which ``sizer analyze`` without
+        # --plots never needs (start-up time)
         from ..reports.plots import plot_campbell
 
         return plot_campbell(self, path)
@@ -199,6 +201,8 @@ class ResponseCurve:
                              "dynamic_unbalance_force_N": self.dynamic_force_N})
 
     def plot(self, path=None):
+        # on call: reports is the layer above and loads matplotlib, which ``sizer analyze`` without
+        # --plots never needs (start-up time)
         from ..reports.plots import plot_response
 
         return plot_response(self, path)
