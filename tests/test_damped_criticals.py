@@ -53,7 +53,7 @@ def _campbell_crossings(mats, whirl, top=900.0, points=441):
     sign = 1.0 if whirl == "forward" else -1.0
 
     def gaps(w):
-        s = np.linalg.eigvals(modes._state_matrix(K, M, P, C, w))
+        s = np.linalg.eigvals(modes.state_matrix(K, M, P, C, w))
         f, z = sign * s.imag, -s.real / np.abs(s)
         return np.sort(f[(f > 0) & (z < modes.OVERDAMPED)]) - w
 
@@ -93,7 +93,7 @@ def test_damped_criticals_are_distinct_zeros_of_the_damped_campbell_curves(nsa_a
             assert abs(a - b) > 1e-6 * a
     K, M, P, C = (np.asarray(x, float) for x in (mats.K, mats.M, mats.P, mats.C))
     for d in tracked:
-        s = np.linalg.eigvals(modes._state_matrix(K, M, P, C, d.speed_rad_s))
+        s = np.linalg.eigvals(modes.state_matrix(K, M, P, C, d.speed_rad_s))
         sign = 1.0 if d.whirl == "forward" else -1.0
         assert np.min(np.abs(sign * s.imag - d.speed_rad_s)) <= 1e-6 * d.speed_rad_s, (d.whirl, d.index)
         assert d.mac >= 0.9

@@ -7,9 +7,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..model.fe import modes as fe_modes
 from ..model.fe import response as fe_response
 from ..model.fe.rotor import RotorModel, assemble
+from ..model.fe.whirl import modal_basis, whirl_modes
 from ..units import rpm
 
 
@@ -105,19 +105,19 @@ class FEResponseCurve:
 def campbell_diagram(rotor: RotorModel, name: str, max_speed_rad_s: float, ceiling_rad_s: float, points: int = 121,
                      critical_speeds=None, windmill_band_rad_s=None, damped_critical_speeds=None) -> FECampbellDiagram:
     """Damped whirl frequencies below ``ceiling_rad_s`` at ``points`` spin speeds from 0, solved
-    in the basis of the non-rotating modes up to 4 x the ceiling (:func:`~.modes.modal_basis`)."""
+    in the basis of the non-rotating modes up to 4 x the ceiling (:func:`~sizer.model.fe.whirl.modal_basis`)."""
     mats = assemble(rotor)
     speeds = np.linspace(0.0, max_speed_rad_s, points)
-    basis = fe_modes.modal_basis(mats.K, mats.M, ceiling_rad_s)
+    basis = modal_basis(mats.K, mats.M, ceiling_rad_s)
     # the reduced basis is checked against the full problem at the top speed; heavy dampers can
     # make the non-rotating modes a poor basis, and then the full problem is solved throughout
-    full = fe_modes.whirl_modes(mats.K, mats.M, mats.P, mats.C, speeds[-1], 1.05 * ceiling_rad_s)
-    red = fe_modes.whirl_modes(mats.K, mats.M, mats.P, mats.C, speeds[-1], 1.05 * ceiling_rad_s, basis)
+    full = whirl_modes(mats.K, mats.M, mats.P, mats.C, speeds[-1], 1.05 * ceiling_rad_s)
+    red = whirl_modes(mats.K, mats.M, mats.P, mats.C, speeds[-1], 1.05 * ceiling_rad_s, basis)
     if (full.frequency_rad_s.size != red.frequency_rad_s.size
             or np.any(np.abs(full.frequency_rad_s - red.frequency_rad_s) > 1e-3 * np.abs(full.frequency_rad_s))
             or np.any(np.abs(full.damping_ratio - red.damping_ratio) > 1e-3)):
         basis = None
-    sets = [fe_modes.whirl_modes(mats.K, mats.M, mats.P, mats.C, w, 1.05 * ceiling_rad_s, basis) for w in speeds]
+    sets = [whirl_modes(mats.K, mats.M, mats.P, mats.C, w, 1.05 * ceiling_rad_s, basis) for w in speeds]
     nf = max(int(np.sum(s.frequency_rad_s > 0)) for s in sets)
     nb = max(int(np.sum(s.frequency_rad_s < 0)) for s in sets)
     fwd, bwd = np.full((points, nf), np.nan), np.full((points, nb), np.nan)

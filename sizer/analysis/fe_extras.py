@@ -9,15 +9,16 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..model.fe import band as fe_band
-from ..model.fe import modes as fe_modes
 from ..model.fe import response as fe_response
+from ..model.fe.api684 import api684_actual_margin, api684_required_margin
+from ..model.fe.damped import damped_synchronous_critical
 
 
 @dataclass(frozen=True)
 class DampedCritical:
     """A synchronous critical speed with the bearing dampers: where the damped whirl frequency of
     the mode continued from this undamped critical equals the spin, its damping ratio and log
-    decrement (:func:`~sizer.model.fe.modes.damped_synchronous_critical`).
+    decrement (:func:`~sizer.model.fe.damped.damped_synchronous_critical`).
 
     status : "tracked", "overdamped" or "lost" (no continuous path from the undamped mode, or an
         eigenvalue another critical's path also reached); speed and damping are None unless tracked
@@ -108,7 +109,7 @@ DISTINCT_EIGENVALUES = 1e-6
 def damped_criticals(mats, criticals) -> list:
     """Each synchronous critical with the dampers (undamped rotor: the same speed, zeta = 0), each
     continued from its own undamped mode; two that end on one eigenvalue are both reported lost."""
-    results = [fe_modes.damped_synchronous_critical(mats.K, mats.M, mats.P, mats.C, c.speed_rad_s, c.mode, c.whirl)
+    results = [damped_synchronous_critical(mats.K, mats.M, mats.P, mats.C, c.speed_rad_s, c.mode, c.whirl)
                for c in criticals]
     out = []
     for i, (c, d) in enumerate(zip(criticals, results)):
@@ -179,9 +180,9 @@ def crossed_criticals(rotor, mats, criticals, damped, redline, windmill_speed, b
         if zeta:
             af, peak_speed = peak_amplification(rotor, mats, d.speed_rad_s or c.speed_rad_s)
         side = "below" if band is None or peak_speed < 0.5 * (lo + hi) else "above"
-        actual = None if band is None else fe_modes.api684_actual_margin(peak_speed, lo, hi, side)
+        actual = None if band is None else api684_actual_margin(peak_speed, lo, hi, side)
         # undamped: AF infinite (the cap); damped with no half-power points: critically damped (none)
-        required = 0.0 if zeta and af is None else fe_modes.api684_required_margin(af if zeta else None, side)
+        required = 0.0 if zeta and af is None else api684_required_margin(af if zeta else None, side)
         where = ", ".join(w for w, flag in (("crossed", crossed), ("in band", inside)) if flag)
         out.append(CrossedCritical(c.index, c.speed_rad_s, zeta, af, peak_speed, side, required, actual, where))
     return out

@@ -38,9 +38,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .modes import StackedSpectra, damped_mode_near, synchronous_eigenpairs, synchronous_eigenvalues
-from .response import (_blocks, block_tridiagonal_factor, block_tridiagonal_product,
-                       block_tridiagonal_substitute)
+from .damped import damped_mode_near
+from .modes import StackedSpectra, synchronous_eigenpairs, synchronous_eigenvalues
+from .response import _blocks, block_tridiagonal_factor, block_tridiagonal_product, block_tridiagonal_substitute
 
 #: a certified omega^2 is within this fraction of the exact one
 RELATIVE_TOLERANCE = 1e-10
@@ -288,7 +288,7 @@ def _bmv(blocks, x):
 
 def dense_damped_modes(K, M, P, C, spin_rad_s, undamped_shapes=None, samples=None) -> np.ndarray:
     """The damped forward-1 eigenvalue of the chosen samples of a stack by the state-space
-    eigen-solve of the sizing's check (:func:`~.modes.damped_mode_near`): the mode most like
+    eigen-solve of the sizing's check (:func:`~.damped.damped_mode_near`): the mode most like
     each sample's undamped forward-1 shape (``undamped_shapes`` (S, n), else solved here)."""
     spin = np.broadcast_to(np.asarray(spin_rad_s, dtype=float), (np.shape(K)[0],))
     idx = np.arange(np.shape(K)[0]) if samples is None else np.asarray(samples)
@@ -311,7 +311,7 @@ def damped_modes_near_nominal(K, M, P, C, spin_rad_s, nominal_lambda, nominal_ps
     A sample is accepted when the step and the residual are at their tolerances and its shape
     is its undamped forward-1 mode's (``undamped_shapes``, the sizing's criterion; without them
     the nominal damped shape's), MAC >= DAMPED_MIN_MAC; any other is solved by the dense route
-    (:func:`~.modes.damped_mode_near`: the state-space eigen-solve, the mode most like the
+    (:func:`~.damped.damped_mode_near`: the state-space eigen-solve, the mode most like the
     sample's own undamped forward-1 shape), as the sizing's verification does.
 
     Parameters
