@@ -166,12 +166,12 @@ def main(argv=None) -> int:
           f"{', '.join(f'{v:.1f}' for v in out['machine']['load_average'] or [])}")
     print(f"  per sample, one process:  scalar path {out['scalar_per_sample_ms']:.2f} ms, batched "
           f"{out['batched_per_sample_ms']:.3f} ms  ({out['batched_vs_scalar']:.1f} x); batched with dense "
-          f"eigen-solves {out['batched_dense_eigen_per_sample_ms']:.3f} ms (certified Ritz {out['ritz_vs_dense_eigen']:.2f} x "
-          f"faster; {out['dense_eigen_solves']} of its solves went dense)")
+          f"eigen-solves {out['batched_dense_eigen_per_sample_ms']:.3f} ms (certified Ritz "
+          f"{out['ritz_vs_dense_eigen']:.2f} x faster; {out['dense_eigen_solves']} of its solves went dense)")
     fm = out["fine_mesh"]
-    print(f"  mesh twice as fine ({fm['elements']['shaft_a_elements']} + {fm['elements']['shaft_b_elements']} elements): "
-          f"certified Ritz {fm['ritz_per_sample_ms']:.3f} ms, dense eigen-solves {fm['dense_per_sample_ms']:.3f} ms per "
-          f"sample ({fm['ritz_vs_dense_eigen']:.2f} x)")
+    print(f"  mesh twice as fine ({fm['elements']['shaft_a_elements']} + {fm['elements']['shaft_b_elements']} "
+          f"elements): certified Ritz {fm['ritz_per_sample_ms']:.3f} ms, dense eigen-solves "
+          f"{fm['dense_per_sample_ms']:.3f} ms per sample ({fm['ritz_vs_dense_eigen']:.2f} x)")
     print(f"  {args.samples:,} samples: serial {out['serial_s']:.1f} s; LocalCluster 1 worker "
           f"{runs[1]['study_s']:.1f} s (+{runs[1]['startup_s']:.1f} s start), 2 workers {runs[2]['study_s']:.1f} s "
           f"(+{runs[2]['startup_s']:.1f} s start)")

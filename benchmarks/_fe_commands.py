@@ -1,0 +1,119 @@
+"""bench_fe_size.py's commands: ``python -m sizer ...`` of this checkout or of the baseline's (a
+git worktree), each in a fresh process on a temporary copy of the inputs."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+LAYOUTS = ("nsa_1hpt", "nsa_2hpt")
+SETS = ("baseline", "min_shaft_mass", "transient", "windmill_below")
+SWEEP_KEY = "limits.bearing_front_deflection_m"
+INPUTS = ("architectures", "constraints", "uncertainty")
+
+
+class Checkout:
+    """A sizer to run commands with: today's (this checkout) or the baseline's (a git worktree)."""
+
+    def __init__(self, name: str, source: Path | None):
+        self.name, self.source = name, source
+
+    def env(self) -> dict:
+        env = dict(os.environ, SIZER_PROGRESS="0", PYTHONDONTWRITEBYTECODE="1")
+        env["PYTHONPATH"] = str(self.source or ROOT)
+        return env
+
+    def run(self, args, cwd, timeout=1800) -> tuple[float, int, str]:
+        """Wall time of ``python -m sizer ARGS`` in a fresh process, its exit code and stdout."""
+        t0 = time.perf_counter()
+        proc = subprocess.run([sys.executable, "-m", "sizer", *args], cwd=cwd, env=self.env(), capture_output=True,
+                              text=True, timeout=timeout)
+        return time.perf_counter() - t0, proc.returncode, proc.stdout
+
+    def peak_memory_mb(self, args, cwd) -> float:
+        """Peak resident memory of ``sizer ARGS`` [MB]."""
+        code = ("import resource, sys\nfrom sizer.cli import main\ntry:\n    main(sys.argv[1:])\nexcept SystemExit:\n"
+                "    pass\nprint(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0, file=sys.stderr)")
+        proc = subprocess.run([sys.executable, "-c", code, *args], cwd=cwd, env=self.env(), capture_output=True,
+                              text=True)
+        return float(proc.stderr.strip().splitlines()[-1])
+
+
+def baseline_checkout(ref: str, where: Path) -> Checkout | None:
+    path = where / "baseline"
+    proc = subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(path), ref],
+                          capture_output=True, text=True)
+    if proc.returncode:
+        print(f"no baseline: git worktree add {ref} failed: {proc.stderr.strip()}", file=sys.stderr)
+        return None
+    return Checkout(f"baseline {ref}", path)
+
+
+def inputs_copy(where: Path, source: Path) -> Path:
+    out = where / ("inputs-" + source.name)
+    out.mkdir()
+    for name in INPUTS:
+        shutil.copytree(source / name, out / name)
+    return out
+
+
+def case_args(layout, cset):
+    return ["size", f"architectures/{layout}.toml", "-c", f"constraints/{cset}.toml", "--json"]
+
+
+def bench_size(checkout: Checkout, cwd: Path, repeats: int) -> dict:
+    cases = {}
+    for cset in SETS:
+        for layout in LAYOUTS:
+            times, status, objective = [], None, None
+            for _ in range(repeats):
+                wall, rc, out = checkout.run(case_args(layout, cset), cwd)
+                times.append(wall)
+                data = json.loads(out)
+                status, objective = data["status"], data["objective"]["value"]
+            cases[f"{layout} {cset}"] = {"median_s": statistics.median(times), "runs_s": times, "status": status,
+                                         "objective": objective}
+    medians = [c["median_s"] for c in cases.values()]
+    infeasible = [c["median_s"] for c in cases.values() if c["status"] != "optimal"]
+    return {"cases": cases, "median_s": statistics.median(medians), "max_s": max(medians),
+            "infeasible_max_s": max(infeasible) if infeasible else None}
+
+
+def bench_commands(checkout: Checkout, cwd: Path, repeats: int, sweep_points: int, samples: int) -> dict:
+    out = {"size": bench_size(checkout, cwd, repeats)}
+    wall, rc, _ = checkout.run(["trade", "-o", "trade.xlsx"], cwd)
+    out["trade_s"] = wall
+    out["help_s"] = statistics.median(checkout.run(["--help"], cwd)[0] for _ in range(5))
+    out["analyze_s"] = statistics.median(checkout.run(["analyze", "architectures/nsa_2hpt.toml"], cwd)[0]
+                                         for _ in range(5))
+    sweep = ["whatif", "architectures/nsa_2hpt.toml", "-c", "constraints/baseline.toml", "--vary",
+             f"{SWEEP_KEY}=4.6e-3:5.0e-3:{sweep_points}", "-o", "sweep.xlsx"]
+    wall, rc, _ = checkout.run(sweep, cwd)
+    out["sweep_points"], out["sweep_s"] = sweep_points, wall
+    unc = ["uncertainty", "architectures/nsa_2hpt.toml", "-c", "constraints/baseline.toml", "-u",
+           "uncertainty/nsa.toml", "--samples", str(samples), "-o", "u.xlsx"]
+    wall, rc, _ = checkout.run(unc, cwd)
+    out["uncertainty_samples"], out["uncertainty_s"], out["uncertainty_rc"] = samples, wall, rc
+    return out
+
+
+def imports_of(checkout: Checkout, cwd: Path) -> dict:
+    """The heavy packages ``sizer --help`` (its parser) and ``sizer analyze`` load."""
+    heavy = ("numpy", "casadi", "scipy", "dask", "distributed", "matplotlib", "pandas", "openpyxl", "SALib")
+    code = ("import sys\nfrom sizer import cli\n{body}\nprint(','.join(sorted({{m.split('.')[0] for m in sys.modules}}"
+            f" & set({heavy!r}))))")
+    found = {}
+    for name, body in (("help", "cli.build_parser()"),
+                       ("analyze", "import io, contextlib\nwith contextlib.redirect_stdout(io.StringIO()):\n"
+                                   "    cli.main(['analyze', 'architectures/nsa_2hpt.toml'])")):
+        proc = subprocess.run([sys.executable, "-c", code.format(body=body)], cwd=cwd, env=checkout.env(),
+                              capture_output=True, text=True)
+        found[name] = proc.stdout.strip().splitlines()[-1].split(",") if proc.stdout.strip() else []
+    return found
