@@ -17,9 +17,11 @@ at its station (the spring pulls the casing towards the journal).
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
-from .._math import sqrt
+from .._math import sqrt, tan
 from .elements import section_properties
 from .rotor import Matrices, RotorModel
 
@@ -243,10 +245,11 @@ def banded_responses(model: RotorModel, mats: Matrices, speeds, blocks: dict | N
 
 def _sample_model(model: RotorModel, k: int) -> RotorModel:
     """Sample k of a batch of rotors (for the unbalance force of a dense re-solve)."""
-    from dataclasses import replace
-
     fan = model.fan
-    pick = (lambda v: v[k] if np.ndim(v) else v)
+
+    def pick(v):
+        return v[k] if np.ndim(v) else v
+
     disks = tuple(replace(d, mass_kg=pick(d.mass_kg)) if d.name == fan.name else d for d in model.disks)
     return replace(model, disks=disks, eccentricity_m=pick(model.eccentricity_m))
 
@@ -304,8 +307,6 @@ def mount_outputs(model: RotorModel, bearings: dict) -> dict:
         sum_rear_re = sum_rear_re + f["force_re"] * (zb - z_f)
         sum_rear_im = sum_rear_im + f["force_im"] * (zb - z_f)
     weight = g.engine_mass_kg * g.gravity_m_per_s2
-    from .._math import tan
-
     tan_theta = tan(g.thrust_angle_rad)
     static_front = (weight * (z_cg - z_r) - g.net_thrust_N * ((z_t - z_r) * tan_theta + g.thrust_offset_m)) / base
     static_rear = (weight * (z_f - z_cg) + g.net_thrust_N * (g.thrust_offset_m - (z_f - z_t) * tan_theta)) / base

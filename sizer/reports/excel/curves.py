@@ -16,9 +16,18 @@ from openpyxl.utils import get_column_letter
 from ...units import RAD_S_TO_RPM
 from .. import palette
 from ..labels import label as quantity_label
-from .common import (BOLD, axis_titles, case_analysis, chart_anchor, chart_print_setup, data_block, data_start_row,
-                     line_series, which)
-
+from .common import (
+    BOLD,
+    axis_titles,
+    case_analysis,
+    chart_anchor,
+    chart_print_setup,
+    data_block,
+    data_start_row,
+    header,
+    line_series,
+    which,
+)
 
 
 def _vertical_line(ws, row, col, x, y0, y1, label):
@@ -44,8 +53,8 @@ def write_reduced_campbell(wb, cases, points=121, bands=None):
     ws = wb.create_sheet("Campbell")
     ws["A1"] = ("Campbell diagram per case at the optimum (layout design where there is none): whirl frequency "
                 "|lambda| of the four branches of eq. 115 against spin speed, with the 1x line. The upper branches "
-                "(above 1000 rad/s) are off the charts' scale; their values are in the tables below. The windmill band, "
-                "where the constraint set has one, is outlined in olive.")
+                "(above 1000 rad/s) are off the charts' scale; their values are in the tables below. The windmill "
+                "band, where the constraint set has one, is outlined in olive.")
     ws["A1"].font = BOLD
     row0 = data_start_row(len(cases))
     col = 1
@@ -102,7 +111,8 @@ def write_reduced_campbell(wb, cases, points=121, bands=None):
         chart.series.append(line_series(ws, col, col + 1, mrow + 4, mrow + 4,
                                          f"forward critical speed {crit:.1f} rad/s", palette.CRITICAL, marker="circle"))
         chart.series.append(line_series(ws, col, col + 1, mrow + 6, mrow + 6,
-                                         f"backward critical speed {back:.1f} rad/s", palette.CRITICAL, marker="square"))
+                                        f"backward critical speed {back:.1f} rad/s", palette.CRITICAL,
+                                        marker="square"))
         if band_rows is not None:
             chart.series.append(line_series(ws, col, col + 1, *band_rows, f"windmill band {band[0]:.0f}-{band[1]:.0f} "
                                             "rad/s", palette.WINDMILL_BAND, dash="dash", width=15000))
@@ -279,8 +289,6 @@ def write_fe_campbell(wb, cases, bands, points=61):
 def _nan_block(ws, row0, col, title, names, data):
     """Like data_block, but empty cells where a mode lies above the ceiling at that speed."""
     ws.cell(row=row0 - 1, column=col, value=title).font = BOLD
-    from .common import header
-
     header(ws, row0, names, col)
     for i, values in enumerate(data):
         for j, v in enumerate(values):

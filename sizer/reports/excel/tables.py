@@ -2,13 +2,28 @@
 
 from __future__ import annotations
 
+import io
+
+from openpyxl.drawing.image import Image
 from openpyxl.formatting.rule import FormulaRule
 from openpyxl.utils import get_column_letter
+from openpyxl.worksheet.pagebreak import Break
 
 from ...units import display_ratio
 from ..labels import label as quantity_label
-from .common import (AMBER_FILL, BOLD, NOTE_FONT, RED_FILL, TITLE, design_display, design_names, fit_columns, header,
-                     landscape, shown)
+from .common import (
+    AMBER_FILL,
+    BOLD,
+    NOTE_FONT,
+    RED_FILL,
+    TITLE,
+    design_display,
+    design_names,
+    fit_columns,
+    header,
+    landscape,
+    shown,
+)
 
 
 def constraint_table(ws, start_row, cases, label_cols):
@@ -103,15 +118,11 @@ def write_design(wb, cases, architectures=()):
 
 
 def _rotor_drawings(ws, row, cases, architectures, width_px):
-    """Each case's rotor drawing (sizer.reports.plots.plot_rotor) as a picture ``width_px`` wide from
+    """Each case's rotor drawing (:func:`sizer.reports.rotor_drawing.plot_rotor`) as a picture ``width_px`` wide from
     ``row`` down, with a page break before each, so each prints on a page of its own."""
-    import io
-
-    import matplotlib.pyplot as plt
-    from openpyxl.drawing.image import Image
-    from openpyxl.worksheet.pagebreak import Break
-
-    from ..plots import plot_rotor, sizing_rotor_panels
+    # matplotlib on call: the other sheets and workbooks never need it (start-up time)
+    from .._mpl import plt
+    from ..rotor_drawing import plot_rotor, sizing_rotor_panels
 
     ws.cell(row=row, column=1, value="The rotor of each case drawn to scale: the layout design above the optimum "
             "(sizer size --plots and sizer analyze --plots write the same drawing)").font = BOLD
