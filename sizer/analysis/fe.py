@@ -24,7 +24,7 @@ from ..units import rpm
 from .fe_curves import campbell_diagram, response_curve
 from .fe_extras import WindmillLoads, crossed_criticals, damped_criticals, peak_amplification, windmill_loads
 
-# peak_amplification and windmill_loads moved to fe_extras; callers import them from here too
+# peak_amplification and windmill_loads live in fe_extras; callers import them from here as well
 __all__ = ["DEFAULT_CEILING_FRACTION", "BearingResult", "CriticalSpeedResult", "FEAnalysisResult", "MountResult",
            "SegmentStress", "StationProfile", "analyze_fe", "peak_amplification", "steady_outputs", "windmill_loads"]
 

@@ -11,7 +11,7 @@ from ._mpl import plt, save_figure
 from .labels import label as quantity_label
 from .rotor_drawing import plot_rotor, rotor_sizes, sizing_rotor_panels
 
-# the rotor drawing moved to rotor_drawing; its names stay importable from here
+# the rotor drawing lives in rotor_drawing; callers import its names from here as well
 __all__ = ["plot_bending_moment", "plot_campbell", "plot_fe_campbell", "plot_fe_response", "plot_mode_shapes",
            "plot_response", "plot_rotor", "plot_transient", "rotor_sizes", "sizing_rotor_panels"]
 

@@ -235,9 +235,9 @@ def trade_study(architectures: list[Architecture], constraint_sets: list[Constra
                     results[k] = _size_cases([pair], starts, model, compare_reduced, [k])[0]
         else:
             # a case to whichever process is free, the likely longest first (a set with transient
-            # limits re-solves after each simulation of the event). Whole sets per process used to
-            # be the rule, for their cases to share NLPs; they never did (each is another
-            # layout's), and the heaviest set then decided the study's time
+            # limits re-solves after each simulation of the event), so no process idles while
+            # another finishes a heavy set. Keeping a set's cases in one process would gain
+            # nothing: they share no NLP (each is another layout's)
             order = sorted(range(total), key=lambda k: not pairs[k][1].transient_limits)
             answers = pool_map(_worker, [([pairs[k]], starts, model, compare_reduced, [k]) for k in order],
                                on_event, processes=workers)

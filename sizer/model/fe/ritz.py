@@ -50,7 +50,7 @@ from .batch_damped import (
 from .modes import StackedSpectra, synchronous_eigenpairs, synchronous_eigenvalues
 from .response import _blocks, block_tridiagonal_factor, block_tridiagonal_substitute
 
-# the damped forward-1 mode's names, moved to batch_damped, stay importable from here
+# the damped forward-1 mode lives in batch_damped; callers import its names from here as well
 __all__ = [
     "DAMPED_MAX_ITERATIONS", "DAMPED_MIN_MAC", "DAMPED_RESIDUAL_TOLERANCE", "DAMPED_STEP_TOLERANCE", "GUARD",
     "MAX_ITERATIONS", "PIVOT_TOLERANCE", "RELATIVE_TOLERANCE", "RitzStart", "damped_modes_near_nominal",
