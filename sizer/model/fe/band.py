@@ -1,8 +1,9 @@
 """The largest steady response over a band of speeds (windmilling), found rather than sampled.
 
 A maximum taken on a grid of speeds misses a lightly damped resonance that peaks between two
-grid points (on NSA-1HPT with c = 3e5 N s/m, zeta ~ 0.009, 61 speeds report a fan orbit 4.4 %
-below the true maximum; with c = 5e4 N s/m, 7 times below it). The search here:
+grid points (measured on NSA-1HPT with c = 3e5 N s/m, zeta ~ 0.009: a grid of 61 speeds across
+the band reports a fan orbit 4.4 % below the true maximum; with c = 5e4 N s/m, 7 times below
+it). The search here:
 
 1. evaluates the response on the given speeds: a grid over the band plus the speeds where a
    resonance can peak (the forward critical speeds that lie inside the band);
