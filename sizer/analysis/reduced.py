@@ -119,12 +119,6 @@ class AnalysisResult:
         walk(self.to_dict(), "")
         return pd.Series(flat, name=f"{self.architecture} ({self.convention})")
 
-    def loads_frame(self):
-        """Loads table: rows unbalance force, bearings, mounts; columns static, dynamic [N]."""
-        import pandas as pd
-
-        return pd.DataFrame({case: asdict(self.loads[case]) for case in LOAD_CASES})
-
     def campbell(self, max_speed_rad_s: float | None = None, points: int = 241) -> "CampbellDiagram":
         """Whirl speeds of eq. 115 from 0 to ``max_speed_rad_s`` (default 1.2 x operating)."""
         top = 1.2 * self.operating_speed_rad_s if max_speed_rad_s is None else max_speed_rad_s
