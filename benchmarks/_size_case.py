@@ -36,7 +36,7 @@ ACTIVE_TOL = 1e-6           # |margin| under which the swept row counts as activ
 STAT_KEYS = ("nlp_f", "nlp_g", "nlp_grad_f", "nlp_jac_g", "nlp_hess_l")
 
 ARCHITECTURES = {"NSA-2HPT": "architectures/nsa_2hpt.toml", "NSA-1HPT": "architectures/nsa_1hpt.toml"}
-CONSTRAINTS = "constraints/baseline.toml"
+CONSTRAINTS = "tests/data/reduced_sets/baseline.toml"
 
 
 def ms(seconds: float) -> float:

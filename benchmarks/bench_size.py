@@ -7,7 +7,7 @@ Run from the repository root (needs the ``bench`` extra, i.e. scipy)::
 
 It measures, in one run:
 
-1. one cold solve of NSA-2HPT and NSA-1HPT under constraints/baseline.toml: IPOPT
+1. one cold solve of NSA-2HPT and NSA-1HPT under tests/data/reduced_sets/baseline.toml: IPOPT
    (NLP already built; build time reported separately) and SLSQP on the same numpy
    model, the same scaled variables, bounds, rows, epigraph and start point;
 2. a 100-point sweep of one limit, re-solved with warm starts by both solvers;
