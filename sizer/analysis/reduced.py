@@ -120,12 +120,6 @@ class AnalysisResult:
         walk(self.to_dict(), "")
         return pd.Series(flat, name=f"{self.architecture} ({self.convention})")
 
-    def loads_frame(self):
-        """Loads table: rows unbalance force, bearings, mounts; columns static, dynamic [N]."""
-        import pandas as pd
-
-        return pd.DataFrame({case: asdict(self.loads[case]) for case in LOAD_CASES})
-
     def campbell(self, max_speed_rad_s: float | None = None, points: int = 241) -> "CampbellDiagram":
         """Whirl speeds of eq. 115 from 0 to ``max_speed_rad_s`` (default 1.2 x operating)."""
         top = 1.2 * self.operating_speed_rad_s if max_speed_rad_s is None else max_speed_rad_s
@@ -173,7 +167,6 @@ class CampbellDiagram:
             data[f"{name.replace(' ', '_').replace('(', '').replace(')', '')}_rad_s"] = np.abs(self.whirl_rad_s[:, i])
         return pd.DataFrame(data)
 
-
 @dataclass(frozen=True)
 class ResponseCurve:
     """Synchronous unbalance response against spin speed (signed, SI)."""
@@ -193,7 +186,6 @@ class ResponseCurve:
         return pd.DataFrame({"spin_speed_rad_s": self.speeds_rad_s, "spin_speed_rpm": rpm(self.speeds_rad_s),
                              "displacement_m": self.displacement_m, "tilt_rad": self.tilt_rad,
                              "dynamic_unbalance_force_N": self.dynamic_force_N})
-
 
 def _float(x) -> float:
     return float(np.asarray(x))
