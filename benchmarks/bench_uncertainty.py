@@ -40,10 +40,10 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from sizer._distributed import DaskExecutor, SerialExecutor  # noqa: E402
 from sizer.architecture import architecture_from_dict, load_architecture  # noqa: E402
 from sizer.constraints import load_constraints  # noqa: E402
 from sizer.sizing.fe_problem import EvalSpec, evaluate_design  # noqa: E402
-from sizer._distributed import DaskExecutor, SerialExecutor  # noqa: E402
 from sizer.uncertainty import load_uncertainty  # noqa: E402
 from sizer.uncertainty.evaluate import BatchEvaluator, design_architecture, sample_architecture  # noqa: E402
 from sizer.uncertainty.sampling import monte_carlo  # noqa: E402

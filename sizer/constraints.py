@@ -26,7 +26,6 @@ from ._schema import Field, apply_overrides, check_value, collecting_warnings, v
 from ._toml import load_toml
 from .design import NAME_PATTERN, design_quantity, kind_of
 from .errors import InputError, blame_override
-from .quantities import active as active_quantities
 from .inputs.constraint_schema import (
     DESIGN_VARIABLES,
     FE_STRENGTH,
@@ -45,6 +44,7 @@ from .inputs.constraint_schema import (
     schema,
     strength_info,
 )
+from .quantities import active as active_quantities
 
 #: the schema's tables live in :mod:`sizer.inputs.constraint_schema`; they are read from here too
 __all__ = ["DESIGN_VARIABLES", "FE_STRENGTH", "LIMITS", "LIMIT_PATTERNS", "LIMIT_QUANTITY", "LOAD_CASE_CHOICES",

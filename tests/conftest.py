@@ -19,11 +19,10 @@ for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
 import copy
+import shutil
 import tempfile
 import tomllib
 from pathlib import Path
-
-import shutil
 
 import pytest
 from hypothesis import configuration

@@ -14,8 +14,7 @@ import pytest
 
 from sizer import analyze
 from sizer.architecture import architecture_from_dict
-from sizer.model import MountGeometry, evaluate, loads, rotor
-from sizer.model import campbell
+from sizer.model import MountGeometry, campbell, evaluate, loads, rotor
 
 # made-up stiffness and fan, with k1 k3 - k2^2 = 3.6e15 - 3.481e15 = 1.19e14 > 0
 K1, K2, K3 = 9.0e7, 5.9e7, 4.0e7

@@ -17,12 +17,11 @@ import tomllib
 import pytest
 
 from conftest import REPO_ROOT
-from toml_writer import dumps
-
 from sizer._schema import QUANTITIES, Field, Table, TableList
 from sizer.architecture import _top_schema, layout_form, load_architecture
 from sizer.errors import InputError
 from sizer.uncertainty.spec import tree_set
+from toml_writer import dumps
 
 L1 = "architectures/nsa_1hpt.toml"
 L3B = "architectures/nsa_1hpt_3brg.toml"
@@ -367,8 +366,8 @@ def test_transient_output_equal_to_its_speed_table_is_refused(in_repo, run_main,
     table = tmp_path / "rundown.xlsx"
     table.write_text("time_s,speed_rad_s\n0,448.9\n15,120\n", encoding="utf-8")
     cons = tmp_path / "set.toml"
-    cons.write_text('name = "t"\n[objective]\nminimize = "peak_mount_load"\n[transient]\nspeed_table = "rundown.xlsx"\n',
-                    encoding="utf-8")
+    cons.write_text('name = "t"\n[objective]\nminimize = "peak_mount_load"\n'
+                    '[transient]\nspeed_table = "rundown.xlsx"\n', encoding="utf-8")
     before = table.read_bytes()
     rc, out, err = run_main(["transient", "architectures/nsa_2hpt.toml", "-c", str(cons), "--duration", "1",
                              "-o", str(table)])
@@ -451,11 +450,13 @@ def test_overrides_are_recorded(in_repo, run_main, tmp_path):
     import openpyxl
 
     book = tmp_path / "w.xlsx"
-    rc, out, err = run_main(["whatif", L1, "-c", RSET, "--model", "reduced", "--vary", "limits.mount_rear_N=1.5e5:2e5:2",
+    rc, out, err = run_main(["whatif", L1, "-c", RSET, "--model", "reduced",
+                             "--vary", "limits.mount_rear_N=1.5e5:2e5:2",
                              "--set", "rotor.lp_shaft_torque_Nm=40e3", "--set", "limits.fan_orbit_m=0.06",
                              "-o", str(book), "--json"])
     assert rc == 0, err
-    rows = [[c for c in row if c is not None] for row in openpyxl.load_workbook(book)["Inputs"].iter_rows(values_only=True)]
+    sheet = openpyxl.load_workbook(book)["Inputs"]
+    rows = [[c for c in row if c is not None] for row in sheet.iter_rows(values_only=True)]
     layout_row = next(r for r in rows if r and r[0] == L1 and len(r) >= 5)
     assert layout_row[4] == "rotor.lp_shaft_torque_Nm = 40000.0"
     set_row = next(r for r in rows if r and r[0] == RSET and len(r) >= 5)
@@ -526,7 +527,8 @@ BAD_DESIGNS = [
     ("a boolean", ("design.bearing_span_m", True), ["design.bearing_span_m", "true"]),
     ("null", ("design.bearing_span_m", None), ["design.bearing_span_m"]),
     ("a list", ("design.bearing_span_m", [1.63]), ["design.bearing_span_m", "[1.63]"]),
-    ("beyond its class", ("design.shaft_a_outer_radius_m", 1e308), ["design.shaft_a_outer_radius_m", "from 0.001 to 10 m"]),
+    ("beyond its class", ("design.shaft_a_outer_radius_m", 1e308),
+     ["design.shaft_a_outer_radius_m", "from 0.001 to 10 m"]),
     ("below its class", ("design.bearing_rear_stiffness_N_per_m", 1e-300), ["design.bearing_rear_stiffness_N_per_m",
                                                                             "support stiffness"]),
     ("a negative damper", ("design.bearing_front_damping_Ns_per_m", -1.0), ["design.bearing_front_damping_Ns_per_m"]),
@@ -823,8 +825,8 @@ def test_a_strong_but_regular_correlation_is_accepted(in_repo, repo_root, tmp_pa
     from sizer.uncertainty.spec import load_uncertainty
 
     path = tmp_path / "unc.toml"
-    path.write_text(_TWO_INPUTS + '[correlation]\n' + _THREE_KEYS + 'matrix = [[1, 0.99, 0], [0.99, 1, 0], [0, 0, 1]]\n',
-                    encoding="utf-8")
+    path.write_text(_TWO_INPUTS + '[correlation]\n' + _THREE_KEYS
+                    + 'matrix = [[1, 0.99, 0], [0.99, 1, 0], [0, 0, 1]]\n', encoding="utf-8")
     assert load_uncertainty(path).correlation.matrix[0, 1] == 0.99
     for shipped in ("nsa.toml", "nsa_correlated.toml"):
         load_uncertainty(repo_root / "uncertainty" / shipped)
@@ -941,10 +943,10 @@ BAD_UNCERTAINTY = [
      + 'matrix = [[1, ' + "9" * 400 + ', 0], [0, 1, 0], [0, 0, 1]]\n', "correlation.matrix"),
     ("an entry above 1", _TWO_INPUTS + '[correlation]\n' + _THREE_KEYS
      + 'matrix = [[1, 1.5, 0], [1.5, 1, 0], [0, 0, 1]]\n', "correlation.matrix"),
-    ("not symmetric", _TWO_INPUTS + '[correlation]\n' + _THREE_KEYS + 'matrix = [[1, 0.5, 0], [0.4, 1, 0], [0, 0, 1]]\n',
-     "correlation.matrix"),
-    ("a diagonal not 1", _TWO_INPUTS + '[correlation]\n' + _THREE_KEYS + 'matrix = [[0.9, 0, 0], [0, 1, 0], [0, 0, 1]]\n',
-     "correlation.matrix"),
+    ("not symmetric", _TWO_INPUTS + '[correlation]\n' + _THREE_KEYS
+     + 'matrix = [[1, 0.5, 0], [0.4, 1, 0], [0, 0, 1]]\n', "correlation.matrix"),
+    ("a diagonal not 1", _TWO_INPUTS + '[correlation]\n' + _THREE_KEYS
+     + 'matrix = [[0.9, 0, 0], [0, 1, 0], [0, 0, 1]]\n', "correlation.matrix"),
     ("a key of no layout", ('[inputs."bearings.mid_stiffness_N_per_m"]\ndistribution = "uniform"\nrelative = true\n'
                             'low = 0.9\nhigh = 1.1\n'), "bearings.mid_stiffness_N_per_m"),
     ("the windmill speed", '[inputs."rotor.windmill_speed_rad_s"]\ndistribution = "uniform"\nlow = 100\nhigh = 130\n',

@@ -29,12 +29,12 @@ import warnings
 from pathlib import Path
 from unittest import mock
 
-from conftest import REPO_ROOT
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from toml_writer import dumps
 
+from conftest import REPO_ROOT
 from sizer import cli
+from toml_writer import dumps
 
 LAYOUT = REPO_ROOT / "architectures" / "nsa_1hpt.toml"
 EXPLICIT = REPO_ROOT / "architectures" / "nsa_1hpt_3brg.toml"

@@ -15,6 +15,7 @@ import sys
 from pathlib import Path
 
 import pytest
+
 from checkout_guard import changes, checkout_of, snapshot
 
 GUARD_FOLDER = Path(__file__).resolve().parent

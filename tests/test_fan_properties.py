@@ -10,7 +10,6 @@ from sizer import InputError
 from sizer.architecture import architecture_from_dict
 from sizer.model import fan
 
-
 # ---------------------------------------------------------------------------------------------
 # direct: the NSA engines (A.2/A.3 listings)
 
@@ -18,7 +17,8 @@ def test_direct_nsa_fan():
     props = fan.direct_fan(hub_mass_kg=98.6040, airfoil_mass_kg=5.7889, airfoil_count=18, airfoils_lost=2,
                            polar_inertia_kg_m2=31.8992, transverse_inertia_kg_m2=18.3463,
                            fan_diameter_m=1.77, airfoil_length_m=0.616, airfoil_cm_fraction=0.42)
-    # hand calculation from the A.2 listing: m = 98.6040 + 16 x 5.7889 = 191.2264 kg (listing: Maf = 92.6224 for 16 airfoils)
+    # hand calculation from the A.2 listing: m = 98.6040 + 16 x 5.7889 = 191.2264 kg
+    # (listing: Maf = 92.6224 for 16 airfoils)
     assert props.mass_kg == pytest.approx(191.2264, rel=1e-12)
     assert props.lost_mass_kg == pytest.approx(2 * 92.6224 / 16, rel=1e-12)
     # the lost airfoils' centre of mass: r_cm = 1.77/2 + (0.42 - 1) 0.616 = 0.52772 m, m_lost = 11.5778 kg

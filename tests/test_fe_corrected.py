@@ -2,8 +2,8 @@
 
 Reference: an independent finite-element rotor (Euler-Bernoulli shaft elements with no
 mass, 8 in part A and 4 in part B, rigid disk, two isotropic linear bearings) of the NSA
-layouts (thesis appendix A.2/A.3), at omega = 448.9336 rad/s, gave the values in FE_TABLE. The tolerance of each check is half a unit in the last printed digit,
-except where noted.
+layouts (thesis appendix A.2/A.3), at omega = 448.9336 rad/s, gave the values in FE_TABLE.
+The tolerance of each check is half a unit in the last printed digit, except where noted.
 
 A second, in-test FE model of the same kind (built here with numpy, not with
 sizer) is solved too, so that the FE table's signs and its last digits can be
@@ -133,11 +133,11 @@ def test_bearing_spring_forces_are_eqs_128_129_without_shaft_bending(corrected, 
 # node 0 (rear bearing) and node 8 (front bearing), rigid disk at the last node.
 
 def _beam_element(ei, length):
-    l = length
-    return ei / l**3 * np.array([[12.0, 6 * l, -12.0, 6 * l],
-                                 [6 * l, 4 * l * l, -6 * l, 2 * l * l],
-                                 [-12.0, -6 * l, 12.0, -6 * l],
-                                 [6 * l, 2 * l * l, -6 * l, 4 * l * l]])
+    h = length
+    return ei / h**3 * np.array([[12.0, 6 * h, -12.0, 6 * h],
+                                 [6 * h, 4 * h * h, -6 * h, 2 * h * h],
+                                 [-12.0, -6 * h, 12.0, -6 * h],
+                                 [6 * h, 2 * h * h, -6 * h, 4 * h * h]])
 
 
 def _fe_stiffness(p, n_a=8, n_b=4):

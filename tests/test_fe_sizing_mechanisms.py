@@ -20,8 +20,7 @@ from sizer.constraints import constraints_from_dict, load_constraints
 from sizer.design import apply_design
 from sizer.model.fe import modes as fe_modes
 from sizer.model.fe.rotor import assemble
-from sizer.sizing import size
-from sizer.sizing import fe_problem, fe_search, fe_verify
+from sizer.sizing import fe_problem, fe_search, fe_verify, size
 from sizer.sizing.variables import resolve_bounds
 
 
@@ -52,7 +51,8 @@ def test_wrong_mode_is_caught(repo_root, nsa_architectures):
     phi = state.forward_modes[:, 2] / nlp.dof_scale
     bad[sl] = phi * np.sqrt(nlp.n / np.dot(phi, phi))
     # it is an eigenpair: the eigen-equation residual of the NLP is as small as at the optimum
-    g = np.array(__import__("casadi").Function("g", [nlp._x, nlp._p], [nlp._g])(bad, res.nlp.parameter_vector(arch, cons)))
+    g_of = __import__("casadi").Function("g", [nlp._x, nlp._p], [nlp._g])
+    g = np.array(g_of(bad, res.nlp.parameter_vector(arch, cons)))
     assert np.max(np.abs(g[nlp.n_row_g + nlp.n_obj_g:])) < 1e-7
     fake = replace(raw, x=bad)
     ok, info, _ = fe_verify.verify(nlp, arch, fake, res.design, params)
@@ -85,7 +85,8 @@ def test_wrong_mode_start_is_retracked(repo_root, nsa_architectures):
     phi = state.forward_modes[:, 2] / nlp.dof_scale
     x0[sl] = phi * np.sqrt(nlp.n / np.dot(phi, phi))
     run.cold(x0)
-    assert run.verified, ([r[2]["failures"] for r in run.rejected], [(k, a.return_status, a.iterations) for k, a in run.attempts])
+    assert run.verified, ([r[2]["failures"] for r in run.rejected],
+                          [(k, a.return_status, a.iterations) for k, a in run.attempts])
     info = run.best[2]
     assert info["passed"] and all(m["ok"] and m["mac_nlp_vs_dense"] > 0.99 for m in info["modes_checked"])
     if run.rejected:

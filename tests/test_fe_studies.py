@@ -34,9 +34,10 @@ TO_SI = {"kN": 1e3, "mm": 1e-3, "kg": 1.0, "MPa": 1e6, "-": 1.0, "rad/s": 1.0, "
 
 @pytest.fixture(scope="module")
 def sweep(repo_copy):
-    from sizer.cli import main
     import contextlib
     import io
+
+    from sizer.cli import main
 
     out = io.StringIO()
     with contextlib.chdir(repo_copy), contextlib.redirect_stdout(out):
@@ -78,9 +79,10 @@ def test_fe_sweep_points_equal_cold_solves(sweep, run_main, in_repo, i):
 @pytest.fixture(scope="module")
 def fe_trade(repo_copy, tmp_path_factory):
     """A two-case FE trade (both NSA layouts under baseline), workbook and --json."""
-    from sizer.cli import main
     import contextlib
     import io
+
+    from sizer.cli import main
 
     path = tmp_path_factory.mktemp("fe_trade") / "fe.xlsx"
     out = io.StringIO()

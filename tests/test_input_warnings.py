@@ -14,13 +14,13 @@ import math
 import tomllib
 
 import pytest
-from conftest import REPO_ROOT
-from toml_writer import dumps
 
+from conftest import REPO_ROOT
 from sizer._schema import QUANTITIES, TYPICAL
 from sizer.architecture import load_architecture
 from sizer.constraints import load_constraints
 from sizer.uncertainty.spec import bind, load_uncertainty
+from toml_writer import dumps
 
 L1 = "architectures/nsa_1hpt.toml"
 L3B = "architectures/nsa_1hpt_3brg.toml"

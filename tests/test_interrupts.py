@@ -203,7 +203,8 @@ def test_uncertainty_on_a_localcluster_interrupted(repo_copy, tmp_path, group, b
 
     rc, out, err, elapsed = _interrupt(["uncertainty", "architectures/nsa_2hpt.toml", "-c", "constraints/baseline.toml",
                                         "-u", "uncertainty/nsa.toml", "--samples", "200000", "--workers", "2",
-                                        "-o", str(book)], repo_copy, group=group, slow="sizer.uncertainty.study:run_uncertainty",
+                                        "-o", str(book)], repo_copy, group=group,
+                                       slow="sizer.uncertainty.study:run_uncertainty",
                                        settle_s=1.5, on_start=lambda proc: pgid.setdefault("pid", proc.pid))
     _assert_interrupted(rc, err, elapsed, "uncertainty")
     assert book.read_bytes() == OLD

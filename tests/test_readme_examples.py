@@ -133,8 +133,8 @@ def test_range_table_is_the_codes():
     """Both ranges of every class, and the unit slips the warnings name, as the code has them."""
     from sizer._schema import QUANTITIES, TYPICAL
 
-    rows = {m[0]: m[1:] for m in re.findall(r"^\| (\w+) \| (\S+ to \S+) \| (\S+ to \S+) \| [^|]+ \| ([^|]*) \| [^|]+ \|$",
-                                            README, re.M)}
+    table_row = r"^\| (\w+) \| (\S+ to \S+) \| (\S+ to \S+) \| [^|]+ \| ([^|]*) \| [^|]+ \|$"
+    rows = {m[0]: m[1:] for m in re.findall(table_row, README, re.M)}
     assert set(rows) == set(QUANTITIES), sorted(set(rows) ^ set(QUANTITIES))
     for name, (lo, hi, _, _) in QUANTITIES.items():
         hard, typical, slips = rows[name]

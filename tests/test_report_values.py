@@ -32,8 +32,12 @@ from openpyxl import Workbook
 from sizer import cli
 from sizer.analysis import analyze
 from sizer.architecture import load_architecture
-from sizer.reports.excel.curves import (write_fe_campbell, write_fe_response, write_reduced_campbell,
-                                        write_reduced_response)
+from sizer.reports.excel.curves import (
+    write_fe_campbell,
+    write_fe_response,
+    write_reduced_campbell,
+    write_reduced_response,
+)
 from sizer.reports.excel.summary import fe_rows, reduced_rows, write_summary
 from sizer.reports.text import fe_analysis_report
 
@@ -373,7 +377,8 @@ def test_fe_text_report_rows_equal_json(fe):
         assert _text_value(text, "fan orbit |r|") == pytest.approx(data["response"]["orbit_m"] * 1e3, abs=5e-4)
         assert _text_value(text, "LP-shaft mass") == pytest.approx(data["shaft_mass_kg"], abs=0.005)
         for name, b in data["bearings"].items():
-            m = re.search(rf"^  {name}\s+([-\d.]+)\s+([\d.]+)\s+([\d.]+)\s+([\d.]+)\s+([\d.]+)\s+([-+\d.]+)$", text, re.M)
+            m = re.search(rf"^  {name}\s+([-\d.]+)\s+([\d.]+)\s+([\d.]+)\s+([\d.]+)\s+([\d.]+)\s+([-+\d.]+)$", text,
+                          re.M)
             assert m, name
             assert float(m.group(4)) == pytest.approx(b["deflection_m"] * 1e3, abs=5e-4 + 1e-9)
             assert float(m.group(5)) == pytest.approx(b["force_N"] / 1e3, abs=0.005 + 1e-9)

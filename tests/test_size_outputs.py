@@ -20,9 +20,9 @@ import tomllib
 
 import openpyxl
 import pytest
-from toml_writer import dumps
 
 from sizer import cli
+from toml_writer import dumps
 
 LAYOUT = "architectures/nsa_1hpt.toml"
 SET = "constraints/min_shaft_mass.toml"

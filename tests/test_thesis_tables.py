@@ -10,9 +10,9 @@ its magnitude (relative 5e-4, the printed digits) AND its sign.
 from __future__ import annotations
 
 import json
-from decimal import Decimal
 import subprocess
 import sys
+from decimal import Decimal
 
 import pytest
 

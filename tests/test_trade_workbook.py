@@ -21,6 +21,7 @@ import hashlib
 import io
 import json
 import math
+import operator
 import subprocess
 import sys
 import tomllib
@@ -306,7 +307,7 @@ def test_better_layout_highlighted(wb, cases):
             elif label in ("shaft mass", "part A von Mises (dynamic)"):
                 key = float                            # lower is better
             elif label.startswith("margin below the FBO speed"):
-                key = lambda v: -v                    # higher margin is better
+                key = operator.neg                     # higher margin is better
             else:
                 continue
             for cols in sets.values():
@@ -369,7 +370,6 @@ def test_no_argument_form_writes_default_workbook(tmp_path):
     end to end on the reduced model (--model reduced: the same inputs, the same writer), and
     the FE defaults are checked as the FE run checks them before its first solve."""
     from conftest import copy_inputs
-
     from sizer.architecture import load_architecture
     from sizer.constraints import load_constraints
     from sizer.studies import default_inputs

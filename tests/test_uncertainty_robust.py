@@ -48,7 +48,8 @@ def test_robust_optimum_meets_its_target_in_an_independent_run(repo_root):
     for n in active:
         c = rows[n]
         held = c.limit - b[n] if c.kind == "upper" else c.limit + b[n]
-        assert abs(b[n] - r.backoffs[n]) <= 0.011 * r.sampled_sigma.get(n, r.sigma[n]) + 1e-12 * abs(c.limit), n   # settled
+        # settled
+        assert abs(b[n] - r.backoffs[n]) <= 0.011 * r.sampled_sigma.get(n, r.sigma[n]) + 1e-12 * abs(c.limit), n
         assert (c.value <= held * (1 + 1e-6) if c.kind == "upper" else c.value >= held * (1 - 1e-6)), n
     # the independent check: a different seed from the calibration's, every limit within the target
     check = r.check

@@ -11,11 +11,11 @@ from dataclasses import replace
 
 import numpy as np
 
+from .._counts import WINDMILL_GRID
 from ..constraints import ConstraintSet
 from ..model.fe import response as fe_response
 from ..model.fe.rotor import MountLayout, Point, RotorModel, assemble
 from .fe_rows import Branch, exclusion_bands
-from .._counts import WINDMILL_GRID
 from .problem import IPOPT_OPTIONS, WARM_START_OPTIONS
 
 #: speeds of the verification's fine grid over the windmill band (the NLP's WINDMILL_GRID speeds,

@@ -15,11 +15,11 @@ from typing import Any
 
 import numpy as np
 
+from .._counts import MAX_POINTS_PER_KEY, MAX_SWEEP_POINTS, check_sweep_size, check_workers
 from .._schema import Field, PatternTable, Table, typical_warning
 from ..architecture import Architecture, _top_schema, apply_overrides, architecture_from_dict
 from ..constraints import SCHEMA as CONSTRAINT_SCHEMA
 from ..constraints import ConstraintSet, constraints_from_dict, design_quantity
-from .._counts import MAX_POINTS_PER_KEY, MAX_SWEEP_POINTS, check_sweep_size, check_workers
 from ..errors import InputError
 from ..sizing import ProblemCache, check_inputs, size
 from ._events import emit, handled_by, pool_map

@@ -219,11 +219,10 @@ def _calibrated_backoffs(architecture, constraints, spec, design, percentile, sa
     """Backoffs from sampled quantiles at ``design``: b = Q_(1 - a')(m) - m(theta0) per row the
     batched evaluation carries, a' = :func:`calibration_level` (the target a = 1 - p/100 less the
     estimate's sampling error). Returns ({row: b}, {row: sampled exceedance}, {row: std of m})."""
-    from .evaluate import BatchEvaluator, BatchResult, evaluate_chunk_margins
+    from .._distributed import SerialExecutor, chunks
+    from .evaluate import DEFAULT_CHUNK, BatchEvaluator, BatchResult, evaluate_chunk_margins
     from .sampling import monte_carlo
     from .spec import bind
-    from .._distributed import SerialExecutor, chunks
-    from .evaluate import DEFAULT_CHUNK
 
     arch_d = design_architecture(architecture, design)
     bound = bind(spec, arch_d, constraints, layout=architecture)

@@ -9,8 +9,19 @@ from types import SimpleNamespace
 from openpyxl import Workbook
 
 from ...units import display
-from .common import (AMBER_FILL, BOLD, NOTE_FONT, RED_FILL, TITLE, case_analysis, fit_columns, header, landscape,
-                     save, shown)
+from .common import (
+    AMBER_FILL,
+    BOLD,
+    NOTE_FONT,
+    RED_FILL,
+    TITLE,
+    case_analysis,
+    fit_columns,
+    header,
+    landscape,
+    save,
+    shown,
+)
 from .curves import write_fe_campbell, write_fe_response, write_reduced_campbell, write_reduced_response
 from .inputs import write_inputs
 from .summary import fe_rows, reduced_rows, write_summary

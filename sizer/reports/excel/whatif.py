@@ -10,8 +10,20 @@ from openpyxl.utils import get_column_letter
 from ...units import display, display_ratio
 from .. import palette
 from ..labels import label as quantity_label
-from .common import (BOLD, NOTE_FONT, RED_FILL, TITLE, WRAP, axis_titles, design_display, header, landscape,
-                     line_series, save, shown)
+from .common import (
+    BOLD,
+    NOTE_FONT,
+    RED_FILL,
+    TITLE,
+    WRAP,
+    axis_titles,
+    design_display,
+    header,
+    landscape,
+    line_series,
+    save,
+    shown,
+)
 from .inputs import write_inputs
 from .tables import write_constraints
 
@@ -25,8 +37,9 @@ def write_whatif_workbook(study, path) -> str:
     arch, cons = study.architecture, study.constraints
     ws["A1"] = (f"What-if: {arch.name} under '{cons.name}', varying " + " and ".join(a.key for a in axes))
     ws["A1"].font = TITLE
-    ws["A2"] = (f"Model: {study.model}. Each row is one point, warm-started from its neighbour. Status other than 'optimal' means the "
-                "row has no optimum (kept, never dropped). Multipliers: d objective / d limit, 0 when inactive.")
+    ws["A2"] = (f"Model: {study.model}. Each row is one point, warm-started from its neighbour. "
+                "Status other than 'optimal' means the row has no optimum (kept, never dropped). "
+                "Multipliers: d objective / d limit, 0 when inactive.")
     ws["A2"].font = NOTE_FONT
     first = study.points[0].result
     obj_f, obj_u = display(1.0, first.objective_unit)
