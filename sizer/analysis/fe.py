@@ -13,7 +13,6 @@ shaft-bending force (eq. 125): the shaft's distributed mass is in the model.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 
@@ -21,6 +20,7 @@ from ..model.fe import modes as fe_modes
 from ..model.fe import response as fe_response
 from ..model.fe.rotor import RotorModel, assemble
 from ..units import rpm
+from ._series import scalar_series
 from .fe_curves import campbell_diagram, response_curve
 from .fe_extras import WindmillLoads, crossed_criticals, damped_criticals, peak_amplification, windmill_loads
 
@@ -199,19 +199,8 @@ class FEAnalysisResult:
         }
 
     def to_series(self):
-        import pandas as pd
-
-        flat: dict[str, Any] = {}
-
-        def walk(node, prefix):
-            for key, value in node.items():
-                if isinstance(value, dict):
-                    walk(value, f"{prefix}{key}.")
-                elif not isinstance(value, list):
-                    flat[f"{prefix}{key}"] = value
-
-        walk(self.to_dict(), "")
-        return pd.Series(flat, name=f"{self.architecture} (fe)")
+        """All scalar outputs as a pandas Series indexed by dotted key (SI)."""
+        return scalar_series(self.to_dict(), f"{self.architecture} (fe)")
 
     # ----------------------------------------------------------------- curves
     def campbell(self, max_speed_rad_s: float | None = None, points: int = 121):

@@ -11,7 +11,6 @@ Everything here is numpy; the figures are drawn on the reports side
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
-from typing import Any
 
 import numpy as np
 
@@ -22,6 +21,7 @@ from ..model import campbell as campbell_model
 from ..model import loads as loads_model
 from ..model import rotor as rotor_model
 from ..units import rpm
+from ._series import scalar_series
 
 
 @dataclass(frozen=True)
@@ -106,19 +106,7 @@ class AnalysisResult:
 
     def to_series(self):
         """All scalar outputs as a pandas Series indexed by dotted key (SI)."""
-        import pandas as pd
-
-        flat: dict[str, Any] = {}
-
-        def walk(node, prefix):
-            for key, value in node.items():
-                if isinstance(value, dict):
-                    walk(value, f"{prefix}{key}.")
-                elif not isinstance(value, list):
-                    flat[f"{prefix}{key}"] = value
-
-        walk(self.to_dict(), "")
-        return pd.Series(flat, name=f"{self.architecture} ({self.convention})")
+        return scalar_series(self.to_dict(), f"{self.architecture} ({self.convention})")
 
     def campbell(self, max_speed_rad_s: float | None = None, points: int = 241) -> "CampbellDiagram":
         """Whirl speeds of eq. 115 from 0 to ``max_speed_rad_s`` (default 1.2 x operating)."""
