@@ -34,9 +34,10 @@ TO_SI = {"kN": 1e3, "mm": 1e-3, "kg": 1.0, "MPa": 1e6, "-": 1.0, "rad/s": 1.0, "
 
 @pytest.fixture(scope="module")
 def sweep(repo_copy):
-    from sizer.cli import main
     import contextlib
     import io
+
+    from sizer.cli import main
 
     out = io.StringIO()
     with contextlib.chdir(repo_copy), contextlib.redirect_stdout(out):
@@ -78,9 +79,10 @@ def test_fe_sweep_points_equal_cold_solves(sweep, run_main, in_repo, i):
 @pytest.fixture(scope="module")
 def fe_trade(repo_copy, tmp_path_factory):
     """A two-case FE trade (both NSA layouts under baseline), workbook and --json."""
-    from sizer.cli import main
     import contextlib
     import io
+
+    from sizer.cli import main
 
     path = tmp_path_factory.mktemp("fe_trade") / "fe.xlsx"
     out = io.StringIO()
@@ -174,6 +176,15 @@ def test_fe_workbook_matches_json(fe_trade):
     ref = next(c for c in red["checked_on_fe"]["constraints"] if c["name"] == "bearing_front_deflection_m (dynamic)")
     assert hit[0][6] * 1e-3 == pytest.approx(ref["value"], rel=1e-9)
     assert hit[0][7] < 0 and np.isclose(hit[0][7], ref["margin_percent"])
+
+
+def test_fe_workbook_records_the_options_of_each_model_run(fe_trade):
+    """The FE cases ran with FE_IPOPT_OPTIONS (tol 1e-9), the reduced comparison with IPOPT_OPTIONS
+    (tol 1e-10): the Inputs sheet gives each its own rows."""
+    ws = fe_trade["wb"]["Inputs"]
+    rows = {ws.cell(row=r, column=1).value: ws.cell(row=r, column=2).value for r in range(1, ws.max_row + 1)}
+    assert rows["solver option ipopt.tol"] == "1e-09"
+    assert rows["reduced model's solver option ipopt.tol"] == "1e-10"
 
 
 def test_summary_counts_each_kind_of_solve_once(fe_trade):

@@ -171,8 +171,10 @@ def test_the_machine_is_busy_while_the_cluster_tests_run(busy_machine):
     time.sleep(1.0)
     used = [cpu_s(p.pid) - b for p, b in zip(busy_machine, before)]
     wall = time.monotonic() - t0
-    # two cores shared with the other test process: each loop gets at least a quarter of one
-    assert all(u > 0.25 * wall for u in used), used
+    # two cores shared with the other test process and whatever else runs: a loop that spins gets
+    # a tenth of a core or more even with five CPU-bound processes about (0.24 measured at a load
+    # of 10), one that sleeps well under a hundredth
+    assert all(u > 0.1 * wall for u in used), used
     assert all(p.poll() is None for p in busy_machine)
 
 
@@ -201,7 +203,8 @@ def test_uncertainty_on_a_localcluster_interrupted(repo_copy, tmp_path, group, b
 
     rc, out, err, elapsed = _interrupt(["uncertainty", "architectures/nsa_2hpt.toml", "-c", "constraints/baseline.toml",
                                         "-u", "uncertainty/nsa.toml", "--samples", "200000", "--workers", "2",
-                                        "-o", str(book)], repo_copy, group=group, slow="sizer.uncertainty.study:run_uncertainty",
+                                        "-o", str(book)], repo_copy, group=group,
+                                       slow="sizer.uncertainty.study:run_uncertainty",
                                        settle_s=1.5, on_start=lambda proc: pgid.setdefault("pid", proc.pid))
     _assert_interrupted(rc, err, elapsed, "uncertainty")
     assert book.read_bytes() == OLD

@@ -4,14 +4,13 @@
 >>> result = analyze(load_architecture("architectures/nsa_1hpt.toml"))
 >>> result.critical_speed_rad_s, result.loads["dynamic"].mount_front_N
 
-Everything here is numpy; plots live in :mod:`sizer.reports.plots` and are only
-imported by the ``plot`` methods.
+Everything here is numpy; the figures are drawn on the reports side
+(:mod:`sizer.reports.figures`).
 """
 
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
-from typing import Any
 
 import numpy as np
 
@@ -22,6 +21,7 @@ from ..model import campbell as campbell_model
 from ..model import loads as loads_model
 from ..model import rotor as rotor_model
 from ..units import rpm
+from ._series import scalar_series
 
 
 @dataclass(frozen=True)
@@ -106,25 +106,7 @@ class AnalysisResult:
 
     def to_series(self):
         """All scalar outputs as a pandas Series indexed by dotted key (SI)."""
-        import pandas as pd
-
-        flat: dict[str, Any] = {}
-
-        def walk(node, prefix):
-            for key, value in node.items():
-                if isinstance(value, dict):
-                    walk(value, f"{prefix}{key}.")
-                elif not isinstance(value, list):
-                    flat[f"{prefix}{key}"] = value
-
-        walk(self.to_dict(), "")
-        return pd.Series(flat, name=f"{self.architecture} ({self.convention})")
-
-    def loads_frame(self):
-        """Loads table: rows unbalance force, bearings, mounts; columns static, dynamic [N]."""
-        import pandas as pd
-
-        return pd.DataFrame({case: asdict(self.loads[case]) for case in LOAD_CASES})
+        return scalar_series(self.to_dict(), f"{self.architecture} ({self.convention})")
 
     def campbell(self, max_speed_rad_s: float | None = None, points: int = 241) -> "CampbellDiagram":
         """Whirl speeds of eq. 115 from 0 to ``max_speed_rad_s`` (default 1.2 x operating)."""
@@ -173,12 +155,6 @@ class CampbellDiagram:
             data[f"{name.replace(' ', '_').replace('(', '').replace(')', '')}_rad_s"] = np.abs(self.whirl_rad_s[:, i])
         return pd.DataFrame(data)
 
-    def plot(self, path=None):
-        from ..reports.plots import plot_campbell
-
-        return plot_campbell(self, path)
-
-
 @dataclass(frozen=True)
 class ResponseCurve:
     """Synchronous unbalance response against spin speed (signed, SI)."""
@@ -198,12 +174,6 @@ class ResponseCurve:
         return pd.DataFrame({"spin_speed_rad_s": self.speeds_rad_s, "spin_speed_rpm": rpm(self.speeds_rad_s),
                              "displacement_m": self.displacement_m, "tilt_rad": self.tilt_rad,
                              "dynamic_unbalance_force_N": self.dynamic_force_N})
-
-    def plot(self, path=None):
-        from ..reports.plots import plot_response
-
-        return plot_response(self, path)
-
 
 def _float(x) -> float:
     return float(np.asarray(x))

@@ -9,13 +9,16 @@ the run's solve-time parameters; every solve it makes is recorded as ``(kind, ra
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 
 import numpy as np
 
-from .fe_problem import BACKOFF_PREFIX, FESizingNLP, evaluate_design, structure_key
-from .fe_verify import MESH_TOLERANCE, _move_windmill_grid, constraint_results, verify
-from .fe_rows import objective_value
 from .. import _interrupt
+from .cache import NLPCache
+from .fe_problem import BACKOFF_PREFIX, FESizingNLP, evaluate_design, structure_key
+from .fe_rows import objective_value
+from .fe_verify import MESH_TOLERANCE, _move_windmill_grid, constraint_results, verify
+from .result import limit_moves
 
 RETRACK_LIMIT = 2
 GRID_MOVE_LIMIT = 3
@@ -23,8 +26,6 @@ GRID_MOVE_LIMIT = 3
 WINDMILL_RELAXATION = 1e3
 #: ... unless the start's windmill loads are within this factor of their limits already
 WINDMILL_FAR = 2.0
-#: a diagnosed limit is asked for with this relative margin beyond the exact boundary
-REQUIRED_LIMIT_MARGIN = 1e-5
 #: the elastic problem starts from at most this many seeds: those of least violation among the
 #: layout design, the starts and where the branch's solves stopped (each elastic solve of an
 #: infeasible branch takes as long as a failed start)
@@ -33,12 +34,31 @@ DIAGNOSIS_SEEDS = 3
 CLOSE_VIOLATION = 0.05
 
 
-class FEProblemCache:
-    """The NLPs of one process's sizings, by structure (limits are parameters: a sweep over limits
-    reuses them), and the layouts' own analyses."""
+#: the search mesh has half the layout's elements per segment, at least this many
+SEARCH_MESH_MINIMUM = 2
+#: the best distinct optima of the search mesh that are polished on the layout's mesh
+POLISH_CANDIDATES = 2
+
+
+def search_architecture(architecture):
+    """The layout on a mesh half as fine (at least SEARCH_MESH_MINIMUM elements a segment), where
+    the branches and starts are searched: a solve there costs a fraction of one on the layout's
+    mesh, and the optimum it finds is polished on the layout's mesh (:func:`_polish`). None when
+    halving changes no segment."""
+    rotor = architecture.rotor
+    coarse = {s.name: max(SEARCH_MESH_MINIMUM, s.elements // 2) for s in rotor.segments}
+    if all(coarse[s.name] >= s.elements for s in rotor.segments):
+        return None
+    return replace(architecture, rotor=rotor.with_mesh(coarse))
+
+
+
+class FEProblemCache(NLPCache):
+    """The FE NLPs of one process's sizings, by structure (a sweep over limits reuses them), and the
+    layouts' own analyses."""
 
     def __init__(self):
-        self._nlps: dict = {}
+        super().__init__()
         self._analyses: dict = {}
 
     def layout_analysis(self, architecture):
@@ -51,19 +71,8 @@ class FEProblemCache:
         return kept[1]
 
     def get(self, architecture, constraints, branch, damped) -> FESizingNLP:
-        key = structure_key(architecture, constraints, branch, damped)
-        if key not in self._nlps:
-            self._nlps[key] = FESizingNLP(architecture, constraints, branch, damped)
-            self._nlps[key].structure_key = key
-        return self._nlps[key]
-
-    def adopt(self, nlp) -> None:
-        """Serve ``nlp`` (a warm start's, built in another cache) for its structure: limits are
-        parameters, so the same structure is the same NLP, and a warm start is only warm on the
-        NLP its point belongs to."""
-        key = getattr(nlp, "structure_key", None)
-        if key is not None:
-            self._nlps.setdefault(key, nlp)
+        return self.built(structure_key(architecture, constraints, branch, damped),
+                          lambda: FESizingNLP(architecture, constraints, branch, damped))
 
 
 class BranchRun:
@@ -266,16 +275,7 @@ def _diagnose(nlp, architecture, constraints, params, bounds, lbx, ubx, lbg, ubg
     design = nlp.design_of(np.clip(x[:nlp.nx], lbx, ubx)[:nlp.nd])
     state = evaluate_design(report_architecture or architecture, nlp.variables, design, params, spec=nlp.eval_spec)
     rows = constraint_results(nlp, state, params, objective_unit=constraints.objective_unit)
-    moves = []
-    for c in rows:
-        if not c.physical or c.margin_percent >= -1e-4:
-            continue
-        exact = c.value
-        margin = REQUIRED_LIMIT_MARGIN * max(abs(c.limit), abs(exact), 1e-12)
-        required = exact - margin if c.kind == "lower" else exact + margin
-        moves.append({"constraint": c.name, "limit_key": c.limit_key, "unit": c.unit, "limit": c.limit,
-                      "required_limit": required, "required_limit_exact": exact, "change": required - c.limit,
-                      "change_percent": 100.0 * (required - c.limit) / abs(c.limit) if c.limit else None})
+    moves = limit_moves(rows)
     binding = [c.name for c in rows if c.physical and c.active]
     method = (f"the least total violation of the elastic problem (every equation held, each limit's excess a "
               f"slack) from {len(seeds)} starting design{'s' if len(seeds) != 1 else ''}: a local minimum, "

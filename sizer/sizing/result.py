@@ -40,6 +40,26 @@ class ConstraintResult:
         return self.margin_percent < -1e-4
 
 
+#: a diagnosed limit is asked for with this relative margin beyond the exact boundary (the exact
+#: value leaves a feasible set with no interior)
+REQUIRED_LIMIT_MARGIN = 1e-5
+
+
+def limit_move(name, limit_key, unit, kind, limit, exact) -> dict:
+    """How far one limit must move for a design to meet it: to ``exact`` and a hair beyond."""
+    margin = REQUIRED_LIMIT_MARGIN * max(abs(limit), abs(exact), 1e-12)
+    required = exact - margin if kind == "lower" else exact + margin
+    return {"constraint": name, "limit_key": limit_key, "unit": unit, "limit": limit, "required_limit": required,
+            "required_limit_exact": exact, "change": required - limit,
+            "change_percent": 100.0 * (required - limit) / abs(limit) if limit else None}
+
+
+def limit_moves(results) -> list:
+    """The move of every physical limit a design misses (its ConstraintResults) to that design's value."""
+    return [limit_move(c.name, c.limit_key, c.unit, c.kind, c.limit, abs(c.value) if c.kind == "abs_upper" else c.value)
+            for c in results if c.physical and c.margin_percent < -1e-4]
+
+
 DESIGN_UNITS = {v: unit_of(v) for v in (*DESIGN_VARIABLES, "shaft_a_inner_radius_m", "shaft_b_inner_radius_m")}
 
 
@@ -139,18 +159,20 @@ class SizingResult:
         return pd.DataFrame([asdict(c) for c in self.constraints])
 
     def design_frame(self):
-        """pandas DataFrame: design variable, unit, bounds, baseline, optimum."""
+        """pandas DataFrame: every design variable of the layout (in the layout's order, then the design
+        lengths the model derives, such as the reduced model's inner radii), its unit, bounds, baseline
+        and optimum."""
         import pandas as pd
 
+        names = list(self.bounds) + [k for k in self.baseline_design if k not in self.bounds]
         rows = []
-        for name in list(DESIGN_VARIABLES) + ["shaft_a_inner_radius_m", "shaft_b_inner_radius_m"]:
+        for name in names:
             b = self.bounds.get(name)
-            rows.append({"variable": name, "unit": DESIGN_UNITS[name],
+            rows.append({"variable": name, "unit": unit_of(name),
                          "lower": b.lower if b else None, "upper": b.upper if b else None,
-                         "frozen": b.frozen if b else None, "baseline": self.baseline_design[name],
-                         "optimum": self.design[name] if self.design else None})
+                         "frozen": b.frozen if b else None, "baseline": self.baseline_design.get(name),
+                         "optimum": self.design.get(name) if self.design else None})
         return pd.DataFrame(rows)
-
 
 
 def _json_verification(info):

@@ -15,11 +15,11 @@ from typing import Any
 
 import numpy as np
 
+from .._counts import MAX_POINTS_PER_KEY, MAX_SWEEP_POINTS, check_sweep_size, check_workers
 from .._schema import Field, PatternTable, Table, typical_warning
 from ..architecture import Architecture, _top_schema, apply_overrides, architecture_from_dict
 from ..constraints import SCHEMA as CONSTRAINT_SCHEMA
 from ..constraints import ConstraintSet, constraints_from_dict, design_quantity
-from .._counts import MAX_POINTS_PER_KEY, MAX_SWEEP_POINTS, check_sweep_size, check_workers
 from ..errors import InputError
 from ..sizing import ProblemCache, check_inputs, size
 from ._events import emit, handled_by, pool_map
@@ -258,7 +258,7 @@ def whatif_study(architecture: Architecture, constraints: ConstraintSet, axes: l
     axes : one or two SweepAxis (from :func:`parse_vary`); two make a grid
     workers : processes to run the points in (contiguous blocks)
     progress : optional callable(done, total), called in the main process
-    executor : an entered :class:`~sizer.studies.distributed.DaskExecutor` (``--scheduler``): the
+    executor : an entered :class:`~sizer._distributed.DaskExecutor` (``--scheduler``): the
         blocks (one per worker, or ``workers`` of them) run on its cluster instead
     """
     check_sweep(architecture, constraints, axes, model, workers)

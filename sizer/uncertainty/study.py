@@ -10,23 +10,33 @@
 
 Every sample is drawn up front from the seed (:mod:`.sampling`), cut into fixed chunks and
 evaluated by the batched FE rotor (:mod:`.evaluate`) on the executor given (serial, a Dask
-LocalCluster or a remote cluster: :mod:`sizer.studies.distributed`); the chunks come back in
+LocalCluster or a remote cluster: :mod:`sizer._distributed`); the chunks come back in
 order, so the numbers are the same wherever they ran.
 """
 
 from __future__ import annotations
 
+import fnmatch
 import math
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._distributed import SerialExecutor, chunks
 from ..errors import InputError
-from ..studies.distributed import SerialExecutor, chunks
+from ..model.fe import ritz
+from ..sizing.fe_solve import check_fe_inputs
 from . import stats
-from .evaluate import (DEFAULT_CHUNK, BatchEvaluator, BatchResult, design_architecture, evaluate_chunk,
-                       simulate_chunk, transient_rows)
+from .evaluate import (
+    DEFAULT_CHUNK,
+    BatchEvaluator,
+    BatchResult,
+    design_architecture,
+    evaluate_chunk,
+    simulate_chunk,
+    transient_rows,
+)
 from .sampling import monte_carlo, saltelli, saltelli_ab_rows
 from .spec import BoundSpec, UncertaintySpec, bind
 
@@ -40,8 +50,6 @@ TRANSIENT_CHUNK = 10
 
 
 def key_quantities(names) -> list:
-    import fnmatch
-
     return [n for pat in KEY_PATTERNS for n in names if fnmatch.fnmatchcase(n, pat)]
 
 
@@ -87,6 +95,23 @@ class UncertaintyResult:
     @property
     def seed(self) -> int:
         return self.samples.seed
+
+    @property
+    def key_quantities(self) -> list:
+        """The quantities the workbook charts (:data:`KEY_PATTERNS`), in that order."""
+        return key_quantities(self.quantities)
+
+    def ranked_sensitivities(self, name: str, top: int = 3) -> list:
+        """The inputs that matter most for one quantity: [(key, measure, value)], largest first
+        (Sobol's total index ST where the study computed it, else Spearman's rho)."""
+        sens = self.sensitivities
+        if "sobol" in sens and name in sens["sobol"]:
+            st = sens["sobol"][name]["ST"]
+            order = sorted(st, key=lambda k: -abs(st[k]))
+            return [(k, "ST", st[k]) for k in order[:top]]
+        rho = sens["spearman"].get(name, {})
+        order = sorted(rho, key=lambda k: -abs(rho[k]))
+        return [(k, "rho", rho[k]) for k in order[:top] if math.isfinite(rho[k])]
 
     def to_dict(self) -> dict:
         s = self.samples
@@ -135,8 +160,6 @@ def check_seed(seed) -> int:
 
 def prepare(architecture, constraints, spec: UncertaintySpec, design: dict | None = None):
     """Every input check of a study (exit 2 before any work): (layout with the design, bound spec)."""
-    from ..sizing.fe_solve import check_fe_inputs
-
     check_fe_inputs(architecture, constraints)
     arch_d = design_architecture(architecture, design)
     bound = bind(spec, arch_d, constraints, layout=architecture if design else None)
@@ -154,8 +177,8 @@ def run_uncertainty(architecture, constraints, spec: UncertaintySpec, design: di
     sobol : Saltelli's design and Sobol indices (SALib); N (d + 2) evaluations with N the next
         power of two of ``samples``. Needs independent inputs: with a [correlation] table the
         study falls back to plain Monte Carlo and rank correlations (noted).
-    executor : :class:`~sizer.studies.distributed.SerialExecutor` (default) or an entered
-        :class:`~sizer.studies.distributed.DaskExecutor`
+    executor : :class:`~sizer._distributed.SerialExecutor` (default) or an entered
+        :class:`~sizer._distributed.DaskExecutor`
     chunk : samples per task (the cut is fixed by the sample count and this alone)
     transient_samples : with [transient.limits] in the set, simulate the blade-off event on the
         first K samples (each a full simulation, about a second): the peaks' percentiles and each
@@ -248,8 +271,6 @@ def run_uncertainty(architecture, constraints, spec: UncertaintySpec, design: di
 
 def eigen_solver_summary(evaluator: BatchEvaluator, values: BatchResult, count: int) -> dict:
     """How the samples' critical speeds were solved (stated in the JSON and the text report)."""
-    from ..model.fe import ritz
-
     if evaluator.ritz_start is None:
         out = {"method": "dense", "samples": count,
                "description": "every eigenvalue of every sample (Cholesky standard form)"}
@@ -292,15 +313,3 @@ def sensitivities(bound, draw, values, rows, seed, use_sobol) -> dict:
         out["sobol_estimator"] = ("SALib sobol.analyze: first-order (Saltelli 2010) and total (Jansen 1999) "
                                   "indices, 95 % bootstrap intervals")
     return out
-
-
-def ranked_sensitivities(result: UncertaintyResult, name: str, top: int = 3) -> list:
-    """The inputs that matter most for one quantity: [(key, measure, value)], largest first."""
-    sens = result.sensitivities
-    if "sobol" in sens and name in sens["sobol"]:
-        st = sens["sobol"][name]["ST"]
-        order = sorted(st, key=lambda k: -abs(st[k]))
-        return [(k, "ST", st[k]) for k in order[:top]]
-    rho = sens["spearman"].get(name, {})
-    order = sorted(rho, key=lambda k: -abs(rho[k]))
-    return [(k, "rho", rho[k]) for k in order[:top] if math.isfinite(rho[k])]

@@ -9,8 +9,19 @@ from types import SimpleNamespace
 from openpyxl import Workbook
 
 from ...units import display
-from .common import (AMBER_FILL, BOLD, NOTE_FONT, RED_FILL, TITLE, case_analysis, fit_columns, header, landscape,
-                     save, shown)
+from .common import (
+    AMBER_FILL,
+    BOLD,
+    NOTE_FONT,
+    RED_FILL,
+    TITLE,
+    case_analysis,
+    fit_columns,
+    header,
+    landscape,
+    save,
+    shown,
+)
 from .curves import write_fe_campbell, write_fe_response, write_reduced_campbell, write_reduced_response
 from .inputs import write_inputs
 from .summary import fe_rows, reduced_rows, write_summary
@@ -156,13 +167,15 @@ def _embed_plots(wb, cases):
     import matplotlib.pyplot as plt
     from openpyxl.drawing.image import Image
 
+    from ..figures import campbell_figure, response_figure
+
     ws = wb.create_sheet("Plots")
     ws["A1"] = "matplotlib figures per case (the same curves as the Campbell and Response sheets)"
     ws["A1"].font = BOLD
     row = 3
     for case in cases:
         a = case_analysis(case)
-        for j, fig in enumerate((a.campbell().plot(), a.unbalance_response().plot())):
+        for j, fig in enumerate((campbell_figure(a.campbell()), response_figure(a.unbalance_response()))):
             buf = io.BytesIO()
             fig.savefig(buf, format="png", dpi=70)
             plt.close(fig)
