@@ -26,8 +26,13 @@ from .inputs import nsa
 from .inputs.checks import check_bore, check_speeds
 from .inputs.fan import FAN_SCHEMAS, resolve_fan
 from .inputs.rotor import EXPLICIT_MOUNTS_SCHEMA, EXPLICIT_ROTOR_SCHEMA, rotor_model
-from .inputs.structure import (ANISOTROPIC_KEYS, STRUCTURE_SCHEMA, bearing_coefficients, coefficients_for,
-                               resolve_structure)
+from .inputs.structure import (
+    ANISOTROPIC_KEYS,
+    STRUCTURE_SCHEMA,
+    bearing_coefficients,
+    coefficients_for,
+    resolve_structure,
+)
 from .model import RotorParameters
 from .model import fan as fan_model
 from .model.fe.rotor import RotorModel

@@ -22,13 +22,13 @@ import tomllib
 
 import numpy as np
 import pytest
-from toml_writer import dumps
 
 from sizer import load_architecture
 from sizer.analysis import analyze_fe
 from sizer.analysis.structure import analyze_structure, real_system, synchronous_criticals
 from sizer.model.fe.real import complex_modes
 from sizer.studies.trade import DEFAULT_LAYOUTS
+from toml_writer import dumps
 
 ON_PYLON = {"NSA-1HPT": "architectures/coupled/nsa_1hpt_on_pylon.toml",
             "NSA-2HPT": "architectures/coupled/nsa_2hpt_on_pylon.toml"}
