@@ -34,8 +34,9 @@ def progress_mode(stream, quiet: bool = False) -> str:
 
 
 class Progress:
-    """``progress(done, total, item=None)``: ``done`` may be fractional (an item under way);
-    ``item`` names an item that has just finished (its line in the "lines" mode)."""
+    """``progress(done, total, item=None, finished=None)``: ``done`` may be fractional (items under
+    way); ``item`` names an item that has just finished (its line in the "lines" mode), numbered
+    ``finished`` where the items under way would otherwise round the count up."""
 
     def __init__(self, label: str, stream=None, quiet: bool = False):
         self.stream = stream or sys.stderr
@@ -62,13 +63,14 @@ class Progress:
             rate = elapsed / done
         return rate * (total - done)
 
-    def __call__(self, done: float, total: int, item: str | None = None) -> None:
+    def __call__(self, done: float, total: int, item: str | None = None, finished: int | None = None) -> None:
         if not self.enabled:
             return
         elapsed = self._time() - self.start
         if self.mode == "lines":
             if item is not None:
-                self.stream.write(f"{self.label}: {int(done)}/{total} {item} ({elapsed:.1f} s)\n")
+                count = int(done) if finished is None else finished
+                self.stream.write(f"{self.label}: {count}/{total} {item} ({elapsed:.1f} s)\n")
                 self.stream.flush()
             return
         if elapsed < 1.0 and (done < total or not self.shown):

@@ -29,9 +29,9 @@ def recorded(monkeypatch):
     calls = []
     original = _progress.Progress.__call__
 
-    def record(self, done, total, item=None):
+    def record(self, done, total, item=None, finished=None):
         calls.append((self.label, done, total, item))
-        return original(self, done, total, item)
+        return original(self, done, total, item, finished)
 
     monkeypatch.setattr(_progress.Progress, "__call__", record)
     return calls
@@ -65,6 +65,18 @@ def test_a_line_per_finished_item_and_none_for_progress_within_one(monkeypatch):
     assert [(x["done"], x["total"], x["item"]) for x in lines] == [
         ("1", "3", "NSA-1HPT under 'baseline': optimal"), ("2", "3", "NSA-2HPT under 'baseline': infeasible")]
     assert len(stream.getvalue().splitlines()) == 2
+
+
+def test_a_finished_line_counts_finished_items_only(monkeypatch):
+    """Two cases in two processes: the first finishes while the other is 0.95 done. Its line is
+    1/3, not int(1 + 0.95) = 1 and then 2/3 twice (the fresh-user run printed 7/8 twice)."""
+    monkeypatch.setenv("SIZER_PROGRESS", "lines")
+    stream = io.StringIO()
+    p = _progress.Progress("trade study", stream=stream)
+    p(1.95, 3, item="NSA-1HPT under 'baseline': optimal", finished=1)
+    p(2.0, 3, item="NSA-2HPT under 'baseline': optimal", finished=2)
+    p(3.0, 3, item="NSA-2HPT under 'transient': infeasible", finished=3)
+    assert [x["done"] for x in _lines(stream.getvalue(), "trade study")] == ["1", "2", "3"]
 
 
 def test_the_time_left_counts_from_the_first_finished_item():

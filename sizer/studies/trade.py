@@ -226,8 +226,10 @@ def trade_study(architectures: list[Architecture], constraint_sets: list[Constra
                 under_way.pop(k, None)
             if progress:
                 a, c = pairs[k]
+                # the line counts finished cases only: another case nearly done must not round it up
                 progress(len(finished) + sum(under_way.values()), total,
-                         item=f"{a.name} under '{c.name}': {value}" if kind == "case" else None)
+                         item=f"{a.name} under '{c.name}': {value}" if kind == "case" else None,
+                         finished=len(finished))
 
         if workers == 1:
             with handled_by(on_event):
