@@ -95,8 +95,15 @@ def limit_move_text(move: dict, width: int = 0) -> str:
     unit, the change, [the constraint row]."""
     unit = move["unit"]
     cur, req = _fmt(move["limit"], unit), _fmt(move["required_limit"], unit)
+    if cur == req and move["limit"] != move["required_limit"]:
+        # a move smaller than the printed digits: enough digits to see it
+        cur, req = (f"{_shown(v, unit)[0]:.6g}" for v in (move["limit"], move["required_limit"]))
     pct = "" if move["change_percent"] is None else f" ({move['change_percent']:+.2f} %)"
-    return f"{move['limit_key']:<{width}} {cur} -> {req} {_shown(1.0, unit)[1]}{pct}   [{move['constraint']}]"
+    # every limit of a constraint file is >= 0: one that would have to go below zero cannot be met
+    # by any value, only by dropping the limit (and even that may not be enough)
+    beyond = ", below zero: no value of this limit is enough" if move["required_limit"] < 0 <= move["limit"] else ""
+    return (f"{move['limit_key']:<{width}} {cur} -> {req} {_shown(1.0, unit)[1]}{pct}{beyond}   "
+            f"[{move['constraint']}]")
 
 
 def diagnosis_notes(diagnosis: dict) -> list:
