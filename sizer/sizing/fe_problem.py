@@ -30,7 +30,6 @@ from ..constraints import ConstraintSet
 from ..design import apply_design
 from ..model.fe import response as fe_response
 from ..model.fe.rotor import assemble
-from .blocks import VariableBlocks
 from .fe_branches import branches_for, damped_structure
 from .fe_params import (
     BACKOFF_PREFIX,
@@ -55,12 +54,12 @@ from .fe_params import (
 )
 from .fe_rows import Branch, FEContext, crossed_criticals, objective_residuals, objective_value, tracked_counts
 from .fe_state import DesignState, EvalSpec, evaluate_design
-from .problem import RawSolution, run_solver
+from .nlp import BlockNLP, RawSolution
 from .rows import build_rows
 
 
 # ------------------------------------------------------------------------------ the NLP
-class FESizingNLP:
+class FESizingNLP(BlockNLP):
     """The FE sizing NLP for one layout topology, constraint structure and branch.
 
     Parameters
@@ -72,6 +71,8 @@ class FESizingNLP:
     """
 
     model = "fe"
+    SOLVER_NAME = "fe_sizing"
+    OPTIONS, WARM_OPTIONS = FE_IPOPT_OPTIONS, FE_WARM_OPTIONS
 
     def __init__(self, architecture, constraints: ConstraintSet, branch: Branch, damped: bool):
         built = time.perf_counter()
@@ -103,9 +104,7 @@ class FESizingNLP:
 
         # ---- the variables, one declaration per block (scaled to order one); their offsets follow
         nd = self.nd = len(self.variables)
-        blocks = self.blocks = VariableBlocks()
-        d_hat = blocks.add("d", nd)
-        t_hat = blocks.add("t", 1, lower=0.0) if self.peak else None
+        blocks, d_hat, t_hat = self._declare_design()
         # each tracked forward critical: s_j = omega_j / omega_redline and its mode shape (post-fuse, then intact)
         s_f, phi_f, s_i, phi_i = [], [], [], []
         for tag, speeds, shapes, count in (("", s_f, phi_f, self.n_fwd), ("i", s_i, phi_i, self.n_intact)):
@@ -212,7 +211,6 @@ class FESizingNLP:
         self.nx = x.shape[0]
         self.nd = nd
         self._nlp = {"x": x, "p": p, "f": f, "g": g}
-        self._solvers: dict = {}
         self._sens = None
         self.build_time_s += time.perf_counter() - built
 
@@ -244,16 +242,6 @@ class FESizingNLP:
             return None
         return EvalSpec(tuple(self.crossed), self.n_damped)
 
-    def solver(self, warm: bool = False):
-        """The IPOPT solver of this NLP, cold or warm (from given multipliers and a small mu);
-        each is built once, on first use."""
-        if warm not in self._solvers:
-            built = time.perf_counter()
-            opts = dict(FE_IPOPT_OPTIONS, **(FE_WARM_OPTIONS if warm else {}))
-            self._solvers[warm] = ca.nlpsol("fe_sizing_warm" if warm else "fe_sizing", "ipopt", self._nlp, opts)
-            self.build_time_s += time.perf_counter() - built
-        return self._solvers[warm]
-
     def set_objective_scale(self, architecture, params):
         """The objective's scale: its value at the layout design (a solve-time parameter)."""
         state0 = evaluate_design(architecture, self.variables, architecture.design("fe"), params)
@@ -270,9 +258,7 @@ class FESizingNLP:
 
     def numeric_bounds(self, bounds: dict):
         """(lbx, ubx, lbg, ubg): the blocks' declared bounds, the design block's from ``bounds``."""
-        lbx, ubx = self.blocks.bounds()
-        for i, v in enumerate(self.variables):
-            lbx[i], ubx[i] = bounds[v.name].lower / self.var_scale[i], bounds[v.name].upper / self.var_scale[i]
+        lbx, ubx = self.design_bounds(bounds)
         ng = self._g.shape[0]
         lbg = np.concatenate([np.full(self.n_row_g + self.n_obj_g, -np.inf), np.zeros(self.n_eq)])
         ubg = np.zeros(ng)
@@ -280,11 +266,7 @@ class FESizingNLP:
 
     def start_point(self, state: DesignState) -> np.ndarray:
         """x0 from a design evaluated with numpy: its dense eigenpairs and its response."""
-        x0 = np.zeros(self.nx)
-        for i, v in enumerate(self.variables):
-            x0[i] = float(state.ctx.design[v.name]) / self.var_scale[i]
-        if self.peak:
-            x0[self.blocks["t"].index] = 1.0001 * objective_value(self.objective, state.ctx) / self.objective_scale
+        x0 = self.design_start(state.ctx.design, objective_value(self.objective, state.ctx) if self.peak else None)
         modes, q_re, q_im = self._offsets()
         tracked = [(state.forward, state.forward_modes, j) for j in range(self.n_fwd)]
         tracked += [(state.intact, state.intact_modes, j) for j in range(self.n_intact)]
@@ -321,14 +303,6 @@ class FESizingNLP:
             x0[s_re], x0[s_im] = y.real, y.imag
         return x0
 
-    def solve(self, x0, lbx, ubx, lbg, ubg, p, lam_x0=None, lam_g0=None) -> RawSolution:
-        """One IPOPT solve: warm when both multiplier vectors are given, else cold."""
-        warm = lam_x0 is not None and lam_g0 is not None
-        return run_solver(self.solver(warm), x0, lbx, ubx, lbg, ubg, p, lam_x0, lam_g0)
-
-    def design_of(self, x) -> dict:
-        return {v.name: float(x[i]) * self.var_scale[i] for i, v in enumerate(self.variables)}
-
     def tracked_of(self, x):
         """(post-fuse s_j, their modes in physical DOFs, intact s_j, their modes) from x."""
         modes, _, _ = self._offsets()
@@ -347,34 +321,16 @@ class FESizingNLP:
 
     # ----------------------------------------------------------------- infeasibility
     def elastic_solver(self):
-        """min sum(slack) s.t. physical row residuals <= slack, slack >= 0; equalities hard.
+        """min sum(slack) s.t. physical row residuals <= slack, slack >= 0; equalities hard:
+        (solver, physical row indices, slack count).
 
         The residuals are normalised (relative to their limit), so the objective is the sum
-        of relative violations. The objective's epigraph rows are dropped."""
-        if "elastic" not in self._solvers:
-            built = time.perf_counter()
-            phys = [k for k, r in enumerate(self.rows) if r.physical]
-            n_sl = sum(self.row_slices[k].stop - self.row_slices[k].start for k in phys)
-            slack = ca.SX.sym("slack", n_sl)
-            x = self._x
-            g_rows = []
-            j = 0
-            for k, row in enumerate(self.rows):
-                expr = self._row_g[self.row_slices[k]]
-                if row.physical:
-                    m = expr.shape[0]
-                    g_rows.append(expr - slack[j:j + m])
-                    j += m
-                else:
-                    g_rows.append(expr)
-            eq = self._g[self.n_row_g + self.n_obj_g:]
-            # the epigraph variable stays in x but no longer matters: pin it with a tiny weight
-            f = ca.sum1(slack) + (1e-12 * x[self.blocks["t"].index] if self.peak else 0.0)
-            nlp = {"x": ca.vertcat(x, slack), "p": self._p, "f": f, "g": ca.vertcat(*g_rows, eq)}
-            self._solvers["elastic"] = (ca.nlpsol("fe_elastic", "ipopt", nlp, FE_IPOPT_OPTIONS), n_sl)
-            self.build_time_s += time.perf_counter() - built
-        return self._solvers["elastic"]
-
+        of relative violations. The objective's epigraph rows are dropped; the epigraph variable
+        stays in x but no longer matters: it is pinned with a tiny weight."""
+        pieces = [self._row_g[sl] for sl in self.row_slices]
+        eq = self._g[self.n_row_g + self.n_obj_g:]
+        pin = 1e-12 * self._x[self.blocks["t"].index] if self.peak else 0.0
+        return self._elastic(self._x, self._p, pieces, two_sided=False, extra_g=eq, extra_f=pin)
 
 
 #: what other modules import from here (the NLP's parameters, states and branches live in their own modules)

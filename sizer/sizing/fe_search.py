@@ -251,7 +251,7 @@ class BranchRun:
 def _diagnose(nlp, architecture, constraints, params, bounds, lbx, ubx, lbg, ubg, p, seeds, report_architecture=None):
     """Minimum total relative violation from several seeds; (diagnosis or None, feasible designs).
     The least-violation design's rows are reported on ``report_architecture``'s mesh."""
-    solver, n_sl = nlp.elastic_solver()
+    solver, _, n_sl = nlp.elastic_solver()
     n_rows = nlp.n_row_g
     lbg_e = np.concatenate([lbg[:n_rows], lbg[n_rows + nlp.n_obj_g:]])
     ubg_e = np.concatenate([ubg[:n_rows], ubg[n_rows + nlp.n_obj_g:]])

@@ -15,18 +15,17 @@ disk-like fan (:func:`sizer.model.rotor.lower_forward_critical_speed`).
 
 from __future__ import annotations
 
-import time
-from dataclasses import dataclass, fields
+from dataclasses import fields
 
 import casadi as ca
 import numpy as np
 
-from .. import _interrupt
 from ..analysis import with_design
 from ..architecture import Architecture
 from ..constraints import DESIGN_VARIABLES, ConstraintSet
 from ..design import REDUCED_FIELDS
 from ..model import MountGeometry, RotorParameters, evaluate
+from .nlp import BlockNLP, RawSolution, run_solver
 from .rows import ReducedContext, Row, build_rows, limit_of, objective_terms, objective_value
 from .variables import resolve_bounds
 
@@ -72,39 +71,7 @@ def structure_key(constraints: ConstraintSet, windmill_side: str | None) -> tupl
             "max_fraction_of_redline" in constraints.critical_speed, windmill_side)
 
 
-@dataclass
-class RawSolution:
-    """What one IPOPT call returned (scaled variables, raw multipliers)."""
-
-    x: np.ndarray
-    lam_x: np.ndarray
-    lam_g: np.ndarray
-    objective_scaled: float
-    return_status: str
-    success: bool
-    iterations: int
-    wall_time_s: float
-
-
-def run_solver(solver, x0, lbx, ubx, lbg, ubg, p, lam_x0=None, lam_g0=None) -> RawSolution:
-    """One call of a CasADi IPOPT solver from ``x0`` (clipped to the bounds), warm from the multipliers
-    when both are given: its answer, status, iterations and wall time, for either model's NLP."""
-    args = dict(x0=np.clip(x0, lbx, ubx), lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, p=p)
-    if lam_x0 is not None and lam_g0 is not None:
-        args.update(lam_x0=lam_x0, lam_g0=lam_g0)
-    start = time.perf_counter()
-    sol = solver(**args)
-    _interrupt.check()          # CasADi swallows a Ctrl-C inside IPOPT
-    elapsed = time.perf_counter() - start
-    stats = solver.stats()
-    return RawSolution(
-        x=np.array(sol["x"]).ravel(), lam_x=np.array(sol["lam_x"]).ravel(), lam_g=np.array(sol["lam_g"]).ravel(),
-        objective_scaled=float(sol["f"]), return_status=str(stats.get("return_status", "unknown")),
-        success=bool(stats.get("success", False)) and stats.get("return_status") == "Solve_Succeeded",
-        iterations=int(stats.get("iter_count", -1)), wall_time_s=elapsed)
-
-
-class SizingNLP:
+class SizingNLP(BlockNLP):
     """The NLP for one constraint structure (see :func:`structure_key`).
 
     Parameters
@@ -114,11 +81,15 @@ class SizingNLP:
     reference : layout whose design sets the variable scales and the objective scale
     """
 
+    SOLVER_NAME = "sizing"
+    OPTIONS, WARM_OPTIONS, STRICT_OPTIONS = IPOPT_OPTIONS, WARM_START_OPTIONS, STRICT_BOUNDS_OPTIONS
+
     def __init__(self, constraints: ConstraintSet, windmill_side: str | None, reference: Architecture):
         self.key = structure_key(constraints, windmill_side)
         self.windmill_side = windmill_side
         self.rows: list[Row] = build_rows(constraints, "reduced", windmill_side=windmill_side)
         baseline = reference.design()
+        self.names = list(DESIGN_VARIABLES)
         self.var_scale = np.array([abs(float(baseline[v])) for v in DESIGN_VARIABLES])
         base_out = evaluate(reference.parameters)
         base_extra = extra_values(reference, constraints)
@@ -126,27 +97,26 @@ class SizingNLP:
         self.row_scale = np.array([self._scale(r, constraints, baseline) for r in self.rows])
         self.peak = bool(objective_terms(constraints))
 
-        nx = len(DESIGN_VARIABLES) + (1 if self.peak else 0)
-        x = ca.SX.sym("x", nx)
+        blocks, d_hat, t_hat = self._declare_design()
+        x = blocks.vector()
         p = ca.SX.sym("p", len(PARAMETER_NAMES))
-        design = {v: x[i] * self.var_scale[i] for i, v in enumerate(DESIGN_VARIABLES)}
+        design = {v: d_hat[i] * self.var_scale[i] for i, v in enumerate(DESIGN_VARIABLES)}
         params, extra = self._unpack(p, design)
         out = evaluate(params, "corrected")
         ctx = ReducedContext(out, design, extra)
         row_g = [r.value(ctx) / s for r, s in zip(self.rows, self.row_scale)]
         epigraph_g = []
         if self.peak:
-            t = x[nx - 1]
+            t = t_hat
             for term in objective_terms(constraints):
                 load = term(out, design, extra) / self.objective_scale
                 epigraph_g += [t - load, t + load]
             f = t
         else:
             f = out["shaft_mass_kg"] / self.objective_scale
-        self._x, self._p, self._row_g = x, p, row_g
+        self._x, self._p, self._row_g, self._d = x, p, row_g, d_hat
         self.n_epigraph = len(epigraph_g)
         self._nlp = {"x": x, "p": p, "f": f, "g": ca.vertcat(*row_g, *epigraph_g)}
-        self._solvers: dict = {}
 
     # ----------------------------------------------------------------- building
     @staticmethod
@@ -168,26 +138,11 @@ class SizingNLP:
         extra["operating_speed_rad_s"] = values["operating_speed_rad_s"]
         return with_design(params, design), extra
 
-    def solver(self, warm: bool = False, strict: bool = False):
-        """The IPOPT solver, created on first use (cold and warm-start variants; ``strict``:
-        bounds not relaxed, see :data:`STRICT_BOUNDS_OPTIONS`)."""
-        key = (warm, strict)
-        if key not in self._solvers:
-            opts = dict(IPOPT_OPTIONS, **(WARM_START_OPTIONS if warm else {}),
-                        **(STRICT_BOUNDS_OPTIONS if strict else {}))
-            name = "sizing" + ("_warm" if warm else "") + ("_strict" if strict else "")
-            self._solvers[key] = ca.nlpsol(name, "ipopt", self._nlp, opts)
-        return self._solvers[key]
-
     # ------------------------------------------------------------------ solving
     def numeric_bounds(self, architecture: Architecture, constraints: ConstraintSet):
         """(lbx, ubx, lbg, ubg, p, bounds) for one solve; limits enter here, not in the NLP."""
         bounds = resolve_bounds(architecture.variables("reduced"), architecture.design(), constraints)
-        lbx = [bounds[v].lower / s for v, s in zip(DESIGN_VARIABLES, self.var_scale)]
-        ubx = [bounds[v].upper / s for v, s in zip(DESIGN_VARIABLES, self.var_scale)]
-        if self.peak:
-            lbx.append(0.0)
-            ubx.append(np.inf)
+        lbx, ubx = self.design_bounds(bounds)
         lbg, ubg = [], []
         for row, s in zip(self.rows, self.row_scale):
             limit = limit_of(row, constraints)
@@ -203,27 +158,20 @@ class SizingNLP:
             ubg.append(hi)
         lbg += [0.0] * self.n_epigraph
         ubg += [np.inf] * self.n_epigraph
-        return (np.array(lbx), np.array(ubx), np.array(lbg), np.array(ubg),
+        return (lbx, ubx, np.array(lbg), np.array(ubg),
                 parameter_vector(architecture, constraints), bounds)
 
     def start_point(self, design: dict, architecture: Architecture, constraints: ConstraintSet) -> np.ndarray:
         """Scaled x0 for a design (the epigraph starts at the design's peak load)."""
-        x0 = [float(design[v]) / s for v, s in zip(DESIGN_VARIABLES, self.var_scale)]
+        peak = None
         if self.peak:
-            params = with_design(architecture.parameters, design)
-            out = evaluate(params)
+            out = evaluate(with_design(architecture.parameters, design))
             peak = objective_value(constraints, out, design, extra_values(architecture, constraints))
-            x0.append(1.0001 * peak / self.objective_scale)
-        return np.array(x0)
-
-    def solve(self, x0, lbx, ubx, lbg, ubg, p, lam_x0=None, lam_g0=None, strict: bool = False) -> RawSolution:
-        """One IPOPT call; warm-started when multipliers are given; ``strict``: bounds not relaxed."""
-        warm = lam_x0 is not None and lam_g0 is not None
-        return run_solver(self.solver(warm, strict), x0, lbx, ubx, lbg, ubg, p, lam_x0, lam_g0)
+        return self.design_start(design, peak)
 
     def design_of(self, x) -> dict:
         """Unscaled design (the seven variables plus the two inner radii) from scaled x."""
-        d = {v: float(x[i]) * s for i, (v, s) in enumerate(zip(DESIGN_VARIABLES, self.var_scale))}
+        d = super().design_of(x)
         d["shaft_a_inner_radius_m"] = d["shaft_a_outer_radius_m"] - d["shaft_a_wall_m"]
         d["shaft_b_inner_radius_m"] = d["shaft_b_outer_radius_m"] - d["shaft_b_wall_m"]
         return d
@@ -244,30 +192,16 @@ class SizingNLP:
 
     # ------------------------------------------------------------ infeasibility
     def elastic_solver(self):
-        """min sum_i w_i (s_i^+ + s_i^-)  s.t.  lbg <= g_i - s_i^+ + s_i^- <= ubg, bounds hard.
+        """min sum_i w_i (s_i^+ + s_i^-)  s.t.  lbg <= g_i - s_i^+ + s_i^- <= ubg, bounds hard:
+        (solver, physical row indices, slack count).
 
         The slacks are the violations of the normalised rows (value / scale); the
         weights w_i = scale_i / |limit_i| make the objective the sum of violations
-        relative to each limit. Geometry rows stay hard.
+        relative to each limit. Geometry rows stay hard; the rows depend on x only
+        through the design variables.
         """
-        if "elastic" not in self._solvers:
-            phys = [i for i, r in enumerate(self.rows) if r.physical]
-            n = len(phys)
-            nx = len(DESIGN_VARIABLES)
-            x = self._x[:nx]
-            up = ca.SX.sym("slack_up", n)
-            down = ca.SX.sym("slack_down", n)
-            w = ca.SX.sym("w", n)
-            g = []
-            j = 0
-            for i, expr in enumerate(self._row_g):
-                if self.rows[i].physical:
-                    g.append(expr - up[j] + down[j])
-                    j += 1
-                else:
-                    g.append(expr)
-            g_fn = ca.vertcat(*g)  # the rows depend on x only through the design variables
-            nlp = {"x": ca.vertcat(x, up, down), "p": ca.vertcat(self._p, w),
-                   "f": ca.dot(w, up + down), "g": g_fn}
-            self._solvers["elastic"] = (ca.nlpsol("elastic", "ipopt", nlp, IPOPT_OPTIONS), phys)
-        return self._solvers["elastic"]
+        return self._elastic(self._d, self._p, self._row_g, two_sided=True)
+
+
+__all__ = ["IPOPT_OPTIONS", "PARAMETER_NAMES", "RawSolution", "STRICT_BOUNDS_OPTIONS", "SizingNLP",
+           "WARM_START_OPTIONS", "extra_values", "parameter_vector", "run_solver", "structure_key"]

@@ -183,8 +183,7 @@ def _diagnose(nlp, architecture, constraints, lbx, ubx, lbg, ubg, p, seeds):
     with the least total relative violation; it is None when some seed reached a
     design that meets every limit (those designs are returned, best first).
     """
-    solver, phys = nlp.elastic_solver()
-    n = len(phys)
+    solver, phys, n = nlp.elastic_solver()
     nx = len(DESIGN_VARIABLES)
     weights = []
     for i in phys:

@@ -1,0 +1,143 @@
+"""What both models' sizing NLPs share: the design block of ``x``, its bounds and start, the IPOPT
+solvers, one solve, and the elastic (minimum-violation) problem built from the rows' constraint pieces.
+
+A model's NLP (:class:`~sizer.sizing.problem.SizingNLP`, :class:`~sizer.sizing.fe_problem.FESizingNLP`)
+declares its variables as named blocks (:mod:`sizer.sizing.blocks`), the design block ``d`` first and,
+for a peak objective, the epigraph ``t``; it builds its rows over its own context and parameters.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from .. import _interrupt
+from .blocks import VariableBlocks
+
+
+@dataclass
+class RawSolution:
+    """What one IPOPT call returned (scaled variables, raw multipliers)."""
+
+    x: np.ndarray
+    lam_x: np.ndarray
+    lam_g: np.ndarray
+    objective_scaled: float
+    return_status: str
+    success: bool
+    iterations: int
+    wall_time_s: float
+
+
+def run_solver(solver, x0, lbx, ubx, lbg, ubg, p, lam_x0=None, lam_g0=None) -> RawSolution:
+    """One call of a CasADi IPOPT solver from ``x0`` (clipped to the bounds), warm from the multipliers
+    when both are given: its answer, status, iterations and wall time, for either model's NLP."""
+    args = dict(x0=np.clip(x0, lbx, ubx), lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, p=p)
+    if lam_x0 is not None and lam_g0 is not None:
+        args.update(lam_x0=lam_x0, lam_g0=lam_g0)
+    start = time.perf_counter()
+    sol = solver(**args)
+    _interrupt.check()          # CasADi swallows a Ctrl-C inside IPOPT
+    elapsed = time.perf_counter() - start
+    stats = solver.stats()
+    return RawSolution(
+        x=np.array(sol["x"]).ravel(), lam_x=np.array(sol["lam_x"]).ravel(), lam_g=np.array(sol["lam_g"]).ravel(),
+        objective_scaled=float(sol["f"]), return_status=str(stats.get("return_status", "unknown")),
+        success=bool(stats.get("success", False)) and stats.get("return_status") == "Solve_Succeeded",
+        iterations=int(stats.get("iter_count", -1)), wall_time_s=elapsed)
+
+
+class BlockNLP:
+    """The shared part of a sizing NLP. A subclass sets ``names`` (the design variables), ``var_scale``,
+    ``peak`` and ``objective_scale``, calls :meth:`_declare_design`, and sets ``_nlp``."""
+
+    #: IPOPT options of the cold solve, added for a warm one, and for a strict one (bounds not relaxed)
+    OPTIONS: dict = {}
+    WARM_OPTIONS: dict = {}
+    STRICT_OPTIONS: dict = {}
+    #: the CasADi name of the solvers ("_warm", "_strict" appended)
+    SOLVER_NAME = "sizing"
+
+    def _declare_design(self):
+        """The blocks of ``x`` every sizing NLP starts with: the scaled design ``d``, and the
+        epigraph ``t`` >= 0 of a peak objective. Returns (blocks, d symbol, t symbol or None)."""
+        #: seconds spent building this NLP's expressions and its solvers
+        self.build_time_s = getattr(self, "build_time_s", 0.0)
+        self._solvers: dict = {}
+        blocks = self.blocks = VariableBlocks()
+        d_hat = blocks.add("d", len(self.names))
+        t_hat = blocks.add("t", 1, lower=0.0) if self.peak else None
+        return blocks, d_hat, t_hat
+
+    # ------------------------------------------------------------------ x
+    def design_bounds(self, bounds: dict) -> tuple[np.ndarray, np.ndarray]:
+        """(lbx, ubx): the blocks' declared bounds, the design block's from ``bounds`` (name -> Bound)."""
+        lbx, ubx = self.blocks.bounds()
+        for i, (name, s) in enumerate(zip(self.names, self.var_scale)):
+            lbx[i], ubx[i] = bounds[name].lower / s, bounds[name].upper / s
+        return lbx, ubx
+
+    def design_start(self, design: dict, peak_value: float | None = None) -> np.ndarray:
+        """x0 with the design block from ``design`` and, for a peak objective, the epigraph just above
+        ``peak_value`` (the design's peak, SI); every other block zero, for the model to fill."""
+        x0 = np.zeros(self.blocks.size)
+        for i, (name, s) in enumerate(zip(self.names, self.var_scale)):
+            x0[i] = float(design[name]) / s
+        if self.peak:
+            x0[self.blocks["t"].index] = 1.0001 * peak_value / self.objective_scale
+        return x0
+
+    def design_of(self, x) -> dict:
+        """The unscaled design variables from scaled x."""
+        return {name: float(x[i]) * s for i, (name, s) in enumerate(zip(self.names, self.var_scale))}
+
+    # ------------------------------------------------------------------ solving
+    def solver(self, warm: bool = False, strict: bool = False):
+        """The IPOPT solver, created on first use (cold and warm-start variants; ``strict``:
+        bounds not relaxed)."""
+        key = (warm, strict)
+        if key not in self._solvers:
+            built = time.perf_counter()
+            opts = dict(self.OPTIONS, **(self.WARM_OPTIONS if warm else {}), **(self.STRICT_OPTIONS if strict else {}))
+            name = self.SOLVER_NAME + ("_warm" if warm else "") + ("_strict" if strict else "")
+            self._solvers[key] = ca.nlpsol(name, "ipopt", self._nlp, opts)
+            self.build_time_s += time.perf_counter() - built
+        return self._solvers[key]
+
+    def solve(self, x0, lbx, ubx, lbg, ubg, p, lam_x0=None, lam_g0=None, strict: bool = False) -> RawSolution:
+        """One IPOPT call; warm-started when both multiplier vectors are given; ``strict``: bounds not relaxed."""
+        warm = lam_x0 is not None and lam_g0 is not None
+        return run_solver(self.solver(warm, strict), x0, lbx, ubx, lbg, ubg, p, lam_x0, lam_g0)
+
+    # ------------------------------------------------------------ infeasibility
+    def _elastic(self, x, p, pieces, two_sided: bool, extra_g=None, extra_f=0.0):
+        """The elastic problem, built once: each physical row's pieces get a slack (``two_sided``:
+        g - s+ + s-, with weights w as parameters after ``p``, f = w'(s+ + s-); else g - s, f = sum s);
+        geometry rows and ``extra_g`` stay hard. Returns (solver, physical row indices, slack count)."""
+        if "elastic" not in self._solvers:
+            built = time.perf_counter()
+            phys = [k for k, r in enumerate(self.rows) if r.physical]
+            n = sum(pieces[k].shape[0] for k in phys)
+            up = ca.SX.sym("slack_up" if two_sided else "slack", n)
+            down = ca.SX.sym("slack_down", n) if two_sided else None
+            g, j = [], 0
+            for row, expr in zip(self.rows, pieces):
+                if row.physical:
+                    m = expr.shape[0]
+                    g.append(expr - up[j:j + m] + down[j:j + m] if two_sided else expr - up[j:j + m])
+                    j += m
+                else:
+                    g.append(expr)
+            if two_sided:
+                w = ca.SX.sym("w", n)
+                nlp = {"x": ca.vertcat(x, up, down), "p": ca.vertcat(p, w), "f": ca.dot(w, up + down)}
+            else:
+                nlp = {"x": ca.vertcat(x, up), "p": p, "f": ca.sum1(up) + extra_f}
+            nlp["g"] = ca.vertcat(*g, *([extra_g] if extra_g is not None else []))
+            solver = ca.nlpsol(self.SOLVER_NAME.replace("sizing", "elastic"), "ipopt", nlp, self.OPTIONS)
+            self._solvers["elastic"] = (solver, phys, n)
+            self.build_time_s += time.perf_counter() - built
+        return self._solvers["elastic"]
