@@ -18,9 +18,10 @@ from _fe_commands import LAYOUTS, ROOT, SWEEP_KEY
 from sizer import load_architecture
 from sizer.constraints import load_constraints
 from sizer.sizing import fe_problem, size
-from sizer.sizing.fe_rows import objective_residuals, objective_value
+from sizer.sizing.fe_rows import objective_residuals
 from sizer.sizing.fe_search import BranchRun
 from sizer.sizing.fe_verify import constraint_results
+from sizer.sizing.objective import objective_value
 from sizer.sizing.variables import resolve_bounds
 from sizer.studies import parse_vary, whatif
 

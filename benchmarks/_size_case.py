@@ -125,7 +125,7 @@ class Case:
     def objective_si(self, x) -> float:
         """Peak |mount load| (or shaft mass) evaluated with numpy at x clipped to the bounds [SI]."""
         d = self.design(np.clip(x, self.lbx, self.ubx))
-        return objective_value(self.cons, self.outputs(d), d, self.extra)
+        return objective_value(self.cons, ReducedContext(self.outputs(d), d, self.extra))
 
     def slsqp_f(self, x):
         """The NLP's objective: the epigraph variable t, or shaft mass / scale."""

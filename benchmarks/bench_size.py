@@ -48,7 +48,7 @@ from _size_case import (
 from _size_report import per_call_model, report, where_the_time_goes
 from sizer.constraints import load_constraints
 from sizer.sizing.problem import IPOPT_OPTIONS
-from sizer.sizing.rows import limit_of, margin_fraction, objective_value, reported_value
+from sizer.sizing.rows import ReducedContext, limit_of, margin_fraction, objective_value, reported_value
 
 
 def bench_cold(case: Case, repeats: int, ftol: float) -> dict:
@@ -179,7 +179,7 @@ def bench_sweep(case: Case, base_raw, key: str, values, passes: int, ftol: float
         margins = [margin_fraction(case.rows[j], reported_value(case.rows[j], out, d, case.extra),
                                    limit_of(case.rows[j], sets[i])) for j in swept]
         active += any(abs(m) <= ACTIVE_TOL for m in margins)
-        objective.append(objective_value(case.cons, out, d, case.extra))
+        objective.append(objective_value(case.cons, ReducedContext(out, d, case.extra)))
     gc.collect()
     sl_wall, sl_info, sl_x = [], [], []
     x = np.clip(base_raw.x, bounds[0][0], bounds[0][1])

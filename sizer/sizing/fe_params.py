@@ -36,7 +36,6 @@ FE_IPOPT_OPTIONS = dict(IPOPT_OPTIONS, **{"ipopt.tol": 1e-9, "ipopt.acceptable_t
                                           "ipopt.mumps_pivot_order": 0})
 #: warm starts begin near the solution: a monotone barrier from a small mu
 FE_WARM_OPTIONS = dict(WARM_START_OPTIONS, **{"ipopt.mu_strategy": "monotone"})
-PEAK_OBJECTIVES = ("peak_mount_load", "peak_bearing_load")
 
 
 # ------------------------------------------------------------------------------ the rotor as parameters

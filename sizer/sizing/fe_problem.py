@@ -36,7 +36,6 @@ from .fe_params import (
     CROSSING_LOSS_FACTOR,
     FE_IPOPT_OPTIONS,
     FE_WARM_OPTIONS,
-    PEAK_OBJECTIVES,
     WINDMILL_CHECK_POINTS,
     WINDMILL_GRID,
     backed_off,
@@ -52,9 +51,10 @@ from .fe_params import (
     topology_key,
     windmill_grid,
 )
-from .fe_rows import Branch, FEContext, crossed_criticals, objective_residuals, objective_value, tracked_counts
+from .fe_rows import Branch, FEContext, crossed_criticals, objective_residuals, tracked_counts
 from .fe_state import DesignState, EvalSpec, evaluate_design
 from .nlp import BlockNLP, RawSolution
+from .objective import PEAK_OBJECTIVES, objective_value
 from .rows import build_rows
 
 

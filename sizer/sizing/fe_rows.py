@@ -326,15 +326,6 @@ def objective_residuals(objective: str, ctx: FEContext, t_scaled, scale: float) 
     return out
 
 
-def objective_value(objective: str, ctx: FEContext) -> float:
-    """The objective in SI with numpy: peak mount load, peak bearing force or shaft mass."""
-    if objective == "peak_mount_load":
-        return max(abs(float(m["static"])) + float(np.sqrt(m["rotating_sq"])) for m in ctx.mounts.values())
-    if objective == "peak_bearing_load":
-        return max(float(np.sqrt(b["force_sq"])) for b in ctx.bearings.values())
-    return float(ctx.rotor.shaft_mass_kg())
-
-
 __all__ = ["Branch", "DONNELL_LONG_TUBE", "FEContext", "buckling_ratio_sq", "critical_rows", "crossed_criticals",
            "damping_ratio", "damping_rows", "exclusion_band_key", "exclusion_bands", "fe_model_rows",
-           "objective_residuals", "objective_value", "strength_rows", "tracked_counts"]
+           "objective_residuals", "strength_rows", "tracked_counts"]

@@ -16,8 +16,8 @@ import numpy as np
 from .. import _interrupt
 from .cache import NLPCache
 from .fe_problem import BACKOFF_PREFIX, FESizingNLP, evaluate_design, structure_key
-from .fe_rows import objective_value
 from .fe_verify import MESH_TOLERANCE, _move_windmill_grid, constraint_results, verify
+from .objective import objective_value
 from .result import limit_moves
 
 RETRACK_LIMIT = 2

@@ -24,7 +24,6 @@ from .fe_problem import (
     evaluate_design,
     solve_parameters,
 )
-from .fe_rows import objective_value
 from .fe_search import POLISH_CANDIDATES, BranchRun, FEProblemCache, search_architecture
 from .fe_transient import (
     TRANSIENT_ITERATIONS,
@@ -36,6 +35,7 @@ from .fe_transient import (
 )
 from .fe_verify import FEASIBILITY_TOLERANCE, constraint_results, verify
 from .inputs import check_fe_inputs
+from .objective import objective_value
 from .result import SizingResult
 from .starts import start_designs
 from .variables import resolve_bounds

@@ -24,8 +24,8 @@ from ..constraints import ConstraintSet
 from ..model.fe import modes as fe_modes
 from ..model.fe.modes import mac
 from .fe_problem import WINDMILL_CHECK_POINTS, WINDMILL_GRID, FESizingNLP, evaluate_design, solve_parameters
-from .fe_rows import objective_value
 from .fe_transient import TRANSIENT_TOLERANCE
+from .objective import objective_value
 from .result import ConstraintResult, SizingResult
 from .row import margin_fraction as _margin
 

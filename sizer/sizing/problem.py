@@ -26,6 +26,7 @@ from ..constraints import DESIGN_VARIABLES, ConstraintSet
 from ..design import REDUCED_FIELDS
 from ..model import MountGeometry, RotorParameters, evaluate
 from .nlp import BlockNLP, RawSolution, run_solver
+from .objective import PEAK_OBJECTIVES
 from .rows import ReducedContext, Row, build_rows, limit_of, objective_terms, objective_value
 from .variables import resolve_bounds
 
@@ -93,9 +94,9 @@ class SizingNLP(BlockNLP):
         self.var_scale = np.array([abs(float(baseline[v])) for v in DESIGN_VARIABLES])
         base_out = evaluate(reference.parameters)
         base_extra = extra_values(reference, constraints)
-        self.objective_scale = max(objective_value(constraints, base_out, baseline, base_extra), 1e-12)
+        self.objective_scale = max(objective_value(constraints, ReducedContext(base_out, baseline, base_extra)), 1e-12)
         self.row_scale = np.array([self._scale(r, constraints, baseline) for r in self.rows])
-        self.peak = bool(objective_terms(constraints))
+        self.peak = constraints.objective in PEAK_OBJECTIVES
 
         blocks, d_hat, t_hat = self._declare_design()
         x = blocks.vector()
@@ -166,7 +167,7 @@ class SizingNLP(BlockNLP):
         peak = None
         if self.peak:
             out = evaluate(with_design(architecture.parameters, design))
-            peak = objective_value(constraints, out, design, extra_values(architecture, constraints))
+            peak = objective_value(constraints, ReducedContext(out, design, extra_values(architecture, constraints)))
         return self.design_start(design, peak)
 
     def design_of(self, x) -> dict:

@@ -9,13 +9,12 @@ baseline checks (numpy).
 
 from __future__ import annotations
 
-from typing import Callable
-
 import numpy as np
 
-from ..constraints import OBJECTIVES, STRENGTH, ConstraintSet, check_layout_names
+from ..constraints import STRENGTH, ConstraintSet, check_layout_names
 from ..quantities import active as active_quantities
 from .fe_rows import fe_model_rows
+from .objective import objective_terms, objective_value
 from .row import ReducedContext, Row, _cases, fe_quantity_rows, margin_fraction, reduced_quantity_rows
 
 
@@ -88,29 +87,6 @@ def bounds_of(row: Row, limit: float) -> tuple[float | None, float | None]:
     if row.kind in ("upper", "squared_upper"):
         return None, limit
     return limit, None
-
-
-def objective_terms(constraints: ConstraintSet) -> list[Callable]:
-    """For a peak objective, the signed loads whose largest magnitude it is; [] for shaft mass."""
-    target = OBJECTIVES[constraints.objective][1]
-    if target is None:
-        return []
-    keys = ("mount_front_N", "mount_rear_N") if target == "mounts" else ("bearing_front_N", "bearing_rear_N")
-    registry = active_quantities()
-    terms = []
-    for case in _cases(constraints.load_cases[target]):
-        for key in keys:
-            q, subject = registry.find(key)
-            terms.append(lambda o, d, e, q=q, s=subject, case=case: q.reduced(o, d, case, s))
-    return terms
-
-
-def objective_value(constraints: ConstraintSet, outputs, design, extra) -> float:
-    """The objective in SI evaluated with numpy (peak |load| or shaft mass)."""
-    terms = objective_terms(constraints)
-    if not terms:
-        return float(outputs["shaft_mass_kg"])
-    return float(max(abs(float(np.asarray(t(outputs, design, extra)))) for t in terms))
 
 
 def reported_value(row: Row, outputs, design, extra) -> float:

@@ -25,7 +25,7 @@ from .cache import NLPCache
 from .inputs import check_reduced_inputs
 from .problem import IPOPT_OPTIONS, SizingNLP, extra_values, structure_key
 from .result import ConstraintResult, SizingResult, limit_move, limit_moves
-from .rows import bounds_of, fe_only_keys, limit_of, margin_fraction, objective_value, reported_value
+from .rows import ReducedContext, bounds_of, fe_only_keys, limit_of, margin_fraction, objective_value, reported_value
 from .starts import start_designs
 
 #: relative distance to a limit under which a constraint counts as active
@@ -78,7 +78,7 @@ def _verified(nlp, architecture, constraints, raw, lbx, ubx):
     out = evaluate(with_design(architecture.parameters, design))
     rows = evaluate_constraints(nlp, architecture, constraints, design, raw.lam_g, outputs=out)
     ok = all(c.margin_percent / 100.0 >= -FEASIBILITY_TOLERANCE for c in rows)
-    objective = objective_value(constraints, out, design, extra_values(architecture, constraints))
+    objective = objective_value(constraints, ReducedContext(out, design, extra_values(architecture, constraints)))
     return ok, rows, design, objective
 
 
@@ -263,7 +263,7 @@ def size(architecture: Architecture, constraints: ConstraintSet, starts: int = D
     base_params = architecture.parameters
     base_out = evaluate(base_params)
     extra = extra_values(architecture, constraints)
-    baseline_objective = objective_value(constraints, base_out, baseline, extra)
+    baseline_objective = objective_value(constraints, ReducedContext(base_out, baseline, extra))
 
     branches = []
     for side in sides:
