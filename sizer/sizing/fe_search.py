@@ -13,12 +13,11 @@ from dataclasses import replace
 
 import numpy as np
 
-from .. import _interrupt
 from .cache import NLPCache
+from .diagnosis import elastic_diagnosis, elastic_solutions
 from .fe_problem import BACKOFF_PREFIX, FESizingNLP, evaluate_design, structure_key
 from .fe_verify import MESH_TOLERANCE, _move_windmill_grid, constraint_results, verify
 from .objective import objective_value
-from .result import limit_moves
 
 RETRACK_LIMIT = 2
 GRID_MOVE_LIMIT = 3
@@ -257,32 +256,19 @@ def _diagnose(nlp, architecture, constraints, params, bounds, lbx, ubx, lbg, ubg
     ubg_e = np.concatenate([ubg[:n_rows], ubg[n_rows + nlp.n_obj_g:]])
     args = dict(lbx=np.concatenate([lbx, np.zeros(n_sl)]), ubx=np.concatenate([ubx, np.full(n_sl, np.inf)]),
                 lbg=lbg_e, ubg=ubg_e, p=p)
-    solutions = []
-    for seed in seeds:
+
+    def start(seed):
         state = evaluate_design(architecture, nlp.variables, seed, params, spec=nlp.eval_spec)
-        x0 = np.concatenate([np.clip(nlp.start_point(state), lbx, ubx), np.zeros(n_sl)])
-        sol = solver(x0=x0, **args)
-        _interrupt.check()
-        if solver.stats().get("success", False):
-            solutions.append((float(sol["f"]), np.array(sol["x"]).ravel()))
-    if not solutions:
-        return None, []
-    solutions.sort(key=lambda t: t[0])
-    feasible = [nlp.design_of(np.clip(x[:nlp.nx], lbx, ubx)[:nlp.nd]) for total, x in solutions if total <= 1e-7]
-    if feasible:
-        return None, feasible
-    total, x = solutions[0]
-    design = nlp.design_of(np.clip(x[:nlp.nx], lbx, ubx)[:nlp.nd])
-    state = evaluate_design(report_architecture or architecture, nlp.variables, design, params, spec=nlp.eval_spec)
-    rows = constraint_results(nlp, state, params, objective_unit=constraints.objective_unit)
-    moves = limit_moves(rows)
-    binding = [c.name for c in rows if c.physical and c.active]
+        return np.concatenate([np.clip(nlp.start_point(state), lbx, ubx), np.zeros(n_sl)])
+
+    def rows_at(design):
+        state = evaluate_design(report_architecture or architecture, nlp.variables, design, params, spec=nlp.eval_spec)
+        return constraint_results(nlp, state, params, objective_unit=constraints.objective_unit)
+
+    solutions = elastic_solutions(solver, args, (start(seed) for seed in seeds))
     method = (f"the least total violation of the elastic problem (every equation held, each limit's excess a "
               f"slack) from {len(seeds)} starting design{'s' if len(seeds) != 1 else ''}: a local minimum, "
               "so another start could find less")
-    return {"total_relative_violation": total, "elastic_starts": len(seeds), "method": method,
-            "limits_to_move": moves,
-            "binding_at_closest_design": binding, "closest_design": design,
-            "closest_constraints": [c.__dict__ for c in rows]}, []
+    return elastic_diagnosis(nlp, solutions, len(seeds), lbx, ubx, rows_at, method=method)
 
 

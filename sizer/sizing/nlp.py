@@ -94,6 +94,11 @@ class BlockNLP:
         """The unscaled design variables from scaled x."""
         return {name: float(x[i]) * s for i, (name, s) in enumerate(zip(self.names, self.var_scale))}
 
+    def elastic_design(self, x, lbx, ubx) -> dict:
+        """The design of an elastic (or any) answer ``x``, its design block put on its bounds."""
+        nd = len(self.names)
+        return self.design_of(np.clip(x[:nd], lbx[:nd], ubx[:nd]))
+
     # ------------------------------------------------------------------ solving
     def solver(self, warm: bool = False, strict: bool = False):
         """The IPOPT solver, created on first use (cold and warm-start variants; ``strict``:

@@ -13,7 +13,6 @@ import time
 
 import numpy as np
 
-from .. import _interrupt
 from .._counts import check_starts
 from ..analysis import analyze_parameters, with_design
 from ..architecture import Architecture
@@ -22,9 +21,10 @@ from ..errors import describe_source
 from ..model import evaluate
 from .attempts import solve_counts
 from .cache import NLPCache
+from .diagnosis import diagnosis_record, elastic_diagnosis, elastic_solutions
 from .inputs import check_reduced_inputs
 from .problem import IPOPT_OPTIONS, SizingNLP, extra_values, structure_key
-from .result import ConstraintResult, SizingResult, limit_move, limit_moves
+from .result import ConstraintResult, SizingResult, limit_move
 from .rows import ReducedContext, bounds_of, fe_only_keys, limit_of, margin_fraction, objective_value, reported_value
 from .starts import start_designs
 
@@ -158,11 +158,9 @@ def _local_infeasibility(nlp, architecture, constraints, attempts, lbx, ubx):
         if best is None or total < best[0]:
             best = (total, design, rows)
     total, design, rows = best
-    return {"total_relative_violation": total, "elastic_starts": 0, "limits_to_move": limit_moves(rows),
-            "binding_at_closest_design": [c.name for c in rows if c.physical and c.active], "closest_design": design,
-            "closest_constraints": [c.__dict__ for c in rows],
-            "method": "IPOPT found every start locally infeasible (the elastic problem did not converge): the limits "
-                      "missed at the least-violation point it stopped at"}
+    return diagnosis_record(total, 0, design, rows, method_last=True,
+                            method="IPOPT found every start locally infeasible (the elastic problem did not converge): "
+                                   "the limits missed at the least-violation point it stopped at")
 
 
 def _elastic_point_holds(sol, args, tol=1e-7) -> bool:
@@ -179,9 +177,9 @@ def _elastic_point_holds(sol, args, tol=1e-7) -> bool:
 def _diagnose(nlp, architecture, constraints, lbx, ubx, lbg, ubg, p, seeds):
     """Elastic problem from several seeds: which limits conflict and by how much.
 
-    Returns (diagnosis or None, feasible designs). The diagnosis comes from the seed
-    with the least total relative violation; it is None when some seed reached a
-    design that meets every limit (those designs are returned, best first).
+    Returns (diagnosis or None, feasible designs) (:func:`~.diagnosis.elastic_diagnosis`). The limits
+    move by the slacks of the least-violation answer: those are exact where the row is the limited
+    quantity itself, and on sigma^2 the square root is taken.
     """
     solver, phys, n = nlp.elastic_solver()
     nx = len(DESIGN_VARIABLES)
@@ -196,44 +194,31 @@ def _diagnose(nlp, architecture, constraints, lbx, ubx, lbg, ubg, p, seeds):
     m = len(nlp.rows)
     args = dict(lbx=np.concatenate([lbx[:nx], np.zeros(2 * n)]), ubx=np.concatenate([ubx[:nx], np.full(2 * n, np.inf)]),
                 lbg=lbg[:m], ubg=ubg[:m], p=np.concatenate([p, weights]))
-    solutions = []
-    for seed in seeds:
-        x0 = np.concatenate([np.clip(nlp.start_point(seed, architecture, constraints)[:nx], lbx[:nx], ubx[:nx]),
-                             np.zeros(2 * n)])
-        sol = solver(x0=x0, **args)
-        _interrupt.check()
-        if solver.stats().get("success", False) or _elastic_point_holds(sol, args):
-            x = np.array(sol["x"]).ravel()
-            solutions.append((float(sol["f"]), x))
-    if not solutions:
-        return None, []
-    solutions.sort(key=lambda t: t[0])
-    feasible = [nlp.design_of(np.clip(x[:nx], lbx[:nx], ubx[:nx])) for total, x in solutions if total <= 1e-7]
-    if feasible:
-        return None, feasible
-    total, x = solutions[0]
-    design = nlp.design_of(np.clip(x[:nx], lbx[:nx], ubx[:nx]))
-    up, down = x[nx:nx + n], x[nx + n:]
-    moves = []
-    for j, i in enumerate(phys):
-        row = nlp.rows[i]
-        slack = max(up[j], down[j])
-        if slack <= 1e-8:
-            continue
-        limit = limit_of(row, constraints)
-        s = nlp.row_scale[i]
-        if row.kind == "squared_upper":
-            exact = float(np.sqrt(limit**2 + up[j] * s))
-        elif row.kind == "lower":
-            exact = limit - down[j] * s
-        else:
-            exact = limit + slack * s
-        moves.append(limit_move(row.name, row.limit_key, row.unit, row.kind, limit, exact))
-    rows = evaluate_constraints(nlp, architecture, constraints, design)
-    binding = [c.name for c in rows if c.physical and c.active]
-    return {"total_relative_violation": total, "elastic_starts": len(seeds), "limits_to_move": moves,
-            "binding_at_closest_design": binding, "closest_design": design,
-            "closest_constraints": [c.__dict__ for c in rows]}, []
+    starts = (np.concatenate([np.clip(nlp.start_point(seed, architecture, constraints)[:nx], lbx[:nx], ubx[:nx]),
+                              np.zeros(2 * n)]) for seed in seeds)
+    solutions = elastic_solutions(solver, args, starts, accept=_elastic_point_holds)
+
+    def moves_of(x):
+        up, down = x[nx:nx + n], x[nx + n:]
+        moves = []
+        for j, i in enumerate(phys):
+            row = nlp.rows[i]
+            slack = max(up[j], down[j])
+            if slack <= 1e-8:
+                continue
+            limit = limit_of(row, constraints)
+            s = nlp.row_scale[i]
+            if row.kind == "squared_upper":
+                exact = float(np.sqrt(limit**2 + up[j] * s))
+            elif row.kind == "lower":
+                exact = limit - down[j] * s
+            else:
+                exact = limit + slack * s
+            moves.append(limit_move(row.name, row.limit_key, row.unit, row.kind, limit, exact))
+        return moves
+
+    return elastic_diagnosis(nlp, solutions, len(seeds), lbx, ubx,
+                             lambda design: evaluate_constraints(nlp, architecture, constraints, design), moves_of)
 
 
 def size(architecture: Architecture, constraints: ConstraintSet, starts: int = DEFAULT_STARTS,
