@@ -90,3 +90,37 @@ class StageTimes:
         now = time.perf_counter()
         self.seconds[name] = self.seconds.get(name, 0.0) + now - self._last
         self._last = now
+
+
+# ------------------------------------------------------------------------------ the branches of a sizing
+def choose_branch(branches, status_of, objectives_of, violation_of):
+    """The branch a sizing reports, for either model: the optimal one of least objective; else, when
+    every branch is infeasible, the one of least total violation; else the first failed one.
+    ``status_of``, ``objectives_of`` and ``violation_of`` read a branch's status, its verified
+    objectives and its diagnosis's total relative violation."""
+    optimal = [b for b in branches if status_of(b) == "optimal"]
+    if optimal:
+        return min(optimal, key=lambda b: min(objectives_of(b)))
+    infeasible = [b for b in branches if status_of(b) == "infeasible"]
+    if infeasible and len(infeasible) == len(branches):
+        return min(infeasible, key=violation_of)
+    return next((b for b in branches if status_of(b) == "failed"), branches[0])
+
+
+def any_feasible(rows_per_branch, tolerance: float) -> bool:
+    """Whether some branch's rows all hold within ``tolerance`` (relative): a design is feasible
+    under a set if it meets one branch's rows (e.g. either side of the windmill band)."""
+    return any(all(c.margin_percent / 100.0 >= -tolerance for c in rows) for rows in rows_per_branch)
+
+
+def multistart_fields(chosen_attempts, objectives, attempts_per_branch) -> dict:
+    """The ``solver`` fields of a multistart over branches: the branch count, the solves of every
+    branch, the spread of the chosen branch's verified optima (its multistart agreement), the
+    iterations of every solve, and whether the chosen branch was warm-started."""
+    spread = (max(objectives) - min(objectives)) if objectives else None
+    return {"branches": len(attempts_per_branch),
+            "solves_all_branches": sum(len(a) for a in attempts_per_branch),
+            "objective_spread": spread,
+            "objective_spread_relative": spread / abs(min(objectives)) if objectives and min(objectives) else None,
+            "total_iterations": sum(raw.iterations for attempts in attempts_per_branch for _, raw in attempts),
+            "warm_started": any(kind == "warm" for kind, _ in chosen_attempts)}

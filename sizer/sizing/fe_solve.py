@@ -15,7 +15,7 @@ from .._counts import check_starts
 from ..constraints import ConstraintSet
 from ..design import derived_geometry
 from ..errors import describe_source
-from .attempts import SizingSteps, StageTimes, solve_counts
+from .attempts import SizingSteps, StageTimes, any_feasible, choose_branch, multistart_fields, solve_counts
 from .fe_problem import (
     BACKOFF_PREFIX,
     FE_IPOPT_OPTIONS,
@@ -105,14 +105,8 @@ def size_fe(architecture, constraints: ConstraintSet, starts: int = 4, cache: FE
     if constraints.transient_limits and not any(r.verified for r in runs):
         for run in runs:
             _note_transient_diagnosis(run)
-    optimal = [r for r in runs if r.verified]
-    if optimal:
-        chosen = min(optimal, key=lambda r: min(r.objectives))
-    else:
-        infeasible = [r for r in runs if r.diagnosis]
-        chosen = (min(infeasible, key=lambda r: r.diagnosis["total_relative_violation"])
-                  if infeasible and len(infeasible) == len(runs) else
-                  next((r for r in runs if r.status == "failed"), runs[0]))
+    chosen = choose_branch(runs, lambda r: r.status, lambda r: r.objectives,
+                           lambda r: r.diagnosis["total_relative_violation"])
     branches = runs
     transient_report, transient_reason = None, None
     if chosen.verified and (transient or constraints.transient_limits):
@@ -123,8 +117,7 @@ def size_fe(architecture, constraints: ConstraintSet, starts: int = 4, cache: FE
     nlp = chosen.nlp
     status = chosen.status
     baseline_rows = chosen.baseline_rows
-    baseline_feasible = any(all(c.margin_percent / 100.0 >= -FEASIBILITY_TOLERANCE for c in b.baseline_rows)
-                            for b in branches)
+    baseline_feasible = any_feasible([b.baseline_rows for b in branches], FEASIBILITY_TOLERANCE)
 
     def solves(run):
         """The run's solves, the search mesh's first: (attempts, passed)."""
@@ -142,12 +135,7 @@ def size_fe(architecture, constraints: ConstraintSet, starts: int = 4, cache: FE
         "solve_wall_time_s": raw.wall_time_s if raw else 0.0,
         **solve_counts(*solves(chosen)),
         "rejected_by_verification": len(chosen.rejected),
-        "branches": len(branches),
-        "solves_all_branches": sum(len(solves(b)[0]) for b in branches),
-        "objective_spread": (max(spread) - min(spread)) if spread else None,
-        "objective_spread_relative": ((max(spread) - min(spread)) / abs(min(spread)) if spread else None),
-        "total_iterations": sum(a[1].iterations for b in branches for a in solves(b)[0]),
-        "warm_started": any(a[0] == "warm" for a in attempts),
+        **multistart_fields(attempts, spread, [solves(b)[0] for b in branches]),
         "search_mesh": ({s_.name: s_.elements for s_ in search.rotor.segments} if search is not None else None),
         "branch": chosen.branch.label(),
         "tracked_modes": {"forward": nlp.n_fwd, "intact": nlp.n_intact},

@@ -19,7 +19,7 @@ from ..architecture import Architecture
 from ..constraints import DESIGN_VARIABLES, ConstraintSet
 from ..errors import describe_source
 from ..model import evaluate
-from .attempts import solve_counts
+from .attempts import any_feasible, choose_branch, multistart_fields, solve_counts
 from .cache import NLPCache
 from .diagnosis import diagnosis_record, elastic_diagnosis, elastic_solutions
 from .inputs import check_reduced_inputs
@@ -259,20 +259,13 @@ def size(architecture: Architecture, constraints: ConstraintSet, starts: int = D
         branch["baseline_rows"] = evaluate_constraints(nlp, architecture, constraints, baseline, outputs=base_out)
         branches.append(branch)
 
-    optimal = [b for b in branches if b["status"] == "optimal"]
-    if optimal:
-        chosen = min(optimal, key=lambda b: min(b["objectives"]))
-    else:
-        infeasible = [b for b in branches if b["status"] == "infeasible"]
-        chosen = (min(infeasible, key=lambda b: b["diagnosis"]["total_relative_violation"])
-                  if infeasible and len(infeasible) == len(branches) else
-                  next((b for b in branches if b["status"] == "failed"), branches[0]))
+    chosen = choose_branch(branches, lambda b: b["status"], lambda b: b["objectives"],
+                           lambda b: b["diagnosis"]["total_relative_violation"])
     nlp = chosen["nlp"]
     status = chosen["status"]
     baseline_rows = chosen["baseline_rows"]
     # feasible under the set if some branch's rows all hold (e.g. either side of the band)
-    baseline_feasible = any(all(c.margin_percent / 100.0 >= -FEASIBILITY_TOLERANCE for c in b["baseline_rows"])
-                            for b in branches)
+    baseline_feasible = any_feasible([b["baseline_rows"] for b in branches], FEASIBILITY_TOLERANCE)
     attempts = chosen["attempts"]
     chosen_objectives = chosen["objectives"]
     raw = chosen["best"][0] if chosen["best"] else chosen["chosen"]
@@ -283,13 +276,7 @@ def size(architecture: Architecture, constraints: ConstraintSet, starts: int = D
         "wall_time_s": sum(b["wall_time_s"] for b in branches),
         "solve_wall_time_s": raw.wall_time_s,
         **solve_counts(attempts, chosen["passed"]),
-        "branches": len(branches),
-        "solves_all_branches": sum(len(b["attempts"]) for b in branches),
-        "objective_spread": (max(chosen_objectives) - min(chosen_objectives)) if chosen_objectives else None,
-        "objective_spread_relative": ((max(chosen_objectives) - min(chosen_objectives)) / abs(min(chosen_objectives))
-                                      if chosen_objectives and min(chosen_objectives) else None),
-        "total_iterations": sum(a[1].iterations for b in branches for a in b["attempts"]),
-        "warm_started": any(a[0] == "warm" for a in attempts),
+        **multistart_fields(attempts, chosen_objectives, [b["attempts"] for b in branches]),
         "options": dict(IPOPT_OPTIONS),
     }
     design = rows = metrics = None
