@@ -3,6 +3,8 @@ percentile of the uncertain inputs, :mod:`.robust`)."""
 
 from __future__ import annotations
 
+import sys
+
 from .._counts import check_starts
 from .common import (
     EXIT_INFEASIBLE,
@@ -47,6 +49,7 @@ def register(subparsers, parents) -> None:
 
 
 def run(args) -> int:
+    from ..analysis.coupled_check import coupled_check
     from ..reports.text import sizing_report
     from ..sizing import check_inputs, size
 
@@ -65,11 +68,15 @@ def run(args) -> int:
     bar = progress(args, "sizing")
     result = size(arch, cons, starts=args.starts, model=model, progress=lambda fraction: bar(fraction, 1))
     bar(1, 1, item=f"{arch.name} under '{cons.name}': {result.status}")
-    data = checked_result(result.to_dict(), [arch])
+    coupled = coupled_check(arch, result)      # the optimum on its casing, mounts and pylon: information
+    data = checked_result({**result.to_dict(), "coupled_check": coupled}, [arch])
     written = write_sizing_outputs(result, arch, cons, outputs)
     if args.json:
         print_json(data)
     else:
-        print(sizing_report(result))
+        print(sizing_report(result, coupled))
     report_sizing_outputs(written, args.json)
+    if coupled is not None and coupled["misses"]:
+        print(f"sizer size: warning: the coupled engine check of the optimum misses {', '.join(coupled['misses'])} "
+              "(the sizing used rigid ground; see coupled_check)", file=sys.stderr)
     return {"optimal": EXIT_OK, "infeasible": EXIT_INFEASIBLE}.get(result.status, EXIT_SOLVER_FAILED)

@@ -20,8 +20,9 @@ from .text_common import (
 from .text_studies import study_outcome, trade_report, whatif_report
 
 
-def sizing_report(result) -> str:
-    """The ``sizer size`` table: status, objective, design variables, constraints."""
+def sizing_report(result, coupled: dict | None = None) -> str:
+    """The ``sizer size`` table: status, objective, design variables, constraints; then, for a layout
+    with a [structure], the coupled engine check ``coupled`` (:mod:`sizer.analysis.coupled_check`)."""
     from ..constraints import OBJECTIVES
 
     r = result
@@ -117,6 +118,10 @@ def sizing_report(result) -> str:
         lines += ["  " + note for note in diagnosis_notes(d)]
     if getattr(r, "transient", None):
         lines += _sizing_transient_lines(r.transient)
+    if coupled is not None:
+        from .text_coupled import coupled_check_report
+
+        lines += ["", coupled_check_report(coupled)]
     return "\n".join(lines)
 
 

@@ -1,0 +1,155 @@
+"""The coupled engine check of a sizing (``sizer size`` on a layout with a ``[structure]``).
+
+The sizing stands the rotor on rigid ground and limits the free-body mount loads. Once it has
+sized and verified its optimum (unchanged), :func:`coupled_check` puts that design, and the layout
+design, on the layout's casing, mounts and pylon (:func:`sizer.analysis.structure.analyze_structure`,
+the design applied as ``sizer analyze --design`` applies it) and sets, beside the rigid-ground value
+the sizing limited, the coupled one against the same limit of the set:
+
+* each mount: the free-body peak |static| + |rotating| against the coupled |static| + spring force
+  (its peak over a revolution), at redline and the windmill band's maximum;
+* each bearing's force and the fan orbit, likewise;
+* the first forward rotor critical, coupled and on rigid ground, and the structural modes (at least
+  half of the kinetic energy in the casing, mounts and pylon) inside the windmill band;
+* the coupled forward rotor criticals near the band against the set's windmill separation.
+
+It is a check, not a sizing: nothing here changes the optimum or the exit code.
+"""
+
+from __future__ import annotations
+
+import math
+
+#: the heading of the text block and of the JSON note
+TITLE = "Coupled engine check (the optimum on its casing, mounts and pylon; the sizing used rigid ground)"
+
+
+def _limits(constraints) -> dict:
+    """{(load case, key): limit} of the set's limits on mounts, bearing forces and the fan orbit, from
+    the sizing's rows (``limits.mount_front_N`` -> ("dynamic", "mount_front_N"))."""
+    out = {}
+    for c in constraints or ():
+        key = getattr(c, "limit_key", None) or ""
+        name = key.rsplit(".", 1)[-1]
+        if name.startswith(("mount_", "bearing_")) and name.endswith("_N") or name == "fan_orbit_m":
+            out[(c.load_case, name)] = float(c.limit)
+        elif key == "critical_speed.windmill_separation":
+            out[(None, "windmill_separation")] = float(c.limit)
+    return out
+
+
+def separation(speed: float, band) -> float:
+    """How far a critical lies outside the windmill band, as the sizing's rows measure it: below,
+    1 - speed / low; above, speed / high - 1; negative inside."""
+    lo, hi = float(band[0]), float(band[1])
+    return 1.0 - speed / lo if speed <= 0.5 * (lo + hi) else speed / hi - 1.0
+
+
+def _entry(rigid, coupled, limit, speed=None, unit="N", ref="rigid") -> dict:
+    """One row: the rigid-ground value (``ref`` "free_body" for a mount), the coupled one, their
+    ratio, the set's limit and whether the coupled value exceeds it (None: no limit)."""
+    out = {f"{ref}_{unit}": rigid, f"coupled_{unit}": coupled,
+           "ratio": coupled / rigid if rigid else None,
+           f"limit_{unit}": limit, "exceeds_limit": None if limit is None else bool(coupled > limit)}
+    if speed is not None:
+        out["speed_rad_s"] = speed
+    return out
+
+
+def _finite(v):
+    return float(v) if v is not None and math.isfinite(v) else None
+
+
+def design_check(architecture, rotor, limits: dict) -> dict:
+    """The coupled check of one design (``rotor``) of ``architecture`` [SI]."""
+    from . import analyze
+    from .structure import analyze_structure
+
+    fe = analyze(architecture, model="fe", rotor=rotor)
+    st = analyze_structure(architecture, fe)
+    wm = st.windmill["maxima"] if st.windmill is not None else {}
+    rigid_wm = fe.windmill.maxima if fe.windmill is not None else {}
+    mounts, bearings = {}, {}
+    for n, m in st.mounts.items():
+        key = f"mount_{n}_N"
+        static = abs(st.free_body[n][0]) if n in st.free_body else 0.0
+        rigid = float(fe.mounts[n].peak_N) if n in fe.mounts else None
+        mounts[n] = {"static_N": static,
+                     "redline": _entry(rigid, static + m.force.major, limits.get(("dynamic", key)),
+                                        ref="free_body")}
+        if key in wm:
+            value, speed = wm[key]
+            r = rigid_wm.get(key)
+            mounts[n]["windmill"] = _entry(_finite(r[0]) if r else None, _finite(static + value),
+                                           limits.get(("windmill", key)), speed, ref="free_body")
+    for n, b in st.bearings.items():
+        key = f"bearing_{n}_N"
+        bearings[n] = {"redline": _entry(st.rigid_bearing_force_N.get(n), b.force.major,
+                                         limits.get(("dynamic", key)))}
+        if key in wm:
+            value, speed = wm[key]
+            r = rigid_wm.get(key)
+            bearings[n]["windmill"] = _entry(_finite(r[0]) if r else None, _finite(value),
+                                             limits.get(("windmill", key)), speed)
+    fan = {"redline": _entry(float(fe.orbit_m), st.fan_orbit.major, limits.get(("dynamic", "fan_orbit_m")),
+                             unit="m")}
+    if "fan_orbit_m" in wm:
+        value, speed = wm["fan_orbit_m"]
+        r = rigid_wm.get("fan_orbit_m")
+        fan["windmill"] = _entry(_finite(r[0]) if r else None, _finite(value),
+                                 limits.get(("windmill", "fan_orbit_m")), speed, unit="m")
+    band = st.windmill["band_rad_s"] if st.windmill is not None else None
+    in_band = [] if band is None else [
+        {"speed_rad_s": md.spin_rad_s, "whirl": md.whirl, "casing_energy_fraction": md.casing_energy_fraction}
+        for md in st.modes if md.structural and band[0] <= md.spin_rad_s <= band[1]]
+    out = {"mounts": mounts, "bearings": bearings, "fan_orbit": fan,
+           "first_forward_critical_rad_s": st.first_forward_rad_s,
+           "rigid_first_forward_critical_rad_s": st.rigid_first_forward_rad_s,
+           "first_forward_shift": st.first_forward_shift,
+           "windmill_band_structural_modes": in_band}
+    limit = limits.get((None, "windmill_separation"))
+    out["windmill_separation"] = None if band is None or limit is None else [
+        {"speed_rad_s": md.spin_rad_s, "separation": separation(md.spin_rad_s, band), "limit": limit,
+         "misses_limit": bool(separation(md.spin_rad_s, band) < limit)}
+        for md in st.modes if md.whirl == "forward" and not md.structural
+        and separation(md.spin_rad_s, band) < 1.0]
+    out["misses"] = misses(out)
+    return out
+
+
+def misses(check: dict) -> list:
+    """The limits the coupled engine misses in one design's check: ["mount rear (windmill)", ...]."""
+    out = []
+    groups = [(f"mount {n}", e) for n, e in check["mounts"].items()]
+    groups += [(f"bearing {n}", e) for n, e in check["bearings"].items()] + [("fan orbit", check["fan_orbit"])]
+    for label, entry in groups:
+        for case in ("redline", "windmill"):
+            if entry.get(case, {}).get("exceeds_limit"):
+                out.append(f"{label} ({case})")
+    for m in check.get("windmill_separation") or ():
+        if m["misses_limit"]:
+            out.append(f"windmill separation (forward rotor critical {m['speed_rad_s']:.2f} rad/s)")
+    return out
+
+
+def coupled_check(architecture, result) -> dict | None:
+    """The ``coupled_check`` of a ``sizer size`` result: None for a layout without a [structure] (or a
+    sizing on the reduced model); else {"title", "speed_rad_s", "windmill_band_rad_s", "optimum" (None
+    when there is no optimum), "layout", "misses" (the optimum's)} [SI]."""
+    from ..design import apply_design
+
+    if getattr(architecture, "structure", None) is None or getattr(result, "model", None) != "fe":
+        return None
+    variables = architecture.variables("fe")
+    names = {v.name for v in variables}
+    out = {"title": TITLE, "speed_rad_s": float(architecture.rotor.operating_speed_rad_s),
+           "windmill_band_rad_s": (list(architecture.windmill_band_rad_s)
+                                   if architecture.windmill_band_rad_s is not None else None)}
+    optimum = None
+    if result.optimal and result.design:
+        rotor = apply_design(architecture.rotor, variables, {k: v for k, v in result.design.items() if k in names})
+        optimum = design_check(architecture, rotor, _limits(result.constraints))
+    out["optimum"] = optimum
+    out["layout"] = design_check(architecture, architecture.rotor, _limits(result.baseline_constraints))
+    out["misses"] = optimum["misses"] if optimum is not None else []
+    return out
