@@ -142,3 +142,33 @@ def test_a_layout_without_structure_has_no_check(run_main, repo_root):
     rc, out, _ = run_main(["size", str(repo_root / DEFAULT), "-c", str(repo_root / BASELINE), "--starts", "1"])
     assert rc == 0 and "Coupled engine check" not in out
     assert _without_times(out) == _without_times(sizing_report(result) + "\n")
+
+
+def test_the_readme_paste_is_the_programs(cli_json, repo_root):
+    """README "The coupled engine check of a sizing" pastes the block of this run (the text report
+    prints the same dict through the same function)."""
+    from sizer.reports.text_coupled import coupled_check_report
+
+    readme = (repo_root / "README.md").read_text(encoding="utf-8")
+    m = re.search(r"constraints/baseline.toml` ends with:\n\n```\n(.*?)\n```", readme, re.S)
+    assert m, "the pasted coupled check is gone from the README"
+    assert m.group(1) == coupled_check_report(cli_json[1]["coupled_check"])
+
+
+def test_every_coupled_check_key_is_in_the_readme(cli_json, repo_root):
+    readme = (repo_root / "README.md").read_text(encoding="utf-8")
+    words = set(re.findall(r"[A-Za-z_][A-Za-z0-9_]*", readme))
+    names = {"front", "rear"}
+
+    def keys(node, out):
+        if isinstance(node, dict):
+            for k, v in node.items():
+                if k not in names:
+                    out.add(k)
+                keys(v, out)
+        elif isinstance(node, list):
+            for v in node:
+                keys(v, out)
+        return out
+
+    assert keys(cli_json[1]["coupled_check"], {"coupled_check"}) - words == set()
