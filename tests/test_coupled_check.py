@@ -172,3 +172,17 @@ def test_every_coupled_check_key_is_in_the_readme(cli_json, repo_root):
         return out
 
     assert keys(cli_json[1]["coupled_check"], {"coupled_check"}) - words == set()
+
+
+def test_a_trade_case_carries_the_same_check(cli_json, run_main, repo_root, tmp_path):
+    """``sizer trade --json``'s cases are ``sizer size --json`` objects: with a [structure], the check."""
+    rc, out, err = run_main(["trade", str(repo_root / ON_PYLON), "-c", str(repo_root / BASELINE), "--no-reduced",
+                             "--starts", "1", "--json", "-o", str(tmp_path / "trade.xlsx")])
+    assert rc == 0, err
+    [case] = json.loads(out)["cases"]
+    check, sized = case["coupled_check"], cli_json[1]["coupled_check"]
+    assert check["misses"] == sized["misses"]
+    assert set(case) == set(cli_json[1])
+    for name, entry in check["optimum"]["mounts"].items():
+        assert entry["windmill"]["coupled_N"] == pytest.approx(
+            sized["optimum"]["mounts"][name]["windmill"]["coupled_N"], rel=1e-6)

@@ -60,7 +60,16 @@ def run(args) -> int:
                             model=args.model, compare_reduced=not args.no_reduced, executor=executor)
     from ..reports.excel import write_trade_workbook
 
-    data = checked_result(study.to_dict(), layouts)
+    data = study.to_dict()
+    from ..analysis.coupled_check import coupled_check
+
+    # each case as sizer size --json has it: a layout with a [structure] gets its optimum's coupled check
+    by_name = {a.name: a for a in layouts}
+    for case, entry in zip(study.cases, data["cases"]):
+        entry["coupled_check"] = coupled_check(by_name[case.architecture], case)
+    for entry in data.get("reduced", ()):
+        entry["coupled_check"] = None       # the reduced model's answer: no coupled check
+    data = checked_result(data, layouts)
     write_trade_workbook(study, out, embed_plots=args.embed_plots)
     from ..reports.text import study_outcome, trade_report
 
