@@ -29,7 +29,7 @@ def register(subparsers, parents) -> None:
     head.add_argument("-c", "--constraints", required=True, help="constraint file (constraints/*.toml)")
     head.add_argument("--set", action="append", metavar="KEY=VALUE",
                       help="override a constraint-file (or layout) key by its dotted path, e.g. "
-                           "limits.mount_front_N=250e3; repeatable")
+                           "limits.mount_front_N=250e3 or bearings.front_stiffness_N_per_m=2e8; repeatable")
     tail = section()
     tail.add_argument("--starts", type=int, default=4, metavar="N",
                       help="multistart: the layout design plus N-1 space-filling points (default 4)")
@@ -39,10 +39,11 @@ def register(subparsers, parents) -> None:
     tail.add_argument("--plots", metavar="DIR", help="write <layout>_<set>_<kind>.png here: the Campbell diagram, "
                                                      "response, mode shapes and bending moment of the optimum, and "
                                                      "the rotor drawn at the layout and at the optimum")
-    p = subparsers.add_parser("size", help="size shaft radii, bearing stiffnesses and span with IPOPT",
+    p = subparsers.add_parser("size", help="size shaft radii, bearing stiffnesses and dampers, and the span, with "
+                                           "IPOPT",
                               description="Exit codes: 0 optimal, 1 solver failure (with --robust: also a limit "
                                           "that misses its target in the independent check), 2 bad input, 3 "
-                                          "infeasible.",
+                                          "infeasible, 130 interrupted (no output changed).",
                               parents=[head, parents.model, tail, *add_robust_arguments(parents), parents.quiet,
                                        parents.no_warnings])
     p.set_defaults(func=run)
