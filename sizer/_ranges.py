@@ -16,7 +16,7 @@ from .errors import InputWarning
 #: an order of magnitude to spare; a unit slip (mm for m, GPa for Pa), a typo or an absurd
 #: number (1e308, 5e-324) is exit 2 here instead of an overflow or a NaN in the model. One
 #: table for every input file; a field names its class with ``Field(quantity=...)``.
-QUANTITIES = {
+QUANTITY_RANGES = {
     "length": (1e-4, 100.0, "m", "a length"),
     "offset": (-100.0, 100.0, "m", "an axial distance or offset"),
     "radius": (1e-3, 10.0, "m", "a shaft or hub radius"),
@@ -152,7 +152,7 @@ def typical_warning(source, key, value, quantity: str):
     if quantity not in TYPICAL or not _is_number(value):
         return None
     lo, hi, slip_low, slip_high = TYPICAL[quantity]
-    hard_lo, _, si_unit, what = QUANTITIES[quantity]
+    hard_lo, _, si_unit, what = QUANTITY_RANGES[quantity]
     if value == 0 and hard_lo <= 0:
         return None
     if lo <= value <= hi:

@@ -3,7 +3,7 @@
 A schema is a mapping from key to :class:`Field` or :class:`Table`. Validation
 rejects unknown keys (a typo must not pass silently), missing required keys,
 non-numbers, booleans where numbers belong, non-positive physical quantities
-and values outside the physical range of their quantity class (:data:`QUANTITIES`),
+and values outside the physical range of their quantity class (:data:`QUANTITY_RANGES`),
 each with an :class:`InputError` that names the file, the dotted key, the value and
 what is allowed.
 """
@@ -15,7 +15,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 
-from ._ranges import QUANTITIES, TYPICAL, _g, _is_number, collecting_warnings, note_warning, typical_warning  # noqa: F401  # noqa: F401
+from ._ranges import QUANTITY_RANGES, TYPICAL, _g, _is_number, collecting_warnings, note_warning, typical_warning  # noqa: F401 - re-exported
 from ._toml import load_toml  # noqa: F401
 from .errors import InputError
 
@@ -28,7 +28,7 @@ class Field:
     unit : shown in the documentation and error messages
     positive : must be > 0 (lengths, masses, moduli, stiffnesses)
     minimum, maximum : inclusive bounds; ``exclusive_maximum`` makes the upper strict
-    quantity : a class of :data:`QUANTITIES`; its physical range applies on top of the
+    quantity : a class of :data:`QUANTITY_RANGES`; its physical range applies on top of the
         other bounds (to each number of a pair)
     choices : allowed strings
     """
@@ -47,14 +47,14 @@ class Field:
     quantity: str | None = None
 
     def __post_init__(self):
-        if self.quantity is not None and self.quantity not in QUANTITIES:
+        if self.quantity is not None and self.quantity not in QUANTITY_RANGES:
             raise ValueError(f"unknown quantity class {self.quantity!r}")
 
     def physical_range(self) -> tuple | None:
         """(lowest, highest) of the field's quantity class, tightened by minimum/maximum."""
         if self.quantity is None:
             return None
-        lo, hi = QUANTITIES[self.quantity][:2]
+        lo, hi = QUANTITY_RANGES[self.quantity][:2]
         if self.minimum is not None:
             lo = max(lo, self.minimum)
         if self.maximum is not None:
@@ -87,10 +87,10 @@ class Field:
             what += f" [{self.unit}]"
         if self.quantity is not None:
             lo, hi = self.physical_range()
-            unit = QUANTITIES[self.quantity][2]
+            unit = QUANTITY_RANGES[self.quantity][2]
             top = f"below {_g(hi)}" if self.exclusive_maximum and self.maximum == hi else _g(hi)
             what += (f", from {_g(lo)} to {top}{'' if unit == '-' else ' ' + unit} "
-                     f"({QUANTITIES[self.quantity][3]})")
+                     f"({QUANTITY_RANGES[self.quantity][3]})")
         return what
 
 

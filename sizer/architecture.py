@@ -18,7 +18,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Mapping
 
-from ._schema import QUANTITIES, Field, Table, TableList, apply_overrides, collecting_warnings, validate
+from ._schema import QUANTITY_RANGES, Field, Table, TableList, apply_overrides, collecting_warnings, validate
 from ._toml import load_toml
 from .design import apply_design, derived_geometry, design_of, variables_for
 from .errors import InputError, InputWarning, blame_override
@@ -213,7 +213,7 @@ class Architecture:
                 continue
             width = math.log10(hi / lo)
             low, high = math.log10(value / lo) / width, math.log10(hi / value) / width
-            what = QUANTITIES[field_.quantity][3]
+            what = QUANTITY_RANGES[field_.quantity][3]
             scored.append((min(low, high), key, float(value),
                            f"near the {'bottom' if low < high else 'top'} of the range of {what}"))
         scored.sort()

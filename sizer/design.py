@@ -48,7 +48,7 @@ class VariableKind:
     grammar : how a name is written (shown in errors and the README)
     pattern : the names of this kind (group ``target``: the segment or bearing, if in the name)
     unit, display_unit : SI and as reports show it (:data:`sizer.units.DISPLAY`)
-    quantity : class of :data:`sizer._schema.QUANTITIES` that a bound is range-checked against
+    quantity : class of :data:`sizer._schema.QUANTITY_RANGES` that a bound is range-checked against
     field : the field of the rotor entry it sets; a wall sets the bore, inner = outer - wall
     reduced_field : the reduced (thesis) model's parameter it sets ("{target}" filled in), or
         None when the reduced model has none (a damper)

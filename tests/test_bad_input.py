@@ -17,7 +17,7 @@ import tomllib
 import pytest
 
 from conftest import REPO_ROOT
-from sizer._schema import QUANTITIES, Field, Table, TableList
+from sizer._schema import QUANTITY_RANGES, Field, Table, TableList
 from sizer.architecture import _top_schema, layout_form, load_architecture
 from sizer.errors import InputError
 from sizer.uncertainty.spec import tree_set
@@ -438,7 +438,7 @@ def test_non_finite_result_is_exit_2_naming_the_input(in_repo):
 
 
 def test_quantity_table_is_consistent():
-    for name, (lo, hi, unit, what) in QUANTITIES.items():
+    for name, (lo, hi, unit, what) in QUANTITY_RANGES.items():
         assert lo < hi and math.isfinite(lo) and math.isfinite(hi), name
         assert what.startswith(("a ", "an ")), name
 

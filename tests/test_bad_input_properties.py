@@ -99,11 +99,11 @@ def _simulation_stop(architecture, rotor=None, event=None, **kwargs):
     never above it, finite rotor values, limits only on bearings the layout has."""
     import numpy as np
 
-    from sizer._schema import QUANTITIES
+    from sizer._schema import QUANTITY_RANGES
 
     redline = float(architecture.rotor.operating_speed_rad_s)
     speeds = np.asarray(event.profile.table_speed_rad_s or (event.profile.initial_rad_s, event.profile.final_rad_s))
-    lo, hi = QUANTITIES["speed"][:2]
+    lo, hi = QUANTITY_RANGES["speed"][:2]
     assert np.all((speeds >= lo) & (speeds <= min(hi, redline * 1.001))), speeds
     assert 0 < event.duration_s <= 600
     for s in rotor.segments:

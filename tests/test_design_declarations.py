@@ -14,7 +14,7 @@ import tomllib
 import pytest
 
 from conftest import REPO_ROOT
-from sizer._schema import QUANTITIES
+from sizer._schema import QUANTITY_RANGES
 from sizer.analysis import with_design
 from sizer.architecture import architecture_from_dict, load_architecture
 from sizer.constraints import DESIGN_VARIABLES, constraints_from_dict
@@ -64,7 +64,7 @@ def test_every_variable_of_a_layout_can_be_bounded(layout):
     arch = load_architecture(REPO_ROOT / "architectures" / f"{layout}.toml")
     design = {}
     for v in arch.variables("fe"):
-        lo, hi = QUANTITIES[v.quantity][:2]
+        lo, hi = QUANTITY_RANGES[v.quantity][:2]
         base = v.get(arch.rotor)
         design[v.name] = {"lower": 0.0 if v.kind == "damping" else max(lo, 0.5 * base), "upper": max(2.0 * base, 1.0)
                           if v.kind == "damping" else min(hi, 2.0 * base)}
@@ -89,7 +89,7 @@ def test_the_grammar_names_every_variable_of_its_kind():
 def test_each_kind_declares_its_units_and_a_reason():
     for kind in KINDS.values():
         assert kind.display_unit == display(1.0, kind.unit)[1]          # the reports' unit of that SI unit
-        assert kind.quantity in QUANTITIES and QUANTITIES[kind.quantity][2] == kind.unit
+        assert kind.quantity in QUANTITY_RANGES and QUANTITY_RANGES[kind.quantity][2] == kind.unit
         assert len(kind.bounds.why) > 20
     assert KINDS["damping"].default_frozen and KINDS["damping"].zero_allowed
     assert not any(k.default_frozen for name, k in KINDS.items() if name != "damping")

@@ -16,7 +16,7 @@ import tomllib
 import pytest
 
 from conftest import REPO_ROOT
-from sizer._schema import QUANTITIES, TYPICAL
+from sizer._schema import QUANTITY_RANGES, TYPICAL
 from sizer.architecture import load_architecture
 from sizer.constraints import load_constraints
 from sizer.uncertainty.spec import bind, load_uncertainty
@@ -50,9 +50,9 @@ def _layout(tmp_path, edits, layout=L1, name="layout.toml"):
 # the table
 
 def test_every_class_has_a_typical_range_inside_its_hard_range():
-    assert set(TYPICAL) == set(QUANTITIES)
+    assert set(TYPICAL) == set(QUANTITY_RANGES)
     for name, (lo, hi, slip_low, slip_high) in TYPICAL.items():
-        hard_lo, hard_hi = QUANTITIES[name][:2]
+        hard_lo, hard_hi = QUANTITY_RANGES[name][:2]
         assert hard_lo <= lo < hi <= hard_hi, name
         assert all(s is None or isinstance(s, str) for s in (slip_low, slip_high)), name
 
@@ -95,7 +95,7 @@ def test_zero_is_never_atypical_where_the_class_allows_it():
     from sizer._schema import typical_warning
 
     for quantity in ("bore", "damping", "torque", "force"):
-        assert QUANTITIES[quantity][0] == 0.0
+        assert QUANTITY_RANGES[quantity][0] == 0.0
         assert typical_warning("f.toml", "k", 0.0, quantity) is None
 
 

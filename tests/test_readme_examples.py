@@ -131,12 +131,12 @@ def test_pasted_analyze_output_is_the_programs(in_repo, run_main):
 
 def test_range_table_is_the_codes():
     """Both ranges of every class, and the unit slips the warnings name, as the code has them."""
-    from sizer._schema import QUANTITIES, TYPICAL
+    from sizer._schema import QUANTITY_RANGES, TYPICAL
 
     table_row = r"^\| (\w+) \| (\S+ to \S+) \| (\S+ to \S+) \| [^|]+ \| ([^|]*) \| [^|]+ \|$"
     rows = {m[0]: m[1:] for m in re.findall(table_row, README, re.M)}
-    assert set(rows) == set(QUANTITIES), sorted(set(rows) ^ set(QUANTITIES))
-    for name, (lo, hi, _, _) in QUANTITIES.items():
+    assert set(rows) == set(QUANTITY_RANGES), sorted(set(rows) ^ set(QUANTITY_RANGES))
+    for name, (lo, hi, _, _) in QUANTITY_RANGES.items():
         hard, typical, slips = rows[name]
         assert hard == f"{lo:g} to {hi:g}", name
         t_lo, t_hi, slip_low, slip_high = TYPICAL[name]

@@ -42,7 +42,7 @@ STRENGTH = {
     "shaft_b_allowable_stress_Pa": ("Pa", "allowable von Mises stress of part B at the front bearing"),
 }
 
-#: the quantity class (sizer._schema.QUANTITIES) of a limit, by its SI unit
+#: the quantity class (sizer._schema.QUANTITY_RANGES) of a limit, by its SI unit
 LIMIT_QUANTITY = {"N": "force_limit", "m": "clearance", "kg": "mass", "rad": "angle", "Pa": "stress", "-": "ratio"}
 
 

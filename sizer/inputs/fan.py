@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from .._schema import QUANTITIES, Field, Table
+from .._schema import QUANTITY_RANGES, Field, Table
 from .._schema import length_field as _length
 from ..errors import InputError
 from ..model import fan as fan_model
@@ -91,7 +91,7 @@ def _check_derived_fan(source, props, method):
     for name, value, quantity in (("mass", props.mass_kg, "mass"), ("Jp", props.polar_inertia_kg_m2, "inertia"),
                                   ("Jt", props.transverse_inertia_kg_m2, "inertia"),
                                   ("eccentricity", props.eccentricity_m, "clearance")):
-        lo, hi, unit, what = QUANTITIES[quantity]
+        lo, hi, unit, what = QUANTITY_RANGES[quantity]
         values = np.atleast_1d(np.asarray(value, dtype=float))      # a batch of samples too
         bad = ~(np.isfinite(values) & (values >= lo) & (values <= hi))
         if np.any(bad):
@@ -108,7 +108,7 @@ def resolve_fan(source, data, overrides=()):
         for key, value, quantity in (("shaft_b_inner_radius_m", scaled.shaft_b_inner_radius_m, "bore"),
                                      ("shaft_b_outer_radius_m", scaled.shaft_b_outer_radius_m, "radius"),
                                      ("bearing_stiffness_N_per_m", scaled.bearing_stiffness_N_per_m, "stiffness")):
-            lo, hi, unit, what = QUANTITIES[quantity]
+            lo, hi, unit, what = QUANTITY_RANGES[quantity]
             if not (math.isfinite(value) and lo <= value <= hi):
                 raise InputError(source, "fan.reference", allowed=f"scaling the reference engine gives {key} = "
                                  f"{value:.4g} {unit}, outside the range of {what} ({lo:g} to {hi:g} {unit})",
