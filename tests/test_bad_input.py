@@ -964,3 +964,12 @@ def test_every_key_of_an_uncertainty_file_is_checked(in_repo, run_main, tmp_path
                  ["size", L1, "-c", FESET, "-u", str(path), "--robust", "P95"]):
         rc, out, err = run_main(argv)
         _one_line_error(rc, out, err, argv[0], path, key)
+
+
+@pytest.mark.parametrize("argv, flag", [(["trade", "--workers", "0"], "--workers"),
+                                        (["analyze", L1, "--set", "x=1"], "--set x=1")])
+def test_a_flag_the_subcommand_does_not_take_names_the_subcommand(run_main, argv, flag):
+    """argparse alone said "sizer: error: unrecognized arguments: --workers", naming neither the
+    subcommand that refuses it nor where its options are listed."""
+    rc, out, err = run_main(argv)
+    _one_line_error(rc, out, err, argv[0], f"unrecognized arguments: {flag}", f"'sizer {argv[0]} --help'")

@@ -50,7 +50,12 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args, unknown = parser.parse_known_args(argv)
+    if unknown:
+        # argparse names the top-level parser; say which subcommand refuses them and where its options are
+        sys.stderr.write(f"sizer {args.command}: error: unrecognized arguments: {' '.join(unknown)}; "
+                         f"'sizer {args.command} --help' lists the options it takes\n")
+        return EXIT_INPUT
     from .. import _interrupt
     from ..reports._atomic import staged_outputs
 
