@@ -3,7 +3,7 @@ start on, and the elastic problem that tells an infeasible branch from a failed 
 
 A :class:`BranchRun` holds one NLP (one branch: how many criticals lie below each band edge) with
 the run's solve-time parameters; every solve it makes is recorded as ``(kind, raw)`` (counted by
-:mod:`.attempts`), every answer that passes :func:`~.fe_verify.verify` is kept.
+:mod:`.attempts`), every answer that passes its check (:class:`~.fe_verify.FECheck`) is kept.
 """
 
 from __future__ import annotations
@@ -14,10 +14,10 @@ from dataclasses import replace
 import numpy as np
 
 from .cache import NLPCache
+from .check import answer_design
 from .diagnosis import elastic_diagnosis, elastic_solutions
 from .fe_problem import BACKOFF_PREFIX, FESizingNLP, evaluate_design, structure_key
-from .fe_verify import MESH_TOLERANCE, _move_windmill_grid, constraint_results, verify
-from .objective import objective_value
+from .fe_verify import MESH_TOLERANCE, FECheck, _move_windmill_grid, constraint_results
 
 RETRACK_LIMIT = 2
 GRID_MOVE_LIMIT = 3
@@ -89,6 +89,8 @@ class BranchRun:
         self.p = nlp.parameter_vector(architecture, constraints)
         self.params = dict(params)
         self.p = self._parameter_vector()
+        #: the independent check of an answer (:mod:`.check`), with this run's parameters at the call
+        self.check = FECheck(architecture, lambda: self.params)
         self.attempts, self.verified, self.rejected = [], [], []
         self.passed = []            # every answer that passed the check, for the solve counts
         self.diagnosis = None
@@ -136,11 +138,12 @@ class BranchRun:
             if not raw.success:
                 self.wall_time_s += time.perf_counter() - t0
                 return
-            design = nlp.design_of(np.clip(raw.x, self.lbx, self.ubx)[:nlp.nd])
-            ok, info, state = verify(nlp, self.architecture, raw, design, self.params)
+            design = answer_design(nlp, raw, self.lbx, self.ubx)
+            verdict = self.check(nlp, raw, design)
+            info, state = verdict.rows, verdict.state
             self.wall_time_s += time.perf_counter() - t0
-            if ok:
-                self.verified.append((raw, design, info, state, objective_value(nlp.objective, state.ctx)))
+            if verdict.passed:
+                self.verified.append((raw, design, info, state, verdict.objective))
                 self.passed.append(raw)
                 return
             self.rejected.append((raw, design, info))

@@ -23,6 +23,7 @@ from ..analysis.fe import windmill_loads
 from ..constraints import ConstraintSet
 from ..model.fe import modes as fe_modes
 from ..model.fe.modes import mac
+from .check import Verdict
 from .fe_problem import WINDMILL_CHECK_POINTS, WINDMILL_GRID, FESizingNLP, evaluate_design, solve_parameters
 from .fe_transient import TRANSIENT_TOLERANCE
 from .objective import objective_value
@@ -156,6 +157,19 @@ def verify(nlp: FESizingNLP, architecture, raw, design, params) -> tuple[bool, d
         "failures": failures,
     }
     return not failures, info, state
+
+
+class FECheck:
+    """The FE model's :class:`~.check.AnswerCheck`: :func:`verify` on ``architecture``'s mesh with
+    the solve-time parameters ``params()`` returns at the call (a run moves its windmill grid and
+    its transient factors); ``rows`` is the check's record, ``state`` the design's dense state."""
+
+    def __init__(self, architecture, params):
+        self.architecture, self.params = architecture, params
+
+    def __call__(self, nlp, raw, design) -> Verdict:
+        ok, info, state = verify(nlp, self.architecture, raw, design, self.params())
+        return Verdict(ok, info, info["failures"], objective_value(nlp.objective, state.ctx) if ok else None, state)
 
 
 def _damping_check(nlp, state, params) -> list:

@@ -21,6 +21,7 @@ from ..errors import describe_source
 from ..model import evaluate
 from .attempts import any_feasible, choose_branch, multistart_fields, solve_counts
 from .cache import NLPCache
+from .check import Verdict, answer_design
 from .diagnosis import diagnosis_record, elastic_diagnosis, elastic_solutions
 from .inputs import check_reduced_inputs
 from .problem import IPOPT_OPTIONS, SizingNLP, extra_values, structure_key
@@ -82,6 +83,20 @@ def _verified(nlp, architecture, constraints, raw, lbx, ubx):
     return ok, rows, design, objective
 
 
+class ReducedCheck:
+    """The reduced model's :class:`~.check.AnswerCheck`: its rows re-evaluated with numpy at the
+    answer's design (:func:`_verified`); ``rows`` are the ConstraintResults."""
+
+    def __init__(self, architecture, constraints, lbx, ubx):
+        self.architecture, self.constraints, self.lbx, self.ubx = architecture, constraints, lbx, ubx
+
+    def __call__(self, nlp, raw, design=None) -> Verdict:
+        ok, rows, _, objective = _verified(nlp, self.architecture, self.constraints, raw, self.lbx, self.ubx)
+        failures = [] if ok else [f"numpy re-check: {c.name} misses its limit by {-c.margin_percent:.3g} %"
+                                  for c in rows if c.margin_percent / 100.0 < -FEASIBILITY_TOLERANCE]
+        return Verdict(ok, rows, failures, objective if ok else None)
+
+
 def _solve_branch(nlp: SizingNLP, architecture, constraints, starts, warm_start=None):
     """Solve one windmill branch; returns a dict summarising it.
 
@@ -95,24 +110,27 @@ def _solve_branch(nlp: SizingNLP, architecture, constraints, starts, warm_start=
     t0 = time.perf_counter()
 
     rejected = []
+    check = ReducedCheck(architecture, constraints, lbx, ubx)
 
     def attempt(kind, x0, lam=None):
         raw = nlp.solve(x0, lbx, ubx, lbg, ubg, p, *(lam or (None, None)))
         attempts.append((kind, raw))
         if raw.success:
-            ok, rows, design, objective = _verified(nlp, architecture, constraints, raw, lbx, ubx)
-            if not ok:
+            design = answer_design(nlp, raw, lbx, ubx)
+            verdict = check(nlp, raw, design)
+            if not verdict.passed:
                 # IPOPT's answer misses a limit once put back on its bounds: again, bounds not relaxed
-                rejected.append(rows)
+                rejected.append(verdict.rows)
                 raw = nlp.solve(raw.x, lbx, ubx, lbg, ubg, p, strict=True)
                 attempts.append(("strict bounds", raw))
                 if not raw.success:
                     return
-                ok, rows, design, objective = _verified(nlp, architecture, constraints, raw, lbx, ubx)
-                if not ok:
-                    rejected.append(rows)
-            if ok:
-                verified.append((raw, rows, design, objective))
+                design = answer_design(nlp, raw, lbx, ubx)
+                verdict = check(nlp, raw, design)
+                if not verdict.passed:
+                    rejected.append(verdict.rows)
+            if verdict.passed:
+                verified.append((raw, verdict.rows, design, verdict.objective))
 
     if warm_start is not None and warm_start.nlp is nlp and warm_start.raw is not None:
         raw = warm_start.raw
