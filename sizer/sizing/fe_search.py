@@ -13,8 +13,8 @@ from dataclasses import replace
 
 import numpy as np
 
+from .branch import BranchSearch
 from .cache import NLPCache
-from .check import answer_design
 from .diagnosis import elastic_diagnosis, elastic_solutions
 from .fe_problem import BACKOFF_PREFIX, FESizingNLP, evaluate_design, structure_key
 from .fe_verify import MESH_TOLERANCE, FECheck, _move_windmill_grid, constraint_results
@@ -74,34 +74,25 @@ class FEProblemCache(NLPCache):
                           lambda: FESizingNLP(architecture, constraints, branch, damped))
 
 
-class BranchRun:
-    """The solves of one branch: attempts, verified optima, rejected answers, diagnosis.
+class BranchRun(BranchSearch):
+    """The solves of one FE branch (:class:`~.branch.BranchSearch`): a cold start with windmill
+    limits first solved with them out of the way; a rejected answer re-solved after re-seeding
+    crossed modes or moving a windmill grid speed; the elastic seeds the least violating.
 
     report_architecture : the layout whose mesh a diagnosis is reported on (the run's own by
         default; a search on a coarser mesh reports on the layout's)
     """
 
     def __init__(self, nlp, architecture, constraints, params, bounds, report_architecture=None):
-        self.nlp, self.architecture, self.constraints = nlp, architecture, constraints
+        self.architecture, self.constraints = architecture, constraints
         self.report_architecture = report_architecture or architecture
-        self.params, self.bounds = params, bounds
-        self.lbx, self.ubx, self.lbg, self.ubg = nlp.numeric_bounds(bounds)
-        self.p = nlp.parameter_vector(architecture, constraints)
+        self.bounds = bounds
+        lbx, ubx, lbg, ubg = nlp.numeric_bounds(bounds)
+        super().__init__(nlp, FECheck(architecture, lambda: self.params), lbx, ubx, lbg, ubg,
+                         nlp.parameter_vector(architecture, constraints))
         self.params = dict(params)
         self.p = self._parameter_vector()
-        #: the independent check of an answer (:mod:`.check`), with this run's parameters at the call
-        self.check = FECheck(architecture, lambda: self.params)
-        self.attempts, self.verified, self.rejected = [], [], []
-        self.passed = []            # every answer that passed the check, for the solve counts
-        self.diagnosis = None
         self.note = ""
-        self.wall_time_s = 0.0
-        #: called after each start and each elastic diagnosis (the progress of a sizing)
-        self.on_step = None
-
-    def _stepped(self):
-        if self.on_step is not None:
-            self.on_step()
 
     def _state(self, design):
         return evaluate_design(self.architecture, self.nlp.variables, design, self.params,
@@ -126,51 +117,28 @@ class BranchRun:
                 p[i] = p[i] / WINDMILL_RELAXATION
         return p
 
-    def attempt(self, kind, x0, lam=None):
-        """One start: solve, then verify; re-seed crossed modes, or move a windmill grid speed
-        onto a maximum that escaped the grid, and re-solve. Every solve is recorded."""
-        nlp = self.nlp
-        retracks = moves = 0
-        while True:
-            t0 = time.perf_counter()
-            raw = nlp.solve(x0, self.lbx, self.ubx, self.lbg, self.ubg, self.p, *(lam or (None, None)))
-            self.attempts.append((kind, raw))
-            if not raw.success:
-                self.wall_time_s += time.perf_counter() - t0
-                return
-            design = answer_design(nlp, raw, self.lbx, self.ubx)
-            verdict = self.check(nlp, raw, design)
-            info, state = verdict.rows, verdict.state
-            self.wall_time_s += time.perf_counter() - t0
-            if verdict.passed:
-                self.verified.append((raw, design, info, state, verdict.objective))
-                self.passed.append(raw)
-                return
-            self.rejected.append((raw, design, info))
-            escaped = [w for w in info.get("windmill_check", []) if w["fine_max"] > w["limit"] * (1 + MESH_TOLERANCE)]
-            if escaped and moves < GRID_MOVE_LIMIT:
-                # a windmill maximum escaped the NLP's speed grid: move a grid point onto it and
-                # start again from this design's dense evaluation on the new grid
-                worst = max(escaped, key=lambda w: w["fine_max"] / w["limit"])
-                self.params = _move_windmill_grid(self.params, worst["speed_rad_s"])
-                self.p = self._parameter_vector()
-                moves += 1
-                kind, x0, lam = "windmill grid moved", nlp.start_point(self._state(design)), None
-                continue
-            if retracks < RETRACK_LIMIT and any(not m.get("ok", True) for m in info["modes_checked"]):
-                # the tracked modes crossed others: re-seed them from a dense solve here and re-solve
-                retracks += 1
-                kind, x0, lam = "re-tracked", nlp.start_point(state), None
-                continue
-            return
+    def start_of(self, design):
+        state = self._state(design)
+        return self.nlp.start_point(state), state
 
-    def run_starts(self, designs):
-        for d in designs:
-            t0 = time.perf_counter()
-            state = self._state(d)
-            x0 = self.nlp.start_point(state)
-            self.wall_time_s += time.perf_counter() - t0
-            self.cold(x0, state=state)
+    def retry(self, raw, design, verdict, tries):
+        """Move a windmill grid speed onto a maximum that escaped the grid, or re-seed crossed
+        modes, and re-solve."""
+        info, state = verdict.rows, verdict.state
+        escaped = [w for w in info.get("windmill_check", []) if w["fine_max"] > w["limit"] * (1 + MESH_TOLERANCE)]
+        if escaped and tries.get("moves", 0) < GRID_MOVE_LIMIT:
+            # a windmill maximum escaped the NLP's speed grid: move a grid point onto it and
+            # start again from this design's dense evaluation on the new grid
+            worst = max(escaped, key=lambda w: w["fine_max"] / w["limit"])
+            self.params = _move_windmill_grid(self.params, worst["speed_rad_s"])
+            self.p = self._parameter_vector()
+            tries["moves"] = tries.get("moves", 0) + 1
+            return "windmill grid moved", self.nlp.start_point(self._state(design)), None, False
+        if tries.get("retracks", 0) < RETRACK_LIMIT and any(not m.get("ok", True) for m in info["modes_checked"]):
+            # the tracked modes crossed others: re-seed them from a dense solve here and re-solve
+            tries["retracks"] = tries.get("retracks", 0) + 1
+            return "re-tracked", self.nlp.start_point(state), None, False
+        return None
 
     def _windmill_far(self, state) -> bool:
         """Does the start miss a windmill limit by more than WINDMILL_FAR times?"""
@@ -179,11 +147,11 @@ class BranchRun:
                 return True
         return False
 
-    def cold(self, x0, kind="cold", state=None):
-        """A cold start from ``x0``. With windmill limits, a start with a critical in the band
-        reaches the branch's side only through resonance at the grid speeds it passes: first a
-        solve with the windmill limits out of the way, then from there with them (skipped when
-        the start's windmill loads are already within WINDMILL_FAR of their limits)."""
+    def prepare(self, x0, state):
+        """With windmill limits, a start with a critical in the band reaches the branch's side
+        only through resonance at the grid speeds it passes: first a solve with the windmill
+        limits out of the way, then from there with them (skipped when the start's windmill loads
+        are already within WINDMILL_FAR of their limits)."""
         if self.nlp.n_windmill and (state is None or self._windmill_far(state)):
             t0 = time.perf_counter()
             raw = self.nlp.solve(x0, self.lbx, self.ubx, self.lbg, self.ubg, self._relaxed_p())
@@ -191,8 +159,7 @@ class BranchRun:
             self.wall_time_s += time.perf_counter() - t0
             if raw.success:
                 x0 = raw.x
-        self.attempt(kind, x0)
-        self._stepped()
+        return x0
 
     def violation(self, design) -> float:
         """The total relative violation of the physical rows at ``design`` (numpy)."""
@@ -203,51 +170,23 @@ class BranchRun:
     def diagnosis_seeds(self, seeds) -> list:
         """The DIAGNOSIS_SEEDS designs of least violation among ``seeds`` and where this branch's
         solves stopped (duplicates dropped)."""
-        candidates = list(seeds) + [self.nlp.design_of(np.clip(r.x, self.lbx, self.ubx)[:self.nlp.nd])
-                                    for _, r in self.attempts]
         unique = []
-        for d in candidates:
+        for d in super().diagnosis_seeds(seeds):
             if not any(all(abs(d[k] - u[k]) <= 1e-9 * max(abs(u[k]), 1e-12) for k in u) for u in unique):
                 unique.append(d)
         return sorted(unique, key=self.violation)[:DIAGNOSIS_SEEDS]
 
-    def diagnose(self, seeds):
-        """Elastic problem from the best of ``seeds`` (:meth:`diagnosis_seeds`); a feasible point
-        it finds is a start for the NLP."""
-        t0 = time.perf_counter()
-        seeds = self.diagnosis_seeds(seeds)
-        diagnosis, feasible = _diagnose(self.nlp, self.architecture, self.constraints, self.params, self.bounds,
-                                        self.lbx, self.ubx, self.lbg, self.ubg, self.p, seeds,
-                                        self.report_architecture)
-        self.wall_time_s += time.perf_counter() - t0
-        self._stepped()
-        for design in feasible[:3]:
-            state = self._state(design)
-            self.cold(self.nlp.start_point(state), "elastic start", state=state)
-            if self.verified:
-                return
+    def elastic(self, seeds):
+        return _diagnose(self.nlp, self.architecture, self.constraints, self.params, self.bounds,
+                         self.lbx, self.ubx, self.lbg, self.ubg, self.p, seeds, self.report_architecture)
+
+    def settle(self, diagnosis, feasible):
         if diagnosis is not None and diagnosis["total_relative_violation"] <= CLOSE_VIOLATION:
             # the elastic problem has local minima too: a start from a design this close to
             # feasible is the cheapest second opinion before the branch is called infeasible
-            state = self._state(diagnosis["closest_design"])
-            self.cold(self.nlp.start_point(state), "elastic start", state=state)
-            if self.verified:
-                return
-        self.diagnosis = diagnosis
-
-    @property
-    def status(self) -> str:
-        if self.verified:
-            return "optimal"
-        return "infeasible" if self.diagnosis else "failed"
-
-    @property
-    def objectives(self) -> list:
-        return [v[4] for v in self.verified]
-
-    @property
-    def best(self):
-        return self.verified[int(np.argmin(self.objectives))] if self.verified else None
+            x0, state = self.start_of(diagnosis["closest_design"])
+            self.cold(x0, "elastic start", state=state)
+        return diagnosis
 
 
 def _diagnose(nlp, architecture, constraints, params, bounds, lbx, ubx, lbg, ubg, p, seeds, report_architecture=None):

@@ -20,8 +20,9 @@ from ..constraints import DESIGN_VARIABLES, ConstraintSet
 from ..errors import describe_source
 from ..model import evaluate
 from .attempts import any_feasible, choose_branch, multistart_fields, solve_counts
+from .branch import BranchSearch
 from .cache import NLPCache
-from .check import Verdict, answer_design
+from .check import Verdict
 from .diagnosis import diagnosis_record, elastic_diagnosis, elastic_solutions
 from .inputs import check_reduced_inputs
 from .problem import IPOPT_OPTIONS, SizingNLP, extra_values, structure_key
@@ -97,6 +98,39 @@ class ReducedCheck:
         return Verdict(ok, rows, failures, objective if ok else None)
 
 
+class ReducedBranchRun(BranchSearch):
+    """The solves of one reduced branch (:class:`~.branch.BranchSearch`): an answer that misses a
+    limit once put back on its bounds is solved again with the bounds not relaxed; when the
+    elastic problem itself does not converge, the least-violation point IPOPT stopped at is the
+    diagnosis (:func:`_local_infeasibility`)."""
+
+    def __init__(self, nlp, architecture, constraints):
+        lbx, ubx, lbg, ubg, p, self.bounds = nlp.numeric_bounds(architecture, constraints)
+        super().__init__(nlp, ReducedCheck(architecture, constraints, lbx, ubx), lbx, ubx, lbg, ubg, p)
+        self.architecture, self.constraints = architecture, constraints
+
+    def start_of(self, design):
+        return self.nlp.start_point(design, self.architecture, self.constraints), None
+
+    def retry(self, raw, design, verdict, tries):
+        if tries:
+            return None
+        # IPOPT's answer misses a limit once put back on its bounds: again, bounds not relaxed
+        tries["strict"] = 1
+        return "strict bounds", raw.x, None, True
+
+    def elastic(self, seeds):
+        return _diagnose(self.nlp, self.architecture, self.constraints, self.lbx, self.ubx, self.lbg, self.ubg,
+                         self.p, seeds)
+
+    def settle(self, diagnosis, feasible):
+        if diagnosis is None and not feasible and self.attempts and all(
+                r.return_status == "Infeasible_Problem_Detected" for _, r in self.attempts):
+            return _local_infeasibility(self.nlp, self.architecture, self.constraints, self.attempts,
+                                        self.lbx, self.ubx)
+        return diagnosis
+
+
 def _solve_branch(nlp: SizingNLP, architecture, constraints, starts, warm_start=None):
     """Solve one windmill branch; returns a dict summarising it.
 
@@ -104,63 +138,25 @@ def _solve_branch(nlp: SizingNLP, architecture, constraints, starts, warm_start=
     cold starts follow. When nothing converges, the elastic problem decides between
     infeasible and a restart from a feasible point it found.
     """
-    lbx, ubx, lbg, ubg, p, bounds = nlp.numeric_bounds(architecture, constraints)
-    baseline = architecture.design()
-    attempts, verified = [], []
     t0 = time.perf_counter()
-
-    rejected = []
-    check = ReducedCheck(architecture, constraints, lbx, ubx)
-
-    def attempt(kind, x0, lam=None):
-        raw = nlp.solve(x0, lbx, ubx, lbg, ubg, p, *(lam or (None, None)))
-        attempts.append((kind, raw))
-        if raw.success:
-            design = answer_design(nlp, raw, lbx, ubx)
-            verdict = check(nlp, raw, design)
-            if not verdict.passed:
-                # IPOPT's answer misses a limit once put back on its bounds: again, bounds not relaxed
-                rejected.append(verdict.rows)
-                raw = nlp.solve(raw.x, lbx, ubx, lbg, ubg, p, strict=True)
-                attempts.append(("strict bounds", raw))
-                if not raw.success:
-                    return
-                design = answer_design(nlp, raw, lbx, ubx)
-                verdict = check(nlp, raw, design)
-                if not verdict.passed:
-                    rejected.append(verdict.rows)
-            if verdict.passed:
-                verified.append((raw, verdict.rows, design, verdict.objective))
-
+    run = ReducedBranchRun(nlp, architecture, constraints)
+    baseline = architecture.design()
     if warm_start is not None and warm_start.nlp is nlp and warm_start.raw is not None:
         raw = warm_start.raw
-        attempt("warm", raw.x, (raw.lam_x, raw.lam_g))
-    if not verified:
-        for d in start_designs(architecture.variables("reduced"), baseline, bounds, starts):
-            attempt("cold", nlp.start_point(d, architecture, constraints))
-    diagnosis = None
-    if not verified:
+        run.attempt("warm", raw.x, (raw.lam_x, raw.lam_g))
+    if not run.verified:
+        run.run_starts(start_designs(architecture.variables("reduced"), baseline, run.bounds, starts))
+    if not run.verified:
         # start the elastic problem from every start and from where IPOPT stopped
-        seeds = start_designs(architecture.variables("reduced"), baseline, bounds, max(starts, DIAGNOSIS_STARTS))
-        seeds += [nlp.design_of(np.clip(r.x, lbx, ubx)) for _, r in attempts]
-        diagnosis, feasible = _diagnose(nlp, architecture, constraints, lbx, ubx, lbg, ubg, p, seeds)
-        for design in feasible[:3]:
-            # a feasible point exists after all: restart the NLP from it
-            attempt("elastic start", nlp.start_point(design, architecture, constraints))
-            if verified:
-                break
-        if diagnosis is None and not feasible and attempts and all(
-                r.return_status == "Infeasible_Problem_Detected" for _, r in attempts):
-            diagnosis = _local_infeasibility(nlp, architecture, constraints, attempts, lbx, ubx)
-    objectives = [v[3] for v in verified]
-    best = verified[int(np.argmin(objectives))] if verified else None
-    status = "optimal" if best else ("infeasible" if diagnosis else "failed")
-    chosen = best[0] if best else attempts[-1][1]
+        run.diagnose(start_designs(architecture.variables("reduced"), baseline, run.bounds,
+                                   max(starts, DIAGNOSIS_STARTS)))
+    best = run.best
     return {
-        "status": status, "best": best, "attempts": attempts, "objectives": objectives,
-        "diagnosis": diagnosis, "bounds": bounds, "wall_time_s": time.perf_counter() - t0, "chosen": chosen,
-        "passed": [v[0] for v in verified],
-        "rejected": rejected,
+        "status": run.status, "best": (best[0], best[2], best[1], best[4]) if best else None,
+        "attempts": run.attempts, "objectives": run.objectives, "diagnosis": run.diagnosis,
+        "bounds": run.bounds, "wall_time_s": time.perf_counter() - t0,
+        "chosen": best[0] if best else run.attempts[-1][1],
+        "passed": run.passed, "rejected": [r[2] for r in run.rejected],
     }
 
 
