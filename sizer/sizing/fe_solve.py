@@ -14,8 +14,8 @@ import time
 from .._counts import check_starts
 from ..constraints import ConstraintSet
 from ..design import derived_geometry
-from ..errors import describe_source
-from .attempts import SizingSteps, StageTimes, any_feasible, choose_branch, multistart_fields, solve_counts
+from .assemble import sizing_result, solver_record
+from .attempts import SizingSteps, StageTimes, choose_branch, solve_counts
 from .fe_problem import (
     BACKOFF_PREFIX,
     FE_IPOPT_OPTIONS,
@@ -117,7 +117,6 @@ def size_fe(architecture, constraints: ConstraintSet, starts: int = 4, cache: FE
     nlp = chosen.nlp
     status = chosen.status
     baseline_rows = chosen.baseline_rows
-    baseline_feasible = any_feasible([b.baseline_rows for b in branches], FEASIBILITY_TOLERANCE)
 
     def solves(run):
         """The run's solves, the search mesh's first: (attempts, passed)."""
@@ -127,21 +126,16 @@ def size_fe(architecture, constraints: ConstraintSet, starts: int = 4, cache: FE
     raw = chosen.best[0] if chosen.best else (attempts[-1][1] if attempts else None)
     # the multistart agreement is the search's: its verified optima (on the search mesh)
     spread = chosen.search_objectives or chosen.objectives
-    solver = {
-        "name": "ipopt (CasADi nlpsol, exact Hessian), FE rotor: eigenpairs and response as NLP variables",
-        "return_status": raw.return_status if raw else "not run",
-        "iterations": raw.iterations if raw else 0,
-        "wall_time_s": time.perf_counter() - t_start,
-        "solve_wall_time_s": raw.wall_time_s if raw else 0.0,
-        **solve_counts(*solves(chosen)),
-        "rejected_by_verification": len(chosen.rejected),
-        **multistart_fields(attempts, spread, [solves(b)[0] for b in branches]),
-        "search_mesh": ({s_.name: s_.elements for s_ in search.rotor.segments} if search is not None else None),
-        "branch": chosen.branch.label(),
-        "tracked_modes": {"forward": nlp.n_fwd, "intact": nlp.n_intact},
-        "nlp_size": {"variables": nlp.nx, "constraints": int(nlp._g.shape[0])},
-        "options": dict(FE_IPOPT_OPTIONS),
-    }
+    solver = solver_record(
+        "ipopt (CasADi nlpsol, exact Hessian), FE rotor: eigenpairs and response as NLP variables", raw,
+        time.perf_counter() - t_start, *solves(chosen), spread, [solves(b)[0] for b in branches], FE_IPOPT_OPTIONS,
+        counted={"rejected_by_verification": len(chosen.rejected)},
+        described={"search_mesh": ({s_.name: s_.elements for s_ in search.rotor.segments}
+                                   if search is not None else None),
+                   "branch": chosen.branch.label(),
+                   "tracked_modes": {"forward": nlp.n_fwd, "intact": nlp.n_intact},
+                   "nlp_size": {"variables": nlp.nx, "constraints": int(nlp._g.shape[0])}},
+        warm_attempts=attempts)
     design = metrics = verification = None
     objective = None
     if status == "optimal":
@@ -181,18 +175,14 @@ def size_fe(architecture, constraints: ConstraintSet, starts: int = 4, cache: FE
     nlps = {id(n): n for r in runs for n in (r.nlp, *getattr(r, "search_nlps", ()))}
     solver["timings"] = dict(clock.seconds, nlp_builds_s=sum(n.build_time_s for n in nlps.values()),
                              total_s=time.perf_counter() - t_start)
-    result = SizingResult(
-        architecture=architecture.name,
-        architecture_source=describe_source(architecture.source, architecture.overrides),
-        constraint_set=constraints.name, constraint_source=describe_source(constraints.source, constraints.overrides),
-        status=status, objective_name=constraints.objective, objective_unit=constraints.objective_unit,
+    result = sizing_result(
+        architecture, constraints, status=status, branch_baseline_rows=[b.baseline_rows for b in branches],
+        feasibility_tolerance=FEASIBILITY_TOLERANCE, raw=raw,
         objective_value=objective, baseline_objective=objective_value(constraints.objective, state0.ctx),
-        baseline_feasible=baseline_feasible,
         design=design, baseline_design=baseline, bounds=bounds, constraints=rows, baseline_constraints=baseline_rows,
         metrics=metrics, baseline_metrics=cache.layout_analysis(architecture), solver=solver,
         windmill_side=chosen.branch.side, branches=branch_summary, diagnosis=chosen.diagnosis,
-        raw=raw if status == "optimal" else None, nlp=nlp, model="fe", verification=verification,
-        failure_reasons=reasons, transient=transient_report)
+        nlp=nlp, model="fe", verification=verification, failure_reasons=reasons, transient=transient_report)
     return result
 
 

@@ -17,9 +17,9 @@ from .._counts import check_starts
 from ..analysis import analyze_parameters, with_design
 from ..architecture import Architecture
 from ..constraints import DESIGN_VARIABLES, ConstraintSet
-from ..errors import describe_source
 from ..model import evaluate
-from .attempts import any_feasible, choose_branch, multistart_fields, solve_counts
+from .assemble import sizing_result, solver_record
+from .attempts import choose_branch, solve_counts
 from .branch import BranchSearch
 from .cache import NLPCache
 from .check import Verdict
@@ -278,21 +278,11 @@ def size(architecture: Architecture, constraints: ConstraintSet, starts: int = D
     nlp = chosen["nlp"]
     status = chosen["status"]
     baseline_rows = chosen["baseline_rows"]
-    # feasible under the set if some branch's rows all hold (e.g. either side of the band)
-    baseline_feasible = any_feasible([b["baseline_rows"] for b in branches], FEASIBILITY_TOLERANCE)
     attempts = chosen["attempts"]
-    chosen_objectives = chosen["objectives"]
     raw = chosen["best"][0] if chosen["best"] else chosen["chosen"]
-    solver = {
-        "name": "ipopt (CasADi nlpsol, exact Hessian)",
-        "return_status": raw.return_status,
-        "iterations": raw.iterations,
-        "wall_time_s": sum(b["wall_time_s"] for b in branches),
-        "solve_wall_time_s": raw.wall_time_s,
-        **solve_counts(attempts, chosen["passed"]),
-        **multistart_fields(attempts, chosen_objectives, [b["attempts"] for b in branches]),
-        "options": dict(IPOPT_OPTIONS),
-    }
+    solver = solver_record("ipopt (CasADi nlpsol, exact Hessian)", raw, sum(b["wall_time_s"] for b in branches),
+                           attempts, chosen["passed"], chosen["objectives"], [b["attempts"] for b in branches],
+                           IPOPT_OPTIONS)
     design = rows = metrics = None
     objective = None
     if status == "optimal":
@@ -308,18 +298,15 @@ def size(architecture: Architecture, constraints: ConstraintSet, starts: int = D
                            "objective_value": min(b["objectives"]) if b["objectives"] else None,
                            "return_status": (b["best"][0] if b["best"] else b["chosen"]).return_status,
                            "chosen": b is chosen} for b in branches]
-    return SizingResult(
-        architecture=architecture.name,
-        architecture_source=describe_source(architecture.source, architecture.overrides),
-        constraint_set=constraints.name, constraint_source=describe_source(constraints.source, constraints.overrides),
-        status=status, objective_name=constraints.objective, objective_unit=constraints.objective_unit,
-        objective_value=objective, baseline_objective=baseline_objective, baseline_feasible=baseline_feasible,
+    return sizing_result(
+        architecture, constraints, status=status, branch_baseline_rows=[b["baseline_rows"] for b in branches],
+        feasibility_tolerance=FEASIBILITY_TOLERANCE, raw=raw,
+        objective_value=objective, baseline_objective=baseline_objective,
         design=design, baseline_design=baseline, bounds=chosen["bounds"], constraints=rows,
         baseline_constraints=baseline_rows, metrics=metrics,
         baseline_metrics=analyze_parameters(base_params, architecture.name), solver=solver,
         windmill_side=chosen["side"], branches=branch_summary, diagnosis=chosen["diagnosis"],
-        raw=raw if status == "optimal" else None, nlp=nlp, notes=notes,
-        failure_reasons=_failure_reasons(chosen) if status == "failed" else [],
+        nlp=nlp, notes=notes, failure_reasons=_failure_reasons(chosen) if status == "failed" else [],
     )
 
 
