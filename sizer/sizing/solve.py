@@ -17,10 +17,12 @@ from .._counts import check_starts
 from ..analysis import analyze_parameters, with_design
 from ..architecture import Architecture
 from ..constraints import DESIGN_VARIABLES, ConstraintSet
-from ..errors import describe_source
 from ..model import evaluate
-from .attempts import any_feasible, choose_branch, multistart_fields, solve_counts
+from .assemble import sizing_result, solver_record
+from .attempts import choose_branch, solve_counts
+from .branch import BranchSearch
 from .cache import NLPCache
+from .check import Verdict
 from .diagnosis import diagnosis_record, elastic_diagnosis, elastic_solutions
 from .inputs import check_reduced_inputs
 from .problem import IPOPT_OPTIONS, SizingNLP, extra_values, structure_key
@@ -82,6 +84,53 @@ def _verified(nlp, architecture, constraints, raw, lbx, ubx):
     return ok, rows, design, objective
 
 
+class ReducedCheck:
+    """The reduced model's :class:`~.check.AnswerCheck`: its rows re-evaluated with numpy at the
+    answer's design (:func:`_verified`); ``rows`` are the ConstraintResults."""
+
+    def __init__(self, architecture, constraints, lbx, ubx):
+        self.architecture, self.constraints, self.lbx, self.ubx = architecture, constraints, lbx, ubx
+
+    def __call__(self, nlp, raw, design=None) -> Verdict:
+        ok, rows, _, objective = _verified(nlp, self.architecture, self.constraints, raw, self.lbx, self.ubx)
+        failures = [] if ok else [f"numpy re-check: {c.name} misses its limit by {-c.margin_percent:.3g} %"
+                                  for c in rows if c.margin_percent / 100.0 < -FEASIBILITY_TOLERANCE]
+        return Verdict(ok, rows, failures, objective if ok else None)
+
+
+class ReducedBranchRun(BranchSearch):
+    """The solves of one reduced branch (:class:`~.branch.BranchSearch`): an answer that misses a
+    limit once put back on its bounds is solved again with the bounds not relaxed; when the
+    elastic problem itself does not converge, the least-violation point IPOPT stopped at is the
+    diagnosis (:func:`_local_infeasibility`)."""
+
+    def __init__(self, nlp, architecture, constraints):
+        lbx, ubx, lbg, ubg, p, self.bounds = nlp.numeric_bounds(architecture, constraints)
+        super().__init__(nlp, ReducedCheck(architecture, constraints, lbx, ubx), lbx, ubx, lbg, ubg, p)
+        self.architecture, self.constraints = architecture, constraints
+
+    def start_of(self, design):
+        return self.nlp.start_point(design, self.architecture, self.constraints), None
+
+    def retry(self, raw, design, verdict, tries):
+        if tries:
+            return None
+        # IPOPT's answer misses a limit once put back on its bounds: again, bounds not relaxed
+        tries["strict"] = 1
+        return "strict bounds", raw.x, None, True
+
+    def elastic(self, seeds):
+        return _diagnose(self.nlp, self.architecture, self.constraints, self.lbx, self.ubx, self.lbg, self.ubg,
+                         self.p, seeds)
+
+    def settle(self, diagnosis, feasible):
+        if diagnosis is None and not feasible and self.attempts and all(
+                r.return_status == "Infeasible_Problem_Detected" for _, r in self.attempts):
+            return _local_infeasibility(self.nlp, self.architecture, self.constraints, self.attempts,
+                                        self.lbx, self.ubx)
+        return diagnosis
+
+
 def _solve_branch(nlp: SizingNLP, architecture, constraints, starts, warm_start=None):
     """Solve one windmill branch; returns a dict summarising it.
 
@@ -89,60 +138,25 @@ def _solve_branch(nlp: SizingNLP, architecture, constraints, starts, warm_start=
     cold starts follow. When nothing converges, the elastic problem decides between
     infeasible and a restart from a feasible point it found.
     """
-    lbx, ubx, lbg, ubg, p, bounds = nlp.numeric_bounds(architecture, constraints)
-    baseline = architecture.design()
-    attempts, verified = [], []
     t0 = time.perf_counter()
-
-    rejected = []
-
-    def attempt(kind, x0, lam=None):
-        raw = nlp.solve(x0, lbx, ubx, lbg, ubg, p, *(lam or (None, None)))
-        attempts.append((kind, raw))
-        if raw.success:
-            ok, rows, design, objective = _verified(nlp, architecture, constraints, raw, lbx, ubx)
-            if not ok:
-                # IPOPT's answer misses a limit once put back on its bounds: again, bounds not relaxed
-                rejected.append(rows)
-                raw = nlp.solve(raw.x, lbx, ubx, lbg, ubg, p, strict=True)
-                attempts.append(("strict bounds", raw))
-                if not raw.success:
-                    return
-                ok, rows, design, objective = _verified(nlp, architecture, constraints, raw, lbx, ubx)
-                if not ok:
-                    rejected.append(rows)
-            if ok:
-                verified.append((raw, rows, design, objective))
-
+    run = ReducedBranchRun(nlp, architecture, constraints)
+    baseline = architecture.design()
     if warm_start is not None and warm_start.nlp is nlp and warm_start.raw is not None:
         raw = warm_start.raw
-        attempt("warm", raw.x, (raw.lam_x, raw.lam_g))
-    if not verified:
-        for d in start_designs(architecture.variables("reduced"), baseline, bounds, starts):
-            attempt("cold", nlp.start_point(d, architecture, constraints))
-    diagnosis = None
-    if not verified:
+        run.attempt("warm", raw.x, (raw.lam_x, raw.lam_g))
+    if not run.verified:
+        run.run_starts(start_designs(architecture.variables("reduced"), baseline, run.bounds, starts))
+    if not run.verified:
         # start the elastic problem from every start and from where IPOPT stopped
-        seeds = start_designs(architecture.variables("reduced"), baseline, bounds, max(starts, DIAGNOSIS_STARTS))
-        seeds += [nlp.design_of(np.clip(r.x, lbx, ubx)) for _, r in attempts]
-        diagnosis, feasible = _diagnose(nlp, architecture, constraints, lbx, ubx, lbg, ubg, p, seeds)
-        for design in feasible[:3]:
-            # a feasible point exists after all: restart the NLP from it
-            attempt("elastic start", nlp.start_point(design, architecture, constraints))
-            if verified:
-                break
-        if diagnosis is None and not feasible and attempts and all(
-                r.return_status == "Infeasible_Problem_Detected" for _, r in attempts):
-            diagnosis = _local_infeasibility(nlp, architecture, constraints, attempts, lbx, ubx)
-    objectives = [v[3] for v in verified]
-    best = verified[int(np.argmin(objectives))] if verified else None
-    status = "optimal" if best else ("infeasible" if diagnosis else "failed")
-    chosen = best[0] if best else attempts[-1][1]
+        run.diagnose(start_designs(architecture.variables("reduced"), baseline, run.bounds,
+                                   max(starts, DIAGNOSIS_STARTS)))
+    best = run.best
     return {
-        "status": status, "best": best, "attempts": attempts, "objectives": objectives,
-        "diagnosis": diagnosis, "bounds": bounds, "wall_time_s": time.perf_counter() - t0, "chosen": chosen,
-        "passed": [v[0] for v in verified],
-        "rejected": rejected,
+        "status": run.status, "best": (best[0], best[2], best[1], best[4]) if best else None,
+        "attempts": run.attempts, "objectives": run.objectives, "diagnosis": run.diagnosis,
+        "bounds": run.bounds, "wall_time_s": time.perf_counter() - t0,
+        "chosen": best[0] if best else run.attempts[-1][1],
+        "passed": run.passed, "rejected": [r[2] for r in run.rejected],
     }
 
 
@@ -264,21 +278,11 @@ def size(architecture: Architecture, constraints: ConstraintSet, starts: int = D
     nlp = chosen["nlp"]
     status = chosen["status"]
     baseline_rows = chosen["baseline_rows"]
-    # feasible under the set if some branch's rows all hold (e.g. either side of the band)
-    baseline_feasible = any_feasible([b["baseline_rows"] for b in branches], FEASIBILITY_TOLERANCE)
     attempts = chosen["attempts"]
-    chosen_objectives = chosen["objectives"]
     raw = chosen["best"][0] if chosen["best"] else chosen["chosen"]
-    solver = {
-        "name": "ipopt (CasADi nlpsol, exact Hessian)",
-        "return_status": raw.return_status,
-        "iterations": raw.iterations,
-        "wall_time_s": sum(b["wall_time_s"] for b in branches),
-        "solve_wall_time_s": raw.wall_time_s,
-        **solve_counts(attempts, chosen["passed"]),
-        **multistart_fields(attempts, chosen_objectives, [b["attempts"] for b in branches]),
-        "options": dict(IPOPT_OPTIONS),
-    }
+    solver = solver_record("ipopt (CasADi nlpsol, exact Hessian)", raw, sum(b["wall_time_s"] for b in branches),
+                           attempts, chosen["passed"], chosen["objectives"], [b["attempts"] for b in branches],
+                           IPOPT_OPTIONS)
     design = rows = metrics = None
     objective = None
     if status == "optimal":
@@ -294,18 +298,15 @@ def size(architecture: Architecture, constraints: ConstraintSet, starts: int = D
                            "objective_value": min(b["objectives"]) if b["objectives"] else None,
                            "return_status": (b["best"][0] if b["best"] else b["chosen"]).return_status,
                            "chosen": b is chosen} for b in branches]
-    return SizingResult(
-        architecture=architecture.name,
-        architecture_source=describe_source(architecture.source, architecture.overrides),
-        constraint_set=constraints.name, constraint_source=describe_source(constraints.source, constraints.overrides),
-        status=status, objective_name=constraints.objective, objective_unit=constraints.objective_unit,
-        objective_value=objective, baseline_objective=baseline_objective, baseline_feasible=baseline_feasible,
+    return sizing_result(
+        architecture, constraints, status=status, branch_baseline_rows=[b["baseline_rows"] for b in branches],
+        feasibility_tolerance=FEASIBILITY_TOLERANCE, raw=raw,
+        objective_value=objective, baseline_objective=baseline_objective,
         design=design, baseline_design=baseline, bounds=chosen["bounds"], constraints=rows,
         baseline_constraints=baseline_rows, metrics=metrics,
         baseline_metrics=analyze_parameters(base_params, architecture.name), solver=solver,
         windmill_side=chosen["side"], branches=branch_summary, diagnosis=chosen["diagnosis"],
-        raw=raw if status == "optimal" else None, nlp=nlp, notes=notes,
-        failure_reasons=_failure_reasons(chosen) if status == "failed" else [],
+        nlp=nlp, notes=notes, failure_reasons=_failure_reasons(chosen) if status == "failed" else [],
     )
 
 
