@@ -154,6 +154,15 @@ def test_no_import_circle_between_top_level_units():
     assert import_circles(SIZER) == []
 
 
+def test_reports_import_no_analysis_package():
+    """Issue 18: results own what reports read, so the reports import none of the packages that
+    compute (analysis, sizing, transient, uncertainty, studies), not even on call."""
+    computing = ("analysis", "sizing", "transient", "uncertainty", "studies")
+    arrows = [(s, line, t) for s, line, t in import_graph(SIZER)
+              if s.startswith("sizer.reports") and t.split(".")[1:2] and t.split(".")[1] in computing]
+    assert arrows == []
+
+
 def test_the_graph_is_read_from_every_module():
     """The parser sees the known arrows, function-local ones included: the CLI's lazy import of
     the sizing (inside sizer size's run) and the reports' of the labels."""

@@ -23,6 +23,7 @@ from ..units import rpm
 from ._series import scalar_series
 from .fe_curves import campbell_diagram, response_curve
 from .fe_extras import WindmillLoads, crossed_criticals, damped_criticals, peak_amplification, windmill_loads
+from .flags import analysis_flags
 
 # peak_amplification and windmill_loads live in fe_extras; callers import them from here as well
 __all__ = ["DEFAULT_CEILING_FRACTION", "BearingResult", "CriticalSpeedResult", "FEAnalysisResult", "MountResult",
@@ -197,6 +198,10 @@ class FEAnalysisResult:
             "windmill": self.windmill.to_dict() if self.windmill is not None else None,
             "intact_critical_speeds": [c.to_dict() for c in self.intact_critical_speeds],
         }
+
+    def flags(self) -> list:
+        """The values of this analysis that come from a resonance (:func:`.flags.analysis_flags`)."""
+        return analysis_flags(self)
 
     def to_series(self):
         """All scalar outputs as a pandas Series indexed by dotted key (SI)."""

@@ -78,9 +78,7 @@ def run(args) -> int:
         result = analyze(arch, model="fe", ceiling_rad_s=ceiling, rotor=rotor)
     data = result.to_dict()
     if model == "fe":
-        from ..analysis.flags import analysis_flags
-
-        data["flags"] = [f.to_dict() for f in analysis_flags(result)]
+        data["flags"] = [f.to_dict() for f in result.flags()]
         data["design"] = arch.design("fe", result.rotor)
         data["design_source"] = args.design
         structure = _structure_outputs(arch, result, data)      # issue 19: the engine around the rotor

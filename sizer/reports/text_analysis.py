@@ -187,7 +187,5 @@ def _fe_damping_lines(r) -> list:
         for c in r.intact_critical_speeds:
             lines.append(_row(f"{c.whirl} {c.index}", _num(c.speed_rad_s),
                               f"rad/s  ({rpm(c.speed_rad_s):,.0f} rpm, {c.fraction_of_operating:.3f} x redline)"))
-    from ..analysis.flags import analysis_flags
-
-    lines += flag_lines(analysis_flags(r), indent="  ")
+    lines += flag_lines(r.flags(), indent="  ")
     return lines
