@@ -29,6 +29,10 @@ from .common import (
 )
 from .design_file import load_design
 
+# The project's heavier modules (numpy, CasADi, the sizing, studies and reports) are imported inside
+# the functions that use them, not at the top: `sizer --help` imports every command module and must
+# load neither numpy nor CasADi (tests/test_layering.py::test_help_loads_neither_numpy_nor_casadi).
+
 __all__ = ["EXIT_INFEASIBLE", "EXIT_INPUT", "EXIT_INTERRUPTED", "EXIT_OK", "EXIT_SOLVER_FAILED", "WARNINGS",
            "Progress", "_split_overrides", "build_parser", "checked_result", "load_design", "main", "print_json"]
 

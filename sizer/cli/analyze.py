@@ -10,6 +10,10 @@ from ..errors import InputError
 from .common import EXIT_OK, WARNINGS, _load_inputs, _plot_paths, _require_reduced, checked_result, print_json, section
 from .design_file import load_design
 
+# The project's heavier modules (numpy, CasADi, the sizing, studies and reports) are imported inside
+# the functions that use them, not at the top: `sizer --help` imports every command module and must
+# load neither numpy nor CasADi (tests/test_layering.py::test_help_loads_neither_numpy_nor_casadi).
+
 
 def register(subparsers, parents) -> None:
     own = section()

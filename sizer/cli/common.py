@@ -18,6 +18,10 @@ from pathlib import Path
 from .._progress import Progress
 from ..errors import InputError, InputWarning
 
+# The project's heavier modules (numpy, CasADi, the sizing, studies and reports) are imported inside
+# the functions that use them, not at the top: `sizer --help` imports every command module and must
+# load neither numpy nor CasADi (tests/test_layering.py::test_help_loads_neither_numpy_nor_casadi).
+
 __all__ = ["EXIT_INFEASIBLE", "EXIT_INPUT", "EXIT_INTERRUPTED", "EXIT_OK", "EXIT_SOLVER_FAILED", "WARNINGS",
            "Progress", "SharedFlags", "checked_result", "executor_for", "finite_json", "print_json", "progress",
            "section"]

@@ -8,6 +8,10 @@ from pathlib import Path
 from ..errors import InputError, InputWarning
 from .common import WARNINGS
 
+# The project's heavier modules (numpy, CasADi, the sizing, studies and reports) are imported inside
+# the functions that use them, not at the top: `sizer --help` imports every command module and must
+# load neither numpy nor CasADi (tests/test_layering.py::test_help_loads_neither_numpy_nor_casadi).
+
 
 def load_design(path, architecture, other_layout: bool = False) -> dict:
     """The design of a ``sizer size --json`` result file for ``architecture`` (InputError naming the

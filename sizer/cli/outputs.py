@@ -8,6 +8,10 @@ from pathlib import Path
 
 from .common import _check_output, _plot_paths
 
+# The project's heavier modules (numpy, CasADi, the sizing, studies and reports) are imported inside
+# the functions that use them, not at the top: `sizer --help` imports every command module and must
+# load neither numpy nor CasADi (tests/test_layering.py::test_help_loads_neither_numpy_nor_casadi).
+
 
 def sizing_outputs(args) -> dict:
     """``sizer size``'s output files (``-o`` the workbook, ``--plots`` the figures), checked before any

@@ -21,6 +21,10 @@ from .common import (
 from .outputs import report_sizing_outputs, write_sizing_outputs
 from .uncertainty import TRANSIENT_SAMPLES_MAX
 
+# The project's heavier modules (numpy, CasADi, the sizing, studies and reports) are imported inside
+# the functions that use them, not at the top: `sizer --help` imports every command module and must
+# load neither numpy nor CasADi (tests/test_layering.py::test_help_loads_neither_numpy_nor_casadi).
+
 
 def add_robust_arguments(parents) -> list:
     """The parent parsers of sizer size's robust options, in the order of its --help."""

@@ -8,6 +8,10 @@ import sys
 from .._counts import check_starts
 from .common import EXIT_OK, WARNINGS, _check_output, _load_inputs, checked_result, print_json, progress, section
 
+# The project's heavier modules (numpy, CasADi, the sizing, studies and reports) are imported inside
+# the functions that use them, not at the top: `sizer --help` imports every command module and must
+# load neither numpy nor CasADi (tests/test_layering.py::test_help_loads_neither_numpy_nor_casadi).
+
 
 def register(subparsers, parents) -> None:
     head = section()

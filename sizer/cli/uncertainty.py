@@ -21,6 +21,10 @@ from .common import (
 )
 from .design_file import load_design
 
+# The project's heavier modules (numpy, CasADi, the sizing, studies and reports) are imported inside
+# the functions that use them, not at the top: `sizer --help` imports every command module and must
+# load neither numpy nor CasADi (tests/test_layering.py::test_help_loads_neither_numpy_nor_casadi).
+
 #: --windmill-speeds range: at least the band's ends and middle; each speed is a banded solve per sample
 WINDMILL_SPEEDS_MIN, WINDMILL_SPEEDS_MAX = 3, 241
 

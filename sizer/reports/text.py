@@ -3,6 +3,8 @@ blade-off event here; an analysis in :mod:`.text_analysis`, the studies in :mod:
 
 from __future__ import annotations
 
+from ..constraints import OBJECTIVES
+from ..units import display_ratio
 from .labels import unit as quantity_unit
 from .text_analysis import analysis_report, fe_analysis_report
 from .text_common import (
@@ -17,14 +19,13 @@ from .text_common import (
     limit_move_text,
     solve_counts_text,
 )
+from .text_coupled import coupled_check_report
 from .text_studies import study_outcome, trade_report, whatif_report
 
 
 def sizing_report(result, coupled: dict | None = None) -> str:
     """The ``sizer size`` table: status, objective, design variables, constraints; then, for a layout
     with a [structure], the coupled engine check ``coupled`` (:mod:`sizer.analysis.coupled_check`)."""
-    from ..constraints import OBJECTIVES
-
     r = result
     s = r.solver
     lines = [f"{r.architecture} sized against '{r.constraint_set}'  ({r.architecture_source}, {r.constraint_source})"]
@@ -101,8 +102,6 @@ def sizing_report(result, coupled: dict | None = None) -> str:
         shown_unit = _shown(1.0, c.unit)[1]
         margin = f"{c.margin_percent:+.2f}%".replace("-0.00%", "+0.00%")
         if c.active and r.optimal:
-            from ..units import display_ratio
-
             m, mu = display_ratio(c.multiplier, r.objective_unit, c.unit)
             mult = f"{m:+.4g} {mu}"
         else:
@@ -119,8 +118,6 @@ def sizing_report(result, coupled: dict | None = None) -> str:
     if getattr(r, "transient", None):
         lines += _sizing_transient_lines(r.transient)
     if coupled is not None:
-        from .text_coupled import coupled_check_report
-
         lines += ["", coupled_check_report(coupled)]
     return "\n".join(lines)
 

@@ -3,6 +3,7 @@ diagnosis's limit moves."""
 
 from __future__ import annotations
 
+from ..units import display
 from .labels import unit as quantity_unit
 
 FLAGS_TITLE = "Flags: values that come from a resonance"
@@ -21,8 +22,6 @@ def flag_lines(flags, indent="") -> list:
 
 
 def _shown(value, unit):
-    from ..units import display
-
     if value is None:
         return "-", ""
     v, u = display(value, unit)
