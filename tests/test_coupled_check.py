@@ -19,6 +19,7 @@ import re
 
 import pytest
 
+from json_keys import json_keys
 from sizer import load_architecture
 from sizer.analysis.coupled_check import coupled_check, separation
 from sizer.constraints import load_constraints
@@ -159,19 +160,7 @@ def test_every_coupled_check_key_is_in_the_readme(cli_json, repo_root):
     readme = (repo_root / "README.md").read_text(encoding="utf-8")
     words = set(re.findall(r"[A-Za-z_][A-Za-z0-9_]*", readme))
     names = {"front", "rear"}
-
-    def keys(node, out):
-        if isinstance(node, dict):
-            for k, v in node.items():
-                if k not in names:
-                    out.add(k)
-                keys(v, out)
-        elif isinstance(node, list):
-            for v in node:
-                keys(v, out)
-        return out
-
-    assert keys(cli_json[1]["coupled_check"], {"coupled_check"}) - words == set()
+    assert json_keys(cli_json[1]["coupled_check"], names, {"coupled_check"}) - words == set()
 
 
 def test_a_trade_case_carries_the_same_check(cli_json, run_main, repo_root, tmp_path):

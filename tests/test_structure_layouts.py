@@ -23,6 +23,7 @@ import tomllib
 import numpy as np
 import pytest
 
+from json_keys import json_keys
 from sizer import load_architecture
 from sizer.analysis import analyze_fe
 from sizer.analysis.structure import analyze_structure, real_system, synchronous_criticals
@@ -338,23 +339,11 @@ def test_every_structure_json_key_is_in_the_readme(tmp_path, run_main, repo_root
     b.pop("stiffness_N_per_m")
     b.update(kxx=0.8e8, kyy=1.4e8)
     names = {"front", "rear", "lpt"}
-
-    def keys(node, out):
-        if isinstance(node, dict):
-            for k, v in node.items():
-                if k not in names:
-                    out.add(k)
-                keys(v, out)
-        elif isinstance(node, list):
-            for v in node:
-                keys(v, out)
-        return out
-
     found = set()
     for data in (_analyze(run_main, "architectures/coupled/nsa_1hpt_on_pylon.toml"),
                  _analyze(run_main, _write(tmp_path, tree))):
-        found |= keys({"structure_modes": data["structure_modes"], "structure": data["structure"],
-                       "bearings": data["bearings"], "mounts": data["mounts"]}, set())
+        found |= json_keys({"structure_modes": data["structure_modes"], "structure": data["structure"],
+                            "bearings": data["bearings"], "mounts": data["mounts"]}, names)
     missing = sorted(k for k in found if k not in words and not re.fullmatch(r"(bearing|mount)_\w+_N", k))
     assert not missing, missing
 
