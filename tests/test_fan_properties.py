@@ -31,7 +31,8 @@ def test_direct_nsa_fan():
     assert props.eccentricity_m == pytest.approx(m_lost * r_cm / 191.2264, rel=1e-12)
     assert props.eccentricity_m == pytest.approx(0.0319508, abs=0.5e-7)
     # eq. 103 in the listing's form, over the total mass: 6.10984 / (191.2264 + 11.5778) = 0.0301268 m
-    # (MODEL_NOTES' value), low by m / (m + m_lost) = 191.2264 / 202.8042 = 0.942911
+    # (the thesis listing's value, 30.127 mm in docs/reduced_model.md's table), low by
+    # m / (m + m_lost) = 191.2264 / 202.8042 = 0.942911
     assert props.thesis_eccentricity_m == pytest.approx(m_lost * r_cm / (191.2264 + m_lost), rel=1e-12)
     assert props.thesis_eccentricity_m == pytest.approx(0.0301268, abs=0.5e-7)  # printed digits
     assert props.thesis_eccentricity_m / props.eccentricity_m == pytest.approx(0.942911, abs=0.5e-6)
