@@ -203,7 +203,7 @@ def test_rejected_answer_says_why(in_repo, run_main, monkeypatch):
         return False, rows, design, objective
 
     monkeypatch.setattr(solve, "_verified", reject)
-    monkeypatch.setattr(solve, "_diagnose", lambda *a, **k: (None, []))
+    monkeypatch.setattr(solve.ReducedBranchRun, "elastic", lambda run, seeds: (None, []))
     rc, out, err = run_main(SIZE_R)
     assert rc == 1 and "Traceback" not in err
     status = next(line for line in out.splitlines() if line.startswith("Status:"))

@@ -58,18 +58,18 @@ def mixed(tmp_path_factory):
 
     folder = tmp_path_factory.mktemp("mixed")
     impossible = _impossible_set(folder)
-    real_verified, real_diagnose = solve._verified, solve._diagnose
+    real_verified, real_elastic = solve._verified, solve.ReducedBranchRun.elastic
 
     def verified(nlp, architecture, *args, **kwargs):
         ok, rows, design, objective = real_verified(nlp, architecture, *args, **kwargs)
         return (ok and architecture.name != "NSA-2HPT"), rows, design, objective
 
-    def diagnose(nlp, architecture, *args, **kwargs):
-        return (None, []) if architecture.name == "NSA-2HPT" else real_diagnose(nlp, architecture, *args, **kwargs)
+    def elastic(run, seeds):
+        return (None, []) if run.architecture.name == "NSA-2HPT" else real_elastic(run, seeds)
 
     mp = pytest.MonkeyPatch()
     mp.setattr(solve, "_verified", verified)
-    mp.setattr(solve, "_diagnose", diagnose)
+    mp.setattr(solve.ReducedBranchRun, "elastic", elastic)
     argv = ["trade", *LAYOUTS, "-c", REDUCED_BASE, "-c", str(impossible), "--model", "reduced"]
     try:
         runs = {}

@@ -10,8 +10,10 @@ the branch's diagnosis.
 
 A model's run fills in the hooks: :meth:`start_of` (its start point from a design), :meth:`prepare`
 (a first solve before a cold start), :meth:`retry` (what to solve after a rejected answer),
-:meth:`elastic` (its elastic problem), :meth:`diagnosis_seeds` and :meth:`settle` (a second
-opinion before the branch is called infeasible).
+:meth:`rows_at` (the rows of a design as reports show them), :meth:`elastic_problem` and
+:meth:`elastic_start` (its elastic problem and the start of a seed; :meth:`elastic` solves it, once
+for both models, through :func:`~.diagnosis.diagnose`), :meth:`diagnosis_seeds` and :meth:`settle`
+(a second opinion before the branch is called infeasible).
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ import time
 import numpy as np
 
 from .check import answer_design
+from .diagnosis import ElasticProblem, diagnose
 
 #: cold starts from the feasible points the elastic problem finds, at most
 ELASTIC_RESTARTS = 3
@@ -33,6 +36,10 @@ class BranchSearch:
     numeric bounds and parameters of its solves (``p`` may be replaced between solves)
     """
 
+    #: the windmill side this branch holds ("below", "above" or None); the layout design's rows
+    side = None
+    baseline_rows = None
+
     def __init__(self, nlp, check, lbx, ubx, lbg, ubg, p):
         self.nlp, self.check = nlp, check
         self.lbx, self.ubx, self.lbg, self.ubg, self.p = lbx, ubx, lbg, ubg, p
@@ -42,6 +49,10 @@ class BranchSearch:
         self.wall_time_s = 0.0
         #: called after each start and each elastic diagnosis (the progress of a sizing)
         self.on_step = None
+        #: the solves of this branch on a coarser search mesh before these (FE: a polished branch),
+        #: the answers of those that passed, their objectives, and the NLPs they ran on
+        self.search_attempts, self.search_passed, self.search_objectives = [], [], []
+        self.search_nlps: tuple = ()
 
     # ------------------------------------------------------------------ hooks
     def start_of(self, design) -> tuple:
@@ -57,9 +68,22 @@ class BranchSearch:
         ``tries`` is this attempt's own record of the retries made."""
         return None
 
+    def rows_at(self, design) -> list:
+        """The rows (ConstraintResult) of ``design`` as the reports show them."""
+        raise NotImplementedError
+
+    def elastic_problem(self, seeds) -> ElasticProblem:
+        """This branch's elastic problem for a diagnosis from ``seeds``."""
+        raise NotImplementedError
+
+    def elastic_start(self, seed):
+        """The start of the elastic problem's x (without its slacks) from the design ``seed``."""
+        raise NotImplementedError
+
     def elastic(self, seeds) -> tuple:
         """(diagnosis or None, feasible designs) of the elastic problem from ``seeds``."""
-        raise NotImplementedError
+        return diagnose(self.nlp, self.elastic_problem(seeds), seeds, self.elastic_start, self.rows_at,
+                        self.lbx, self.ubx)
 
     def diagnosis_seeds(self, seeds) -> list:
         """The seeds of the elastic problem: ``seeds`` and where this branch's solves stopped."""
@@ -144,3 +168,13 @@ class BranchSearch:
     @property
     def best(self):
         return self.verified[int(np.argmin(self.objectives))] if self.verified else None
+
+    @property
+    def answer(self):
+        """The raw answer a result reports: the best verified one's, else the last solve's (None
+        when nothing ran)."""
+        return self.best[0] if self.verified else (self.attempts[-1][1] if self.attempts else None)
+
+    def solves(self) -> tuple:
+        """(every solve, every answer that passed), the search mesh's first."""
+        return self.search_attempts + self.attempts, self.search_passed + self.passed

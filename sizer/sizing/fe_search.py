@@ -13,9 +13,10 @@ from dataclasses import replace
 
 import numpy as np
 
+from ..analysis.fe import analyze_fe
 from .branch import BranchSearch
 from .cache import NLPCache
-from .diagnosis import elastic_diagnosis, elastic_solutions
+from .diagnosis import ElasticProblem
 from .fe_problem import BACKOFF_PREFIX, FESizingNLP, evaluate_design, structure_key
 from .fe_verify import MESH_TOLERANCE, FECheck, _move_windmill_grid, constraint_results
 
@@ -62,8 +63,6 @@ class FEProblemCache(NLPCache):
 
     def layout_analysis(self, architecture):
         """:func:`sizer.analysis.fe.analyze_fe` of the layout design, once per layout."""
-        from ..analysis.fe import analyze_fe
-
         kept = self._analyses.get(id(architecture))
         if kept is None or kept[0] is not architecture:
             kept = self._analyses[id(architecture)] = (architecture, analyze_fe(architecture))
@@ -176,9 +175,30 @@ class BranchRun(BranchSearch):
                 unique.append(d)
         return sorted(unique, key=self.violation)[:DIAGNOSIS_SEEDS]
 
-    def elastic(self, seeds):
-        return _diagnose(self.nlp, self.architecture, self.constraints, self.params, self.bounds,
-                         self.lbx, self.ubx, self.lbg, self.ubg, self.p, seeds, self.report_architecture)
+    @property
+    def side(self):
+        return self.branch.side
+
+    def rows_at(self, design):
+        """The rows of ``design`` on the report architecture's mesh."""
+        state = evaluate_design(self.report_architecture, self.nlp.variables, design, self.params,
+                                spec=self.nlp.eval_spec)
+        return constraint_results(self.nlp, state, self.params, objective_unit=self.constraints.objective_unit)
+
+    def elastic_problem(self, seeds):
+        """The whole of x (every equation held), one slack a physical residual, the objective's
+        epigraph rows dropped; no limit move of its own (each missed row to its value)."""
+        nlp = self.nlp
+        solver, _, n_sl = nlp.elastic_solver()
+        rows, rest = slice(0, nlp.n_row_g), slice(nlp.n_row_g + nlp.n_obj_g, None)
+        method = (f"the least total violation of the elastic problem (every equation held, each limit's excess a "
+                  f"slack) from {len(seeds)} starting design{'s' if len(seeds) != 1 else ''}: a local minimum, "
+                  "so another start could find less")
+        return ElasticProblem(solver, self.lbx, self.ubx, np.concatenate([self.lbg[rows], self.lbg[rest]]),
+                              np.concatenate([self.ubg[rows], self.ubg[rest]]), self.p, n_sl, method=method)
+
+    def elastic_start(self, seed):
+        return self.start_of(seed)[0]
 
     def settle(self, diagnosis, feasible):
         if diagnosis is not None and diagnosis["total_relative_violation"] <= CLOSE_VIOLATION:
@@ -187,30 +207,3 @@ class BranchRun(BranchSearch):
             x0, state = self.start_of(diagnosis["closest_design"])
             self.cold(x0, "elastic start", state=state)
         return diagnosis
-
-
-def _diagnose(nlp, architecture, constraints, params, bounds, lbx, ubx, lbg, ubg, p, seeds, report_architecture=None):
-    """Minimum total relative violation from several seeds; (diagnosis or None, feasible designs).
-    The least-violation design's rows are reported on ``report_architecture``'s mesh."""
-    solver, _, n_sl = nlp.elastic_solver()
-    n_rows = nlp.n_row_g
-    lbg_e = np.concatenate([lbg[:n_rows], lbg[n_rows + nlp.n_obj_g:]])
-    ubg_e = np.concatenate([ubg[:n_rows], ubg[n_rows + nlp.n_obj_g:]])
-    args = dict(lbx=np.concatenate([lbx, np.zeros(n_sl)]), ubx=np.concatenate([ubx, np.full(n_sl, np.inf)]),
-                lbg=lbg_e, ubg=ubg_e, p=p)
-
-    def start(seed):
-        state = evaluate_design(architecture, nlp.variables, seed, params, spec=nlp.eval_spec)
-        return np.concatenate([np.clip(nlp.start_point(state), lbx, ubx), np.zeros(n_sl)])
-
-    def rows_at(design):
-        state = evaluate_design(report_architecture or architecture, nlp.variables, design, params, spec=nlp.eval_spec)
-        return constraint_results(nlp, state, params, objective_unit=constraints.objective_unit)
-
-    solutions = elastic_solutions(solver, args, (start(seed) for seed in seeds))
-    method = (f"the least total violation of the elastic problem (every equation held, each limit's excess a "
-              f"slack) from {len(seeds)} starting design{'s' if len(seeds) != 1 else ''}: a local minimum, "
-              "so another start could find less")
-    return elastic_diagnosis(nlp, solutions, len(seeds), lbx, ubx, rows_at, method=method)
-
-

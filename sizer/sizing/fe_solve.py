@@ -9,13 +9,10 @@ the search failed (``failed``).
 
 from __future__ import annotations
 
-import time
-
-from .._counts import check_starts
+from ..analysis.fe import analyze_fe
 from ..constraints import ConstraintSet
 from ..design import derived_geometry
-from .assemble import sizing_result, solver_record
-from .attempts import SizingSteps, StageTimes, choose_branch, solve_counts
+from .driver import Sizing
 from .fe_problem import (
     BACKOFF_PREFIX,
     FE_IPOPT_OPTIONS,
@@ -37,8 +34,8 @@ from .fe_verify import FEASIBILITY_TOLERANCE, constraint_results, verify
 from .inputs import check_fe_inputs
 from .objective import objective_value
 from .result import SizingResult
-from .starts import start_designs
-from .variables import resolve_bounds
+
+__all__ = ["FESizing", "check_fe_inputs", "size_fe"]
 
 
 # ------------------------------------------------------------------------------ size
@@ -50,140 +47,182 @@ def size_fe(architecture, constraints: ConstraintSet, starts: int = 4, cache: FE
     backoffs : row name -> b [row units]: the NLP holds that row to U - b (upper limits) or L + b
         (lower limits) instead of its limit (robust sizing, :mod:`sizer.uncertainty.robust`); the
         reported margins stay against the set's own limits"""
-    from ..analysis.fe import analyze_fe
+    return FESizing(architecture, constraints, starts, cache or FEProblemCache(), warm_start, progress,
+                    transient=transient, backoffs=backoffs, analysis=analysis).run()
 
-    check_starts(starts)
-    check_fe_inputs(architecture, constraints)
-    variables = architecture.variables("fe")
-    cache = cache or FEProblemCache()
-    if warm_start is not None:
-        cache.adopt(getattr(warm_start, "nlp", None))
-    baseline = architecture.design("fe")
-    bounds = resolve_bounds(variables, baseline, constraints)
-    params = solve_parameters(architecture, constraints, None)
-    for name, b in (backoffs or {}).items():
-        params[BACKOFF_PREFIX + name] = float(b)
-    damped = damped_structure(architecture, bounds)
-    t_start = time.perf_counter()
-    clock = StageTimes()
-    state0 = evaluate_design(architecture, variables, baseline, params)
-    designs = start_designs(variables, baseline, bounds, starts)
-    candidates = branches_for(architecture, constraints, params)
-    search = search_architecture(architecture)
-    step = SizingSteps(progress, len(candidates) * (len(designs) + 1) + 2)
 
-    def runs_on(arch):
-        out = []
-        for branch in candidates:
-            # the transient surrogate's factors start at 1 (peak = largest steady response): a
-            # layout design's own factor says little of a sized one's (undamped, it rings for the
-            # whole run-down); the optimum's simulation sets them (see _transient_of_optimum)
-            nlp = cache.get(arch, constraints, branch, damped)
-            run = BranchRun(nlp, arch, constraints, params, bounds, report_architecture=architecture)
-            run.branch = branch
-            # the layout design's rows, on the layout's own mesh
-            run.baseline_rows = constraint_results(nlp, evaluate_design(architecture, variables, baseline, params,
-                                                                        spec=nlp.eval_spec), run.params,
-                                                   objective_unit=constraints.objective_unit)
-            run.search_attempts, run.search_passed, run.search_objectives = [], [], []
-            run.on_step = step
-            out.append(run)
-        return out
+class FESizing(Sizing):
+    """The FE model's hooks of the driver (:class:`~.driver.Sizing`): the branches of the layout
+    design's criticals (:func:`~.fe_problem.branches_for`), searched on a coarser mesh and the
+    optima polished on the layout's (:meth:`search`), or a warm start's continuation; the optimum
+    simulated through the set's blade-off event (:meth:`after_choice`) and analysed on the FE rotor.
 
-    clock.stop("inputs_s")
-    runs = None
-    if warm_start is not None and getattr(warm_start, "raw", None) is not None:
-        runs = _warm(runs_on(architecture), warm_start)
-        clock.stop("warm_start_s")
-    if runs is None:
-        runs = _search(runs_on(search or architecture), designs, variables, baseline, bounds, starts)
-        clock.stop("search_s")
-        if search is not None:
-            runs = [_polish(run, architecture, constraints, cache, damped, params, bounds) for run in runs]
-            clock.stop("polish_s")
-    step.reach(1)
-    if constraints.transient_limits and not any(r.verified for r in runs):
+    transient, backoffs, analysis : as :func:`size_fe` takes them
+    """
+
+    MODEL = "fe"
+    SOLVER_NAME = "ipopt (CasADi nlpsol, exact Hessian), FE rotor: eigenpairs and response as NLP variables"
+    OPTIONS = FE_IPOPT_OPTIONS
+    FEASIBILITY_TOLERANCE = FEASIBILITY_TOLERANCE
+    TIMINGS = True
+
+    def __init__(self, architecture, constraints, starts, cache, warm_start=None, progress=None, *,
+                 transient=True, backoffs=None, analysis=True):
+        super().__init__(architecture, constraints, starts, cache, warm_start, progress)
+        self.transient, self.backoffs, self.analysis = transient, backoffs, analysis
+        self.transient_report = None
+
+    def check_inputs(self):
+        check_fe_inputs(self.architecture, self.constraints)
+
+    def prepare(self):
+        arch = self.architecture
+        self.params = solve_parameters(arch, self.constraints, None)
+        for name, b in (self.backoffs or {}).items():
+            self.params[BACKOFF_PREFIX + name] = float(b)
+        self.damped = damped_structure(arch, self.bounds)
+        self.state0 = evaluate_design(arch, self.variables, self.baseline, self.params)
+        self.search_mesh = search_architecture(arch)
+
+    def branches(self):
+        return branches_for(self.architecture, self.constraints, self.params)
+
+    def branch_run(self, branch, architecture):
+        # the transient surrogate's factors start at 1 (peak = largest steady response): a layout
+        # design's own factor says little of a sized one's (undamped, it rings for the whole
+        # run-down); the optimum's simulation sets them (see _transient_of_optimum). The layout
+        # design's rows are on the layout's own mesh (report_architecture)
+        nlp = self.cache.get(architecture, self.constraints, branch, self.damped)
+        run = BranchRun(nlp, architecture, self.constraints, self.params, self.bounds,
+                        report_architecture=self.architecture)
+        run.branch = branch
+        return run
+
+    def search(self, branches, designs):
+        """A warm start's continuation (:func:`_warm`); else every branch searched on the search mesh
+        (:meth:`_search`) and its optima polished on the layout's (:meth:`_polish`)."""
+        runs = None
+        if self.warm_start is not None and getattr(self.warm_start, "raw", None) is not None:
+            runs = _warm([self.new_run(b) for b in branches], self.warm_start)
+            self.clock.stop("warm_start_s")
+        if runs is None:
+            runs = self._search([self.new_run(b, self.search_mesh or self.architecture) for b in branches], designs)
+            self.clock.stop("search_s")
+            if self.search_mesh is not None:
+                runs = [self._polish(run) for run in runs]
+                self.clock.stop("polish_s")
+        if self.constraints.transient_limits and not any(r.verified for r in runs):
+            for run in runs:
+                _note_transient_diagnosis(run)
+        return runs
+
+    def _search(self, runs, designs):
+        """Every branch's starts: the layout design first in the branches whose mode assignment the
+        layout already has (in the others only if none of those converged), the other starts where a
+        first converged, and the elastic problem for every other branch."""
+        def consistent(run):
+            return all(c.margin_percent >= 0 for c in run.baseline_rows if c.load_case is None and c.unit == "-")
+
+        first = [r for r in runs if consistent(r)] or runs
+        for run in first:
+            run.run_starts(designs[:1])
+        if not any(r.verified for r in runs):
+            for run in runs:
+                if run not in first:
+                    run.run_starts(designs[:1])
         for run in runs:
-            _note_transient_diagnosis(run)
-    chosen = choose_branch(runs, lambda r: r.status, lambda r: r.objectives,
-                           lambda r: r.diagnosis["total_relative_violation"])
-    branches = runs
-    transient_report, transient_reason = None, None
-    if chosen.verified and (transient or constraints.transient_limits):
-        transient_report, transient_reason = _transient_of_optimum(chosen, architecture, constraints, designs)
-        clock.stop("transient_s")
-    step.reach(2)
-    branches = runs
-    nlp = chosen.nlp
-    status = chosen.status
-    baseline_rows = chosen.baseline_rows
+            if run.verified:
+                run.run_starts(designs[1:])
+        found = any(r.verified for r in runs)
+        # every other branch: the elastic problem (minimum total violation, equations hard) from the
+        # layout design, or from the starts when nothing converged anywhere. A feasible point it finds
+        # becomes a start (and then the other starts run too); otherwise its least violation is the
+        # diagnosis. This tells an infeasible branch far quicker than IPOPT's restoration phase does.
+        for run in runs:
+            if run.verified:
+                continue
+            run.diagnose(designs[:1] if found else self.diagnosis_designs())
+            if run.verified:
+                run.run_starts(designs[1:])
+            elif found:
+                run.note = "an elastic probe from the layout design found no feasible design in this branch"
+        return runs
 
-    def solves(run):
-        """The run's solves, the search mesh's first: (attempts, passed)."""
-        return run.search_attempts + run.attempts, run.search_passed + run.passed
+    def _polish(self, run):
+        """The branch on the layout's mesh, from the search mesh's verified optima: each of the best
+        POLISH_CANDIDATES distinct ones is the start of a solve on the layout's NLP (its eigenpairs and
+        responses from dense solves at that design), verified as every answer is. A branch without an
+        optimum on the search mesh keeps its search (its diagnosis is reported on the layout's mesh)."""
+        if not run.verified:
+            return run
+        fine = BranchRun(self.cache.get(self.architecture, self.constraints, run.branch, self.damped),
+                         self.architecture, self.constraints, run.params, self.bounds)
+        fine.branch, fine.baseline_rows, fine.note = run.branch, run.baseline_rows, run.note
+        fine.search_attempts, fine.search_passed, fine.search_objectives = run.attempts, run.passed, run.objectives
+        fine.search_nlps = (run.nlp,)
+        candidates = []
+        for _, design, _, _, objective in sorted(run.verified, key=lambda v: v[4]):
+            if not any(abs(objective - o) <= 1e-6 * abs(o) for o in candidates):
+                candidates.append(objective)
+                fine.attempt("polish", fine.nlp.start_point(fine._state(design)))
+            if len(candidates) >= POLISH_CANDIDATES:
+                break
+        if not fine.verified:
+            # no polished answer passed: the search's optimum as a cold start on the layout's mesh
+            design = run.best[1]
+            state = fine._state(design)
+            fine.cold(fine.nlp.start_point(state), "polish", state=state)
+        return fine if fine.verified else run
 
-    attempts = chosen.attempts
-    raw = chosen.best[0] if chosen.best else (attempts[-1][1] if attempts else None)
-    # the multistart agreement is the search's: its verified optima (on the search mesh)
-    spread = chosen.search_objectives or chosen.objectives
-    solver = solver_record(
-        "ipopt (CasADi nlpsol, exact Hessian), FE rotor: eigenpairs and response as NLP variables", raw,
-        time.perf_counter() - t_start, *solves(chosen), spread, [solves(b)[0] for b in branches], FE_IPOPT_OPTIONS,
-        counted={"rejected_by_verification": len(chosen.rejected)},
-        described={"search_mesh": ({s_.name: s_.elements for s_ in search.rotor.segments}
-                                   if search is not None else None),
-                   "branch": chosen.branch.label(),
-                   "tracked_modes": {"forward": nlp.n_fwd, "intact": nlp.n_intact},
-                   "nlp_size": {"variables": nlp.nx, "constraints": int(nlp._g.shape[0])}},
-        warm_attempts=attempts)
-    design = metrics = verification = None
-    objective = None
-    if status == "optimal":
-        raw, design, verification, state, objective = chosen.best
-        sens = nlp.parameter_sensitivity(raw, chosen.p)
-        rows = constraint_results(nlp, state, chosen.params, sens, constraints.objective_unit)
-        metrics = analyze_fe(architecture, rotor=state.rotor) if analysis else None
+    def after_choice(self, chosen, runs):
+        """The chosen optimum through the set's blade-off event (:func:`_transient_of_optimum`)."""
+        if not (chosen.verified and (self.transient or self.constraints.transient_limits)):
+            return []
+        self.transient_report, reason = _transient_of_optimum(chosen, self.architecture, self.constraints,
+                                                              self.designs)
+        self.clock.stop("transient_s")
+        return [reason] if reason else []
+
+    def baseline_objective(self):
+        return objective_value(self.constraints.objective, self.state0.ctx)
+
+    def baseline_metrics(self):
+        return self.cache.layout_analysis(self.architecture)
+
+    def optimum(self, chosen):
+        raw, design, verification, state, _ = chosen.best
+        sens = chosen.nlp.parameter_sensitivity(raw, chosen.p)
+        rows = constraint_results(chosen.nlp, state, chosen.params, sens, self.constraints.objective_unit)
+        metrics = analyze_fe(self.architecture, rotor=state.rotor) if self.analysis else None
         design = dict(design, **{k: float(v) for k, v in derived_geometry(state.rotor).items()})
-    else:
-        if chosen.diagnosis:
-            d = chosen.diagnosis["closest_design"]
-            rows = constraint_results(nlp, evaluate_design(architecture, variables, d, chosen.params,
-                                                         spec=nlp.eval_spec), chosen.params,
-                                      objective_unit=constraints.objective_unit)
-        else:
-            rows = baseline_rows
-        # an infeasible case claims no design: a rejected candidate's check is no verdict on it
-        if chosen.rejected and status == "failed":
-            verification = chosen.rejected[-1][2]
-    reasons = []
-    if transient_reason:
-        reasons.append(transient_reason)
-    if status == "failed":
-        if chosen.rejected:
-            reasons.append("IPOPT converged, but the answer failed the independent check: "
-                           + "; ".join(chosen.rejected[-1][2]["failures"]))
-        elif raw is not None:
-            reasons.append(f"no start converged (last IPOPT status {raw.return_status}) and the elastic problem "
-                           "found no design either")
-    branch_summary = None
-    if len(branches) > 1:
-        branch_summary = [{"branch": b.branch.label(), "windmill_side": b.branch.side, "status": b.status,
-                           "converged_starts": solve_counts(*solves(b))["converged_starts"],
-                           "objective_value": min(b.objectives) if b.objectives else None,
-                           "note": b.note, "chosen": b is chosen} for b in branches]
-    clock.stop("results_s")
-    nlps = {id(n): n for r in runs for n in (r.nlp, *getattr(r, "search_nlps", ()))}
-    solver["timings"] = dict(clock.seconds, nlp_builds_s=sum(n.build_time_s for n in nlps.values()),
-                             total_s=time.perf_counter() - t_start)
-    result = sizing_result(
-        architecture, constraints, status=status, branch_baseline_rows=[b.baseline_rows for b in branches],
-        feasibility_tolerance=FEASIBILITY_TOLERANCE, raw=raw,
-        objective_value=objective, baseline_objective=objective_value(constraints.objective, state0.ctx),
-        design=design, baseline_design=baseline, bounds=bounds, constraints=rows, baseline_constraints=baseline_rows,
-        metrics=metrics, baseline_metrics=cache.layout_analysis(architecture), solver=solver,
-        windmill_side=chosen.branch.side, branches=branch_summary, diagnosis=chosen.diagnosis,
-        nlp=nlp, model="fe", verification=verification, failure_reasons=reasons, transient=transient_report)
-    return result
+        return design, rows, metrics, verification
+
+    def failed_verification(self, chosen):
+        return chosen.rejected[-1][2] if chosen.rejected else None
+
+    def rejected_reason(self, chosen):
+        return "IPOPT converged, but the answer failed the independent check: " + "; ".join(
+            chosen.rejected[-1][2]["failures"])
+
+    def unconverged_reason(self, chosen, raw):
+        if raw is None:
+            return None
+        return (f"no start converged (last IPOPT status {raw.return_status}) and the elastic problem "
+                "found no design either")
+
+    def solver_fields(self, chosen):
+        nlp, search = chosen.nlp, self.search_mesh
+        return ({"rejected_by_verification": len(chosen.rejected)},
+                {"search_mesh": {s.name: s.elements for s in search.rotor.segments} if search is not None else None,
+                 "branch": chosen.branch.label(),
+                 "tracked_modes": {"forward": nlp.n_fwd, "intact": nlp.n_intact},
+                 "nlp_size": {"variables": nlp.nx, "constraints": int(nlp._g.shape[0])}})
+
+    def branch_fields(self, run):
+        return {"branch": run.branch.label()}, {"note": run.note}
+
+    def result_fields(self):
+        return {"transient": self.transient_report}
 
 
 def _warm(runs, warm_start):
@@ -200,66 +239,6 @@ def _warm(runs, warm_start):
         if not run.verified:
             run.note = "not searched: the warm start from the neighbouring point converged in another branch"
     return runs
-
-
-def _search(runs, designs, variables, baseline, bounds, starts):
-    """Every branch's starts: the layout design first in the branches whose mode assignment the
-    layout already has (in the others only if none of those converged), the other starts where a
-    first converged, and the elastic problem for every other branch."""
-    def consistent(run):
-        return all(c.margin_percent >= 0 for c in run.baseline_rows if c.load_case is None and c.unit == "-")
-
-    first = [r for r in runs if consistent(r)] or runs
-    for run in first:
-        run.run_starts(designs[:1])
-    if not any(r.verified for r in runs):
-        for run in runs:
-            if run not in first:
-                run.run_starts(designs[:1])
-    for run in runs:
-        if run.verified:
-            run.run_starts(designs[1:])
-    found = any(r.verified for r in runs)
-    # every other branch: the elastic problem (minimum total violation, equations hard) from the
-    # layout design, or from the starts when nothing converged anywhere. A feasible point it finds
-    # becomes a start (and then the other starts run too); otherwise its least violation is the
-    # diagnosis. This tells an infeasible branch far quicker than IPOPT's restoration phase does.
-    for run in runs:
-        if run.verified:
-            continue
-        run.diagnose(designs[:1] if found else start_designs(variables, baseline, bounds, max(starts, 4)))
-        if run.verified:
-            run.run_starts(designs[1:])
-        elif found:
-            run.note = "an elastic probe from the layout design found no feasible design in this branch"
-    return runs
-
-
-def _polish(run, architecture, constraints, cache, damped, params, bounds):
-    """The branch on the layout's mesh, from the search mesh's verified optima: each of the best
-    POLISH_CANDIDATES distinct ones is the start of a solve on the layout's NLP (its eigenpairs and
-    responses from dense solves at that design), verified as every answer is. A branch without an
-    optimum on the search mesh keeps its search (its diagnosis is reported on the layout's mesh)."""
-    if not run.verified:
-        return run
-    fine = BranchRun(cache.get(architecture, constraints, run.branch, damped), architecture, constraints,
-                     run.params, bounds)
-    fine.branch, fine.baseline_rows, fine.note = run.branch, run.baseline_rows, run.note
-    fine.search_attempts, fine.search_passed, fine.search_objectives = run.attempts, run.passed, run.objectives
-    fine.search_nlps = (run.nlp,)
-    candidates = []
-    for _, design, _, _, objective in sorted(run.verified, key=lambda v: v[4]):
-        if not any(abs(objective - o) <= 1e-6 * abs(o) for o in candidates):
-            candidates.append(objective)
-            fine.attempt("polish", fine.nlp.start_point(fine._state(design)))
-        if len(candidates) >= POLISH_CANDIDATES:
-            break
-    if not fine.verified:
-        # no polished answer passed: the search's optimum as a cold start on the layout's mesh
-        design = run.best[1]
-        state = fine._state(design)
-        fine.cold(fine.nlp.start_point(state), "polish", state=state)
-    return fine if fine.verified else run
 
 
 def _note_transient_diagnosis(run: BranchRun):

@@ -24,14 +24,13 @@ from ..constraints import ConstraintSet
 from ..model.fe import modes as fe_modes
 from ..model.fe.modes import mac
 from .check import Verdict
+from .constraint_rows import constraint_rows
 from .fe_problem import WINDMILL_CHECK_POINTS, WINDMILL_GRID, FESizingNLP, evaluate_design, solve_parameters
 from .fe_transient import TRANSIENT_TOLERANCE
 from .objective import objective_value
-from .result import ConstraintResult, SizingResult
+from .result import SizingResult
 from .row import margin_fraction as _margin
 
-#: relative distance to a limit under which a row counts as active
-ACTIVE_TOLERANCE = 1e-6
 #: relative violation of a limit a verified design may have on the NLP's mesh
 FEASIBILITY_TOLERANCE = 1e-6
 #: relative violation of a limit tolerated on the twice-finer mesh (discretisation error)
@@ -50,24 +49,13 @@ def _limit(row, params):
 
 
 def constraint_results(nlp: FESizingNLP, state, params, sensitivity=None, objective_unit="N") -> list:
-    """Every row at an evaluated design (values from dense numpy solves)."""
-    out = []
-    for k, row in enumerate(nlp.rows):
-        limit = _limit(row, params)
-        value = row.value(state.ctx)
-        residual = max(float(r) for r in row.residuals(state.ctx))
-        margin = _margin(row, value, limit)
-        active = abs(residual) <= 10 * ACTIVE_TOLERANCE or abs(margin) <= ACTIVE_TOLERANCE
-        mult = 0.0
-        if sensitivity is not None and active and row.limit_key:
-            mult = float(sensitivity[nlp.p_names.index(row.param)])
-        lower, upper = (limit, None) if row.kind == "lower" else (None, limit)
-        out.append(ConstraintResult(
-            name=row.name, value=float(value), lower=lower, upper=upper, unit=row.unit, active=bool(active),
-            multiplier=mult, multiplier_unit=f"{objective_unit}/{row.unit}", margin_percent=100.0 * margin,
-            limit=limit, limit_key=row.limit_key, load_case=row.load_case, kind=row.kind,
-            description=row.description, physical=row.physical))
-    return out
+    """Every row at an evaluated design (values from dense numpy solves); multipliers from the
+    parametric ``sensitivity`` of the objective to the limits, if given
+    (:func:`~.constraint_rows.constraint_rows`)."""
+    multiplier = None if sensitivity is None else (
+        lambda k, row, limit: sensitivity[nlp.p_names.index(row.param)] if row.limit_key else 0.0)
+    return constraint_rows(nlp.rows, state.ctx, [_limit(row, params) for row in nlp.rows], objective_unit,
+                           multiplier, residual_active=True)
 
 
 def verify(nlp: FESizingNLP, architecture, raw, design, params) -> tuple[bool, dict, object]:
