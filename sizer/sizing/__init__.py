@@ -7,6 +7,7 @@ on the 4-DoF model of the thesis.
 
 from .fe_search import FEProblemCache
 from .fe_solve import size_fe
+from .inputs import check_fe_inputs, check_reduced_inputs
 from .result import ConstraintResult, SizingResult
 from .solve import ProblemCache as ReducedProblemCache
 from .solve import size as size_reduced
@@ -32,12 +33,8 @@ def check_inputs(architecture, constraints, model: str = "fe") -> None:
     if model not in MODELS:
         raise ValueError(f"model must be one of {MODELS}")
     if model == "reduced":
-        from .solve import check_reduced_inputs
-
         check_reduced_inputs(architecture, constraints)
     else:
-        from .fe_solve import check_fe_inputs
-
         check_fe_inputs(architecture, constraints)
 
 

@@ -15,6 +15,9 @@ against.
 
 from __future__ import annotations
 
+from ..transient.event import event_from_constraints
+from ..transient.simulation import simulate
+
 #: relative change of the surrogate's factors at which the sequence stops, and the violation of
 #: a transient limit the check tolerates: about the simulation's own accuracy (its convergence
 #: check moves the peaks by 1e-3 to 5e-3 on the NSA layouts)
@@ -24,9 +27,6 @@ TRANSIENT_ITERATIONS = 8
 
 def simulate_design(architecture, constraints, rotor, check_convergence: bool = False):
     """The set's event simulated on ``rotor`` (a sized FE rotor)."""
-    from ..transient.event import event_from_constraints
-    from ..transient.simulation import simulate
-
     event = event_from_constraints(architecture, constraints)
     return simulate(architecture, rotor=rotor, event=event, check_convergence=check_convergence)
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 from ..architecture import Architecture
 from ..constraints import ConstraintSet, check_against_layout
 from ..errors import InputError
+from ..transient.event import event_from_constraints
 from .variables import check_design_keys, resolve_bounds
 
 
@@ -36,10 +37,7 @@ def check_fe_inputs(architecture, constraints: ConstraintSet) -> None:
     check_against_layout(constraints, architecture)
     _check_params(architecture, constraints, None)
     resolve_bounds(architecture.variables("fe"), architecture.design("fe"), constraints)
-    # every optimum is simulated through the set's blade-off event: a bad event is found now (imported
-    # here: the transient package loads the simulation, which a reduced or a what-if run never needs)
-    from ..transient.event import event_from_constraints
-
+    # every optimum is simulated through the set's blade-off event: a bad event is found now
     event_from_constraints(architecture, constraints)
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
+from ..analysis.flags import analysis_flags, design_flags
 from ..constraints import DESIGN_VARIABLES
 from ..design import unit_of
 
@@ -107,8 +108,6 @@ class SizingResult:
     def flags(self) -> list:
         """The resonances behind this sizing's values (:mod:`sizer.analysis.flags`), each with
         ``design``: "optimum" (its analysis and its simulated event) or "layout" (the layout design)."""
-        from ..analysis.flags import analysis_flags, design_flags
-
         out = []
         if self.metrics is not None:
             out += [("optimum", f) for f in design_flags(self.metrics, self.transient)]
@@ -154,6 +153,7 @@ class SizingResult:
 
     def constraints_frame(self):
         """pandas DataFrame of the constraints at the optimum (SI)."""
+        # pandas only on call: it takes about half a second to import, and only these views use it
         import pandas as pd
 
         return pd.DataFrame([asdict(c) for c in self.constraints])
@@ -162,6 +162,7 @@ class SizingResult:
         """pandas DataFrame: every design variable of the layout (in the layout's order, then the design
         lengths the model derives, such as the reduced model's inner radii), its unit, bounds, baseline
         and optimum."""
+        # pandas only on call: it takes about half a second to import, and only these views use it
         import pandas as pd
 
         names = list(self.bounds) + [k for k in self.baseline_design if k not in self.bounds]

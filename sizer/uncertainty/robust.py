@@ -31,6 +31,7 @@ row the batched evaluation carries) states whether the target was met.
 
 from __future__ import annotations
 
+import copy
 import math
 import time
 from dataclasses import dataclass, field
@@ -38,11 +39,15 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import special
 
+from .._distributed import SerialExecutor, chunks
 from ..architecture import architecture_from_dict
 from ..errors import InputError
+from ..sizing import ProblemCache, size
 from ..sizing.fe_problem import evaluate_design, solve_parameters
-from .evaluate import design_architecture
-from .spec import BoundSpec, normal_correlation, tree_set
+from .evaluate import DEFAULT_CHUNK, BatchEvaluator, BatchResult, design_architecture, evaluate_chunk_margins
+from .sampling import monte_carlo
+from .spec import BoundSpec, bind, normal_correlation, tree_set
+from .study import prepare, run_uncertainty
 
 DEFAULT_CHECK_SAMPLES = 4000
 #: the calibration draws this many times the check's samples: its quantile error then matters
@@ -170,8 +175,6 @@ class RowSensitivity:
 
     def at(self, design):
         """(bound spec at the design, margins at theta0, Jacobian (rows, inputs), input means, covariance)."""
-        from .spec import bind
-
         arch_d = design_architecture(self.layout, design)
         bound = bind(self.spec, arch_d, self.constraints, layout=self.layout)
         params0 = solve_parameters(arch_d, self.constraints, None)
@@ -206,8 +209,6 @@ class RowSensitivity:
 
 
 def design_tree_copy(arch):
-    import copy
-
     tree = copy.deepcopy(dict(arch.data))
     if arch.form == "explicit":
         for i, s in enumerate(arch.rotor.segments):
@@ -219,11 +220,6 @@ def _calibrated_backoffs(architecture, constraints, spec, design, percentile, sa
     """Backoffs from sampled quantiles at ``design``: b = Q_(1 - a')(m) - m(theta0) per row the
     batched evaluation carries, a' = :func:`calibration_level` (the target a = 1 - p/100 less the
     estimate's sampling error). Returns ({row: b}, {row: sampled exceedance}, {row: std of m})."""
-    from .._distributed import SerialExecutor, chunks
-    from .evaluate import DEFAULT_CHUNK, BatchEvaluator, BatchResult, evaluate_chunk_margins
-    from .sampling import monte_carlo
-    from .spec import bind
-
     arch_d = design_architecture(architecture, design)
     bound = bind(spec, arch_d, constraints, layout=architecture)
     ev = BatchEvaluator(arch_d, constraints, bound)
@@ -266,9 +262,6 @@ def robust_size(architecture, constraints, spec, percentile: float, starts: int 
     independent check draws ``check_samples`` with ``seed``; with ``transient_samples`` K it also
     simulates the set's blade-off event on K of them (the transient limits get no backoff, so
     this is where they are judged)."""
-    from ..sizing import ProblemCache, size
-    from .study import prepare, run_uncertainty
-
     t0 = time.perf_counter()
     prepare(architecture, constraints, spec)            # every input error before any solve (exit 2)
     k = float(special.ndtri(percentile / 100.0))
