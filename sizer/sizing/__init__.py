@@ -5,6 +5,7 @@ default; every optimum verified by dense solves on a twice-finer mesh), ``model=
 on the 4-DoF model of the thesis.
 """
 
+from .driver import DEFAULT_STARTS
 from .fe_search import FEProblemCache
 from .fe_solve import size_fe
 from .inputs import check_fe_inputs, check_reduced_inputs
@@ -38,7 +39,7 @@ def check_inputs(architecture, constraints, model: str = "fe") -> None:
         check_fe_inputs(architecture, constraints)
 
 
-def size(architecture, constraints, starts: int = 4, cache: ProblemCache | None = None, warm_start=None,
+def size(architecture, constraints, starts: int = DEFAULT_STARTS, cache: ProblemCache | None = None, warm_start=None,
          model: str = "fe", transient: bool = True, backoffs: dict | None = None,
          analysis: bool = True, progress=None) -> SizingResult:
     """Size one layout against one constraint set.

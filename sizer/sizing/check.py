@@ -13,6 +13,9 @@ from typing import NamedTuple, Protocol
 
 import numpy as np
 
+#: relative violation of a limit a verified answer may have (IPOPT's tolerances are far tighter)
+FEASIBILITY_TOLERANCE = 1e-6
+
 
 class Verdict(NamedTuple):
     """What a check says of one answer.

@@ -18,9 +18,13 @@ import time
 from .._counts import check_starts
 from .assemble import sizing_result, solver_record
 from .attempts import SizingSteps, StageTimes, choose_branch, solve_counts
+from .check import FEASIBILITY_TOLERANCE
 from .starts import start_designs
 from .variables import resolve_bounds
 
+#: starts per sizing unless told otherwise: the layout design plus three Halton points, because the
+#: NLPs are nonconvex and a single start can stop at a worse local optimum
+DEFAULT_STARTS = 4
 #: seeds of the elastic (infeasibility) problem when no start converged anywhere, at least
 DIAGNOSIS_STARTS = 4
 
@@ -39,8 +43,6 @@ class Sizing:
     #: the ``solver.name`` of a result; the IPOPT options it records
     SOLVER_NAME = ""
     OPTIONS: dict = {}
-    #: the relative violation a verified optimum may have
-    FEASIBILITY_TOLERANCE = 1e-6
     #: whether the result's ``solver`` carries ``timings`` (the wall time per stage)
     TIMINGS = False
 
@@ -168,7 +170,7 @@ class Sizing:
                                      total_s=time.perf_counter() - t_start)
         return sizing_result(
             self.architecture, self.constraints, status=status,
-            branch_baseline_rows=[b.baseline_rows for b in runs], feasibility_tolerance=self.FEASIBILITY_TOLERANCE,
+            branch_baseline_rows=[b.baseline_rows for b in runs], feasibility_tolerance=FEASIBILITY_TOLERANCE,
             raw=raw, objective_value=objective, baseline_objective=self.baseline_objective(), design=design,
             baseline_design=self.baseline, bounds=self.bounds, constraints=rows,
             baseline_constraints=chosen.baseline_rows, metrics=metrics, baseline_metrics=self.baseline_metrics(),

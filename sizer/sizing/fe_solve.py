@@ -1,10 +1,12 @@
-"""``size(..., model="fe")``: search every branch of the FE sizing NLP, verify the answers
-independently (:mod:`.fe_verify`), simulate the optimum through the set's blade-off event.
+"""``size(..., model="fe")``: the FE model's part of a sizing, run by the shared driver
+(:mod:`.driver`): search every branch of the FE sizing NLP, verify the answers independently
+(:mod:`.fe_verify`), simulate the optimum through the set's blade-off event.
 
-The branches and their starts are searched by :mod:`.fe_search`; an IPOPT ``Solve_Succeeded`` is
-``optimal`` only when its design passes the verification, and when no start of any branch gives
-one, the elastic problem names the limits that must move (``infeasible``) or the result says why
-the search failed (``failed``).
+:class:`FESizing` holds the FE hooks: the branches' search order on a coarser mesh and the polish
+of its optima on the layout's, a warm start's continuation, and the transient factor loop. A branch
+is run by :mod:`.fe_search`; an IPOPT ``Solve_Succeeded`` is ``optimal`` only when its design passes
+the verification, and when no start of any branch gives one, the elastic problem names the limits
+that must move (``infeasible``) or the result says why the search failed (``failed``).
 """
 
 from __future__ import annotations
@@ -12,7 +14,7 @@ from __future__ import annotations
 from ..analysis.fe import analyze_fe
 from ..constraints import ConstraintSet
 from ..design import derived_geometry
-from .driver import Sizing
+from .driver import DEFAULT_STARTS, Sizing
 from .fe_problem import (
     BACKOFF_PREFIX,
     FE_IPOPT_OPTIONS,
@@ -30,7 +32,7 @@ from .fe_transient import (
     transient_factors,
     transient_summary,
 )
-from .fe_verify import FEASIBILITY_TOLERANCE, constraint_results, verify
+from .fe_verify import constraint_results, verify
 from .inputs import check_fe_inputs
 from .objective import objective_value
 from .result import SizingResult
@@ -39,7 +41,7 @@ __all__ = ["FESizing", "check_fe_inputs", "size_fe"]
 
 
 # ------------------------------------------------------------------------------ size
-def size_fe(architecture, constraints: ConstraintSet, starts: int = 4, cache: FEProblemCache | None = None,
+def size_fe(architecture, constraints: ConstraintSet, starts: int = DEFAULT_STARTS, cache: FEProblemCache | None = None,
             warm_start: SizingResult | None = None, transient: bool = True,
             backoffs: dict | None = None, analysis: bool = True, progress=None) -> SizingResult:
     """Size one layout against one constraint set on the FE rotor (see :func:`sizer.sizing.size`).
@@ -63,7 +65,6 @@ class FESizing(Sizing):
     MODEL = "fe"
     SOLVER_NAME = "ipopt (CasADi nlpsol, exact Hessian), FE rotor: eigenpairs and response as NLP variables"
     OPTIONS = FE_IPOPT_OPTIONS
-    FEASIBILITY_TOLERANCE = FEASIBILITY_TOLERANCE
     TIMINGS = True
 
     def __init__(self, architecture, constraints, starts, cache, warm_start=None, progress=None, *,

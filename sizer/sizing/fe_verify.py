@@ -23,7 +23,7 @@ from ..analysis.fe import windmill_loads
 from ..constraints import ConstraintSet
 from ..model.fe import modes as fe_modes
 from ..model.fe.modes import mac
-from .check import Verdict
+from .check import FEASIBILITY_TOLERANCE, Verdict
 from .constraint_rows import constraint_rows
 from .fe_problem import WINDMILL_CHECK_POINTS, WINDMILL_GRID, FESizingNLP, evaluate_design, solve_parameters
 from .fe_transient import TRANSIENT_TOLERANCE
@@ -31,8 +31,6 @@ from .objective import objective_value
 from .result import SizingResult
 from .row import margin_fraction as _margin
 
-#: relative violation of a limit a verified design may have on the NLP's mesh
-FEASIBILITY_TOLERANCE = 1e-6
 #: relative violation of a limit tolerated on the twice-finer mesh (discretisation error)
 MESH_TOLERANCE = 5e-3
 MODE_SPEED_TOLERANCE = 1e-6

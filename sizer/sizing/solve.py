@@ -1,10 +1,12 @@
-"""``size()``: solve the sizing NLP for one layout and constraint set, honestly.
+"""``size(..., model="reduced")``: the reduced (thesis) model's part of a sizing, run by the shared
+driver (:mod:`.driver`).
 
-Only an IPOPT ``Solve_Succeeded`` whose design, re-evaluated with the numpy
-model, meets every constraint is reported as ``optimal``. When no start
-converges, an elastic problem (minimum total violation, relative to each limit)
-decides between ``infeasible`` (and says which limits must move, and how far)
-and ``failed``.
+Only an IPOPT ``Solve_Succeeded`` whose design, re-evaluated with the numpy model, meets every
+constraint is reported as ``optimal`` (:class:`ReducedCheck`). When no start converges, an elastic
+problem (minimum total violation, relative to each limit) decides between ``infeasible`` (and says
+which limits must move, and how far) and ``failed``. Here: the reduced branch run's hooks
+(:class:`ReducedBranchRun`), the driver's (:class:`ReducedSizing`: one branch per windmill side)
+and the rows of a design (:func:`evaluate_constraints`).
 """
 
 from __future__ import annotations
@@ -17,20 +19,14 @@ from ..constraints import ConstraintSet
 from ..model import evaluate
 from .branch import BranchSearch
 from .cache import NLPCache
-from .check import Verdict
+from .check import FEASIBILITY_TOLERANCE, Verdict
 from .constraint_rows import ACTIVE_TOLERANCE, constraint_rows
 from .diagnosis import ElasticProblem, diagnosis_record
-from .driver import DIAGNOSIS_STARTS, Sizing
+from .driver import DEFAULT_STARTS, DIAGNOSIS_STARTS, Sizing
 from .inputs import check_reduced_inputs
 from .problem import IPOPT_OPTIONS, SizingNLP, extra_values, structure_key
 from .result import SizingResult, limit_move
 from .rows import ReducedContext, fe_only_keys, limit_of, objective_value
-
-#: relative violation a verified optimum may have (IPOPT's tolerances are far tighter)
-FEASIBILITY_TOLERANCE = 1e-6
-#: starts per solve unless told otherwise: the layout design plus three Halton points,
-#: because the NLP is nonconvex and a single start can stop at a worse local optimum
-DEFAULT_STARTS = 4
 
 __all__ = ["ACTIVE_TOLERANCE", "DEFAULT_STARTS", "DIAGNOSIS_STARTS", "FEASIBILITY_TOLERANCE", "ProblemCache",
            "ReducedBranchRun", "ReducedCheck", "ReducedSizing", "check_reduced_inputs", "evaluate_constraints", "size"]
@@ -191,7 +187,6 @@ class ReducedSizing(Sizing):
     MODEL = "reduced"
     SOLVER_NAME = "ipopt (CasADi nlpsol, exact Hessian)"
     OPTIONS = IPOPT_OPTIONS
-    FEASIBILITY_TOLERANCE = FEASIBILITY_TOLERANCE
 
     def check_inputs(self):
         check_reduced_inputs(self.architecture, self.constraints)
