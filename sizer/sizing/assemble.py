@@ -1,10 +1,10 @@
 """The :class:`~.result.SizingResult` of a sizing, assembled once for both models.
 
-A driver searches its branches (:mod:`.branch`), picks one (:func:`~.attempts.choose_branch`) and
-hands what it found here: :func:`solver_record` writes the ``solver`` fields both models report,
-:func:`sizing_result` the result (the layout's and the set's names and sources, whether the layout
-design is feasible under the set in some branch, the IPOPT answer kept for a warm start only when
-optimal).
+The driver (:mod:`.driver`) searches the branches (:mod:`.branch`), picks one
+(:func:`~.attempts.choose_branch`) and hands what it found here: :func:`solver_record` writes the
+``solver`` fields both models report, :func:`sizing_result` the result (the layout's and the set's
+names and sources, whether the layout design is feasible under the set in some branch, the IPOPT
+answer kept for a warm start only when optimal).
 """
 
 from __future__ import annotations

@@ -1,10 +1,11 @@
 """One interface for the independent check of an IPOPT answer, whichever model sized it.
 
 A check is a callable ``check(nlp, raw, design) -> Verdict``: ``raw`` is IPOPT's answer, ``design``
-its design block put on its bounds (:func:`answer_design`). The drivers call it without knowing
-which model they run; the two implementations are :class:`sizer.sizing.solve.ReducedCheck` (the
-reduced rows re-evaluated with numpy) and :class:`sizer.sizing.fe_verify.FECheck` (dense solves,
-mode identity, the twice-finer mesh, the windmill band and the damped critical).
+its design block put on its bounds (:func:`answer_design`). The branch runs (:mod:`.branch`) call
+it without knowing which model they run; the two implementations are
+:class:`sizer.sizing.solve.ReducedCheck` (the reduced rows re-evaluated with numpy) and
+:class:`sizer.sizing.fe_verify.FECheck` (dense solves, mode identity, the twice-finer mesh, the
+windmill band and the damped critical).
 """
 
 from __future__ import annotations
