@@ -24,6 +24,7 @@ from .design import apply_design, derived_geometry, design_of, variables_for
 from .errors import InputError, InputWarning, blame_override
 from .inputs import nsa
 from .inputs.checks import check_bore, check_speeds
+from .inputs.coupled import engine_casing
 from .inputs.fan import FAN_SCHEMAS, resolve_fan
 from .inputs.rotor import EXPLICIT_MOUNTS_SCHEMA, EXPLICIT_ROTOR_SCHEMA, rotor_model
 from .inputs.structure import (
@@ -119,7 +120,8 @@ class Architecture:
 
     @property
     def has_reduced_model(self) -> bool:
-        return self.parameters is not None
+        """The thesis model stands the rotor on rigid ground: a layout on its casing has none."""
+        return self.parameters is not None and not self.coupled
 
     @property
     def idle_speed_rad_s(self) -> float | None:
@@ -138,8 +140,30 @@ class Architecture:
         """The design variables of this layout (``reduced``: the seven of the thesis model)."""
         allv = variables_for(self.rotor, dict(self.length_variables))
         if model == "reduced":
-            return tuple(v for v in allv if v.kind != "damping")
+            return tuple(v for v in allv if v.kind not in ("damping", "mount_stiffness"))
         return allv
+
+    @property
+    def coupled(self) -> bool:
+        """Whether the rotor stands on the engine's casing and mounts (:meth:`on_structure`)."""
+        return self.rotor is not None and self.rotor.casing is not None
+
+    def on_structure(self) -> "Architecture":
+        """This layout with its rotor on the ``[structure]``'s casing and mounts in the complex form
+        that the sizing NLP writes (:mod:`sizer.inputs.coupled`); raises ValueError (``NotIsotropic``)
+        naming the part of the structure that needs the real-coordinate model, or when the layout
+        has no ``[structure]``."""
+        if self.structure is None:
+            raise ValueError(f"{self.source}: no [structure] table: the rotor stands on rigid ground")
+        casing = engine_casing(self.structure, tuple(self.bearing_coefficients))
+        return replace(self, rotor=replace(self.rotor, casing=casing))
+
+    def on_rigid_ground(self) -> "Architecture":
+        """This layout with its rotor on rigid ground (the free-body mount loads), as sized before
+        the coupled engine; itself when it already is."""
+        if not self.coupled:
+            return self
+        return replace(self, rotor=replace(self.rotor, casing=None))
 
     def design(self, model: str = "reduced", rotor=None) -> dict:
         """The layout's values of the design variables plus every inner radius [SI]; those of
@@ -181,6 +205,9 @@ class Architecture:
             target = self.file_key(key)
             if target is not None:
                 _set_leaf(tree, target, value)
+        if rotor.casing is not None:        # the structure's keys are the file's own
+            for m in rotor.casing.mounts:
+                _set_leaf(tree, f"structure.mount.{m.name}.stiffness_N_per_m", float(m.stiffness_N_per_m))
         return tree
 
     def _leaves(self):

@@ -8,6 +8,7 @@ in layouts, constraint files (``[design.<variable>]``), ``--set``, JSON and repo
     <segment>_outer_radius_m          <segment>_wall_m
     bearing_<bearing>_stiffness_N_per_m   bearing_<bearing>_damping_Ns_per_m
     <name>_m                          a segment's length, named by its ``length_variable``
+    mount_<mount>_stiffness_N_per_m   an engine mount's, on the coupled engine (``[structure]``)
 
 The two-part NSA layouts keep the seven names of the thesis model (:data:`NSA_BOUNDS`)::
 
@@ -44,7 +45,8 @@ class DefaultBounds:
 class VariableKind:
     """One kind of design variable.
 
-    element : "segment" or "bearing", the list of the rotor the variable sizes an entry of
+    element : "segment", "bearing" or "mount" (the coupled engine's), the list of the rotor the variable
+        sizes an entry of
     grammar : how a name is written (shown in errors and the README)
     pattern : the names of this kind (group ``target``: the segment or bearing, if in the name)
     unit, display_unit : SI and as reports show it (:data:`sizer.units.DISPLAY`)
@@ -76,7 +78,7 @@ class VariableKind:
     def variable_name(self, target: str) -> str:
         """The name of this kind of variable of segment or bearing ``target`` (not for lengths,
         which the layout names)."""
-        return self.grammar.replace("<segment>", target).replace("<bearing>", target)
+        return self.grammar.replace("<segment>", target).replace("<bearing>", target).replace("<mount>", target)
 
 
 #: Every kind of design variable, in the order of :func:`variables_for` (names are matched in
@@ -107,10 +109,16 @@ KINDS = {k.name: k for k in (
                  DefaultBounds(0.0, 5e5, False, "squeeze-film dampers of this size give 1e4 to 5e5 N s/m (Vance, "
                                "Rotordynamics of Turbomachinery, ch. 6); frozen unless bounded"),
                  "{target} bearing damper coefficient", default_frozen=True, zero_allowed=True, scale=1e5),
+    VariableKind("mount_stiffness", "mount", "mount_<mount>_stiffness_N_per_m",
+                 re.compile(rf"^mount_(?P<target>{_ID})_stiffness_N_per_m$"), "N/m", "MN/m", "mount_stiffness",
+                 "stiffness_N_per_m", None,
+                 DefaultBounds(0.5, 2.0, True, "half to twice the layout's mount: the engine-on-pylon modes move by "
+                               "1/sqrt(2) to sqrt(2) in frequency, within the 4-20 Hz of wing-mounted turbofans"),
+                 "{target} engine-mount stiffness (x = y)"),
 )}
 #: the order names are matched in: the bearing kinds (whose names end in ..._per_m) first, the
 #: catch-all length grammar last
-MATCH_ORDER = ("damping", "stiffness", "outer_radius", "wall", "length")
+MATCH_ORDER = ("damping", "stiffness", "mount_stiffness", "outer_radius", "wall", "length")
 
 
 def kind_of(name: str) -> VariableKind | None:
@@ -177,6 +185,8 @@ class DesignVariable:
     def get(self, rotor) -> Any:
         """The variable's value in ``rotor`` (a RotorModel) [SI]."""
         kind = KINDS[self.kind]
+        if kind.element == "mount":
+            return rotor.casing.mount(self.target).stiffness_N_per_m
         entry = rotor.bearing(self.target) if kind.element == "bearing" else rotor.segment(self.target)
         if self.kind == "wall":
             return entry.outer_radius_m - entry.inner_radius_m
@@ -243,6 +253,9 @@ def variables_for(rotor, length_variables: dict | None = None) -> tuple:
     out += [_variable(KINDS["stiffness"].variable_name(b.name), "stiffness", b.name) for b in rotor.bearings]
     out += [_variable(name, "length", seg) for seg, name in length_variables.items()]
     out += [_variable(KINDS["damping"].variable_name(b.name), "damping", b.name) for b in rotor.bearings]
+    if getattr(rotor, "casing", None) is not None:     # on the coupled engine: the mounts are sized too
+        out += [_variable(KINDS["mount_stiffness"].variable_name(m.name), "mount_stiffness", m.name)
+                for m in rotor.casing.mounts]
     return tuple(out)
 
 
@@ -277,7 +290,12 @@ def apply_design(rotor, variables, values: dict):
             bearings.append(b)
             continue
         bearings.append(replace(b, **{KINDS[k].field: value for k, value in change.items()}))
-    return replace(rotor, segments=tuple(segments), bearings=tuple(bearings))
+    changed = {"segments": tuple(segments), "bearings": tuple(bearings)}
+    if getattr(rotor, "casing", None) is not None:
+        mounts = tuple(replace(m, stiffness_N_per_m=by_target.get(("mount", m.name), {}).get(
+            "mount_stiffness", m.stiffness_N_per_m)) for m in rotor.casing.mounts)
+        changed["casing"] = replace(rotor.casing, mounts=mounts)
+    return replace(rotor, **changed)
 
 
 def derived_geometry(rotor) -> dict:

@@ -40,7 +40,8 @@ def sized(repo_root):
 
 @pytest.fixture(scope="module")
 def cli_json(repo_root, tmp_path_factory):
-    """``sizer size ON_PYLON -c baseline --json`` (the CLI's default four starts): (rc, data, stderr,
+    """``sizer size ON_PYLON -c baseline --json --engine rigid`` (sized on rigid ground, the CLI's default four
+    starts; the coupled sizing is tests/test_coupled_sizing.py): (rc, data, stderr,
     path of the JSON file)."""
     import contextlib
     import io
@@ -49,7 +50,8 @@ def cli_json(repo_root, tmp_path_factory):
 
     out, err = io.StringIO(), io.StringIO()
     with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        rc = cli.main(["size", str(repo_root / ON_PYLON), "-c", str(repo_root / BASELINE), "--json"])
+        rc = cli.main(["size", str(repo_root / ON_PYLON), "-c", str(repo_root / BASELINE), "--json",
+                       "--engine", "rigid"])
     path = tmp_path_factory.mktemp("coupled") / "optimum.json"
     path.write_text(out.getvalue(), encoding="utf-8")
     return rc, json.loads(out.getvalue()), err.getvalue(), path

@@ -140,9 +140,11 @@ def coupled_check(architecture, result) -> dict | None:
 
     if getattr(architecture, "structure", None) is None or getattr(result, "model", None) != "fe":
         return None
+    if architecture.coupled:
+        return coupled_sizing_check(architecture, result)
     variables = architecture.variables("fe")
     names = {v.name for v in variables}
-    out = {"title": TITLE, "speed_rad_s": float(architecture.rotor.operating_speed_rad_s),
+    out = {"title": TITLE, "engine": "rigid", "speed_rad_s": float(architecture.rotor.operating_speed_rad_s),
            "windmill_band_rad_s": (list(architecture.windmill_band_rad_s)
                                    if architecture.windmill_band_rad_s is not None else None)}
     optimum = None
@@ -153,3 +155,54 @@ def coupled_check(architecture, result) -> dict | None:
     out["layout"] = design_check(architecture, architecture.rotor, _limits(result.baseline_constraints))
     out["misses"] = optimum["misses"] if optimum is not None else []
     return out
+
+
+#: the heading when the sizing itself ran on the coupled engine
+COUPLED_TITLE = ("Coupled engine check (the sizing ran on the casing, mounts and pylon: its optimum re-evaluated "
+                 "in the real-coordinate model, and set beside rigid ground)")
+
+
+def _rigid_ground(architecture, rotor) -> dict:
+    """The same design on rigid ground with the free-body mount loads, beside the coupled values:
+    {key: {"coupled", "rigid_ground", "ratio"}} at redline, and the first forward rotor critical."""
+    from dataclasses import replace
+
+    from .fe import analyze_fe
+
+    coupled = analyze_fe(architecture, rotor=rotor, extras=False)
+    rigid = analyze_fe(architecture.on_rigid_ground(), rotor=replace(rotor, casing=None), extras=False)
+    out = {}
+    for n, m in coupled.mounts.items():
+        r = rigid.mounts.get(n)
+        out[f"mount_{n}_N"] = (float(m.peak_N), None if r is None else float(r.peak_N))
+    for n, b in coupled.bearings.items():
+        out[f"bearing_{n}_N"] = (float(b.force_N), float(rigid.bearings[n].force_N))
+    out["fan_orbit_m"] = (float(coupled.orbit_m), float(rigid.orbit_m))
+    table = {k: {"coupled": c, "rigid_ground": r, "ratio": c / r if r else None} for k, (c, r) in out.items()}
+    return {"redline": table, "rigid_first_forward_critical_rad_s": rigid.critical_speed_rad_s}
+
+
+def coupled_sizing_check(architecture, result) -> dict:
+    """The ``coupled_check`` of a sizing on the coupled engine: for the optimum (when there is one) and
+    the layout design, :func:`~.coupled_verify.real_model_check` and :func:`_rigid_ground`; ``misses``
+    names a disagreement of the two models (the limits themselves are the sizing's verified rows)."""
+    from ..design import apply_design
+    from .coupled_verify import real_model_check
+
+    variables = architecture.variables("fe")
+    names = {v.name for v in variables}
+
+    def one(design):
+        rotor = apply_design(architecture.rotor, variables, {k: v for k, v in design.items() if k in names})
+        real = real_model_check(architecture, rotor)
+        out = {"real_model": real, "rigid_ground": _rigid_ground(architecture, rotor)}
+        out["misses"] = [] if real["agrees"] else [
+            f"the real-coordinate model differs by {100 * real['largest_relative_difference']:.2g} %"]
+        return out
+
+    optimum = one(result.design) if result.optimal and result.design else None
+    layout = one(architecture.design("fe"))
+    return {"title": COUPLED_TITLE, "engine": "coupled", "speed_rad_s": float(architecture.rotor.operating_speed_rad_s),
+            "windmill_band_rad_s": (list(architecture.windmill_band_rad_s)
+                                    if architecture.windmill_band_rad_s is not None else None),
+            "optimum": optimum, "layout": layout, "misses": optimum["misses"] if optimum is not None else []}

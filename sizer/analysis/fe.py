@@ -18,6 +18,7 @@ import numpy as np
 
 from ..model.fe import modes as fe_modes
 from ..model.fe import response as fe_response
+from ..model.fe.casing import fan_relative
 from ..model.fe.rotor import RotorModel, assemble
 from ..units import rpm
 from ._series import scalar_series
@@ -236,9 +237,11 @@ def steady_outputs(rotor: RotorModel, mats, omega, q):
             b.name, float(z_st[b.station]), float(b.stiffness_N_per_m), float(b.damping_Ns_per_m),
             float(np.sqrt(o["deflection_sq"])), float(np.sqrt(o["force_sq"])), float(o["spring_force_re"]),
             float(o["deflection_re"]))
-    m_out = fe_response.mount_outputs(rotor, b_out)
+    m_out = fe_response.mount_outputs(rotor, b_out, omega, q.real, q.imag)
     mounts = {}
-    for name, point in (("front", rotor.mounts.front), ("rear", rotor.mounts.rear)):
+    points = ({"front": rotor.mounts.front, "rear": rotor.mounts.rear} if rotor.casing is None
+              else {m.name: m.at for m in rotor.casing.mounts})
+    for name, point in points.items():
         o = m_out[name]
         rot = float(np.sqrt(o["rotating_sq"]))
         mounts[name] = MountResult(name, float(rotor.point_z(point)), float(o["static"]), rot,
@@ -291,6 +294,7 @@ def analyze_fe(architecture, rotor: RotorModel | None = None, ceiling_rad_s: flo
     bearings, mounts, stress, profile = steady_outputs(rotor, mats, omega, q)
     fan = rotor.fan
     f = mats.fan_dof
+    fan_re, fan_im = fan_relative(rotor, f, q.real, q.imag)     # relative to the casing on the coupled engine
     damped, crossed, windmill, intact = [], [], None, []
     if extras:
         band = windmill_band_rad_s if windmill_band_rad_s is not None else getattr(architecture,
@@ -313,7 +317,7 @@ def analyze_fe(architecture, rotor: RotorModel | None = None, ceiling_rad_s: flo
         fan_transverse_inertia_kg_m2=float(fan.transverse_inertia_kg_m2), eccentricity_m=float(rotor.eccentricity_m),
         shaft_mass_kg=float(rotor.shaft_mass_kg()),
         unbalance_force_N=float(fe_response.unbalance_force_N(rotor, omega)),
-        displacement_m=float(q[f].real), tilt_rad=float(q[f + 1].real), orbit_m=float(abs(q[f])),
+        displacement_m=float(fan_re), tilt_rad=float(q[f + 1].real), orbit_m=float(np.hypot(fan_re, fan_im)),
         tilt_amplitude_rad=float(abs(q[f + 1])), bearings=bearings, mounts=mounts, stress=stress, profile=profile,
         node_z_m=rotor.node_z(), response_vector=q, damped_criticals=damped, crossed_criticals=crossed,
         windmill=windmill, intact_critical_speeds=intact,

@@ -27,6 +27,32 @@ from .robust import add_robust_arguments, check_robust_options_unused, run_robus
 # load neither numpy nor CasADi (tests/test_layering.py::test_help_loads_neither_numpy_nor_casadi).
 
 
+#: what the rotor stands on in a sizing of a layout with a [structure]
+ENGINES = ("coupled", "rigid")
+
+
+def on_engine(arch, engine: str | None, model: str = "fe"):
+    """The layout as the sizing takes it: on its casing and mounts (``coupled``, the default for a
+    layout with a [structure] on the FE model) or on rigid ground. A structure the complex form cannot
+    take (anisotropic, a housing) is one line, exit 2, naming the part."""
+    from ..errors import InputError
+    from ..inputs.coupled import NotIsotropic
+
+    if arch.structure is None:
+        if engine == "coupled":
+            raise InputError(arch.source, "--engine", "coupled", "needs a [structure] table in the layout (the "
+                             "casing and its mounts); this layout stands on rigid ground", has_value=True)
+        return arch
+    if engine == "rigid" or model != "fe":
+        return arch
+    try:
+        return arch.on_structure()
+    except NotIsotropic as exc:
+        raise InputError(arch.source, "structure", allowed=f"the coupled sizing takes isotropic springs without "
+                         f"housings; {exc}: size with --engine rigid (then checked on the real-coordinate "
+                         "model), or make it isotropic", has_value=False) from None
+
+
 def register(subparsers, parents) -> None:
     head = section()
     head.add_argument("architecture", help="layout file (architectures/*.toml); its design is the start")
@@ -37,6 +63,10 @@ def register(subparsers, parents) -> None:
     tail = section()
     tail.add_argument("--starts", type=int, default=4, metavar="N",
                       help="multistart: the layout design plus N-1 space-filling points (default 4)")
+    tail.add_argument("--engine", choices=ENGINES, default=None,
+                      help="on a layout with a [structure]: 'coupled' (default) sizes the rotor on its casing, "
+                           "mounts and pylon, the mount stiffnesses with it; 'rigid' on rigid ground with the "
+                           "free-body mount loads, then checks the optimum on the coupled engine")
     tail.add_argument("--json", action="store_true", help="one JSON object on stdout (SI, signed)")
     tail.add_argument("-o", "--output", metavar="DESIGN.xlsx", help="also write the sizing's workbook (Summary, "
                                                                     "Constraints, Design, Campbell, Response, Inputs)")
@@ -65,6 +95,7 @@ def run(args) -> int:
     model = args.model
     if model == "reduced":
         _require_reduced(arch)
+    arch = on_engine(arch, args.engine, model)
     if args.robust is not None or args.uncertainty:
         return run_robust(args, arch, cons, outputs)
     check_robust_options_unused(args)
@@ -82,6 +113,7 @@ def run(args) -> int:
         print(sizing_report(result, coupled))
     report_sizing_outputs(written, args.json)
     if coupled is not None and coupled["misses"]:
+        used = "the coupled engine" if arch.coupled else "rigid ground"
         print(f"sizer size: warning: the coupled engine check of the optimum misses {', '.join(coupled['misses'])} "
-              "(the sizing used rigid ground; see coupled_check)", file=sys.stderr)
+              f"(the sizing used {used}; see coupled_check)", file=sys.stderr)
     return {"optimal": EXIT_OK, "infeasible": EXIT_INFEASIBLE}.get(result.status, EXIT_SOLVER_FAILED)

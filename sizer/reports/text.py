@@ -8,6 +8,7 @@ from ..units import display_ratio
 from .labels import unit as quantity_unit
 from .text_analysis import analysis_report, fe_analysis_report
 from .text_common import (
+    COUPLED_MOUNT_OBJECTIVE,
     FE_OBJECTIVES,
     FLAGS_TITLE,
     OTHER_SOLVES,
@@ -61,6 +62,8 @@ def sizing_report(result, coupled: dict | None = None) -> str:
     unit_shown = _shown(1.0, r.objective_unit)[1]
     before = _fmt(r.baseline_objective, r.objective_unit)
     desc = (FE_OBJECTIVES if r.model == "fe" else {k: v[2] for k, v in OBJECTIVES.items()})[r.objective_name]
+    if (coupled or {}).get("engine") == "coupled" and r.objective_name == "peak_mount_load":
+        desc = COUPLED_MOUNT_OBJECTIVE
     if r.optimal:
         change = 100.0 * (r.objective_value - r.baseline_objective) / r.baseline_objective
         lines.append(f"Objective: minimise {r.objective_name} ({desc})")

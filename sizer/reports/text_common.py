@@ -52,6 +52,9 @@ FE_OBJECTIVES = {
     "peak_bearing_load": "largest bearing force amplitude |k + i w c| |x|",
     "shaft_mass": "mass of every LP-shaft segment",
 }
+#: the mount-load objective when the sizing ran on the coupled engine
+COUPLED_MOUNT_OBJECTIVE = ("largest |static| + peak spring force of an engine mount on the coupled engine (static "
+                           "part from the free body)")
 
 
 def _counted(n: int, one: str, many: str | None = None) -> str:

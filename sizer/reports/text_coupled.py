@@ -58,8 +58,39 @@ def _misses_text(d: dict, who: str) -> str:
     return f"  The {who} on the coupled engine misses: {', '.join(d['misses'])}."
 
 
+def coupled_sizing_report(check: dict) -> str:
+    """The block after a sizing on the coupled engine: the real-coordinate model's agreement and the
+    same designs on rigid ground (redline)."""
+    lines = [check["title"]]
+    for who, name in (("optimum", "optimum"), ("layout", "layout design")):
+        d = check.get(who)
+        if d is None:
+            continue
+        real = d["real_model"]
+        lines.append(f"  {name}: the real-coordinate model (4 DOFs a node, the casing's x, y, tilts) "
+                     f"{'agrees' if real['agrees'] else 'DISAGREES'}: largest relative difference "
+                     f"{real['largest_relative_difference']:.1e} over redline and {real['band_points']} speeds "
+                     "of the windmill band (bearing and mount forces, fan orbit relative to the casing)")
+    opt = check.get("optimum") or check["layout"]
+    who = "optimum" if check.get("optimum") else "layout design"
+    lines.append(f"  the {who} at redline, coupled engine against the same design on rigid ground (free-body "
+                 "mounts); kN, fan orbit mm")
+    lines.append(f"  {'':<16} {'coupled':>10} {'rigid':>10} {'ratio':>7}")
+    for key, e in opt["rigid_ground"]["redline"].items():
+        scale = 1e3 if key.endswith("_m") else 1e-3
+        label = key.replace("_N", "").replace("_m", "").replace("_", " ")
+        ratio = f"{e['ratio']:.3f}" if e["ratio"] is not None else "-"
+        lines.append(f"  {label:<16} {_value(e['coupled'], scale):>10} {_value(e['rigid_ground'], scale):>10} "
+                     f"{ratio:>7}")
+    if check.get("optimum") is None:
+        lines.append("  No optimum to check (the sizing's status is not optimal): the layout design only.")
+    return "\n".join(lines)
+
+
 def coupled_check_report(check: dict) -> str:
     """The block ``sizer size`` prints after its report for a layout with a [structure]."""
+    if check.get("engine") == "coupled":
+        return coupled_sizing_report(check)
     lo_hi = check.get("windmill_band_rad_s")
     band = f" and the windmill band {lo_hi[0]:g}-{lo_hi[1]:g} rad/s (its largest value)" if lo_hi else ""
     lines = [check["title"],

@@ -8,6 +8,7 @@ import itertools
 import numpy as np
 
 from ..constraints import ConstraintSet
+from ..model.fe.casing import engine_modes_first
 from .fe_params import intact_stiffness
 from .fe_rows import Branch, exclusion_bands
 from .fe_state import evaluate_design
@@ -24,8 +25,11 @@ def branches_for(architecture, constraints: ConstraintSet, params: dict) -> list
     crit = constraints.critical_speed
     baseline = architecture.design("fe")
     state = evaluate_design(architecture, architecture.variables("fe"), baseline, params)
+    # on the coupled engine the engine modes below the rotor's first critical stay there (their
+    # mounts' bounds move them by at most sqrt 2): the rotor's side of the band is the branch
+    engine = engine_modes_first(state.mats, state.forward_modes)
     sides = constraints.windmill_sides()
-    windmill = [None] if not sides else [1 if s == "below" else 0 for s in sides]
+    windmill = [None] if not sides else [engine + (1 if s == "below" else 0) for s in sides]
     band_choices = []
     for lo, hi in exclusion_bands(constraints):
         below = int(np.sum(state.forward < lo))
@@ -42,17 +46,17 @@ def branches_for(architecture, constraints: ConstraintSet, params: dict) -> list
     for w in windmill:
         # forward 1 above the band is crossed in the run-down: API 617's margin is a min() of its
         # formula and a cap, and each branch holds one of them
-        api = ("formula", "cap") if crit.get("api684_margin") and w == 0 and frac is not None else (None,)
+        api = ("formula", "cap") if crit.get("api684_margin") and w == engine and frac is not None else (None,)
         for bands in itertools.product(*band_choices) if band_choices else [()]:
             for it in intact_choices:
                 for a in api:
-                    b = Branch(w, tuple(bands), it, a)
+                    b = Branch(w, tuple(bands), it, a, engine)
                     # prune what contradicts the first-critical limit: forward 1 above a band edge beyond it
-                    if frac is not None and any(k == 0 and lo_hi[0] > frac for k, lo_hi in
+                    if frac is not None and any(k == engine and lo_hi[0] > frac for k, lo_hi in
                                                 zip(bands, exclusion_bands(constraints))):
                         continue
                     out.append(b)
-    return out or [Branch(None, (), None)]
+    return out or [Branch(None, (), None, None, engine)]
 
 
 def damped_structure(architecture, bounds: dict) -> bool:

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from ..model.fe import response as fe_response
+from ..model.fe.casing import fan_relative
 
 
 @dataclass
@@ -38,15 +39,15 @@ class FEContext:
 
     def __post_init__(self):
         self.bearings = fe_response.bearing_outputs(self.rotor, self.mats, self.omega, self.q_re, self.q_im)
-        self.mounts = fe_response.mount_outputs(self.rotor, self.bearings)
+        self.mounts = fe_response.mount_outputs(self.rotor, self.bearings, self.omega, self.q_re, self.q_im)
         self.windmill_outputs = [self._outputs_at(*point) for point in self.windmill]
         self.crossing_outputs = [self._outputs_at(*point) for point in self.crossing]
 
     def _outputs_at(self, w, qr, qi):
         b = fe_response.bearing_outputs(self.rotor, self.mats, w, qr, qi)
         i = self.mats.fan_dof
-        return {"bearings": b, "mounts": fe_response.mount_outputs(self.rotor, b),
-                "fan": (qr[i], qi[i]), "tilt": (qr[i + 1], qi[i + 1])}
+        return {"bearings": b, "mounts": fe_response.mount_outputs(self.rotor, b, w, qr, qi),
+                "fan": fan_relative(self.rotor, i, qr, qi), "tilt": (qr[i + 1], qi[i + 1])}
 
     @property
     def redline_outputs(self):
@@ -73,8 +74,8 @@ class FEContext:
 
     @property
     def fan_displacement(self):
-        i = self.mats.fan_dof
-        return self.q_re[i], self.q_im[i]
+        """The fan's orbit (relative to the casing on the coupled engine: the rub allowance's measure)."""
+        return fan_relative(self.rotor, self.mats.fan_dof, self.q_re, self.q_im)
 
     @property
     def fan_tilt(self):

@@ -60,7 +60,34 @@ def rotor_leaves(rotor: RotorModel) -> list[tuple[str, float]]:
         out.append((f"mounts.{name}.offset_m", getattr(g, name).offset_m))
     out += [(f"mounts.{f}", getattr(g, f)) for f in ("thrust_offset_m", "thrust_angle_rad", "net_thrust_N",
                                                      "engine_mass_kg", "gravity_m_per_s2")]
+    c = rotor.casing
+    if c is not None:
+        out += [(f"casing.{f}", getattr(c, f)) for f in CASING_LEAVES if getattr(c, f) is not None]
+        out.append(("casing.cg.offset_m", c.cg.offset_m))
+        for i, m in enumerate(c.mounts):
+            out += [(f"casing.mounts.{i}.{f}", getattr(m, f)) for f in ("stiffness_N_per_m", "damping_Ns_per_m")]
+            out.append((f"casing.mounts.{i}.at.offset_m", m.at.offset_m))
+        out += [(f"casing.bearing_points.{i}.offset_m", p.offset_m) for i, (_, p) in enumerate(c.bearing_points)]
     return [(k, v) for k, v in out]
+
+
+#: the casing's scalar fields that are solve-time parameters (the pylon's only with a pylon)
+CASING_LEAVES = ("mass_kg", "transverse_inertia_kg_m2", "pylon_mass_kg", "pylon_stiffness_N_per_m",
+                 "pylon_damping_Ns_per_m")
+
+
+def _casing_with_leaves(c, values: dict):
+    if c is None:
+        return None
+    mounts = tuple(replace(m, at=Point(m.at.station, values.get(f"casing.mounts.{i}.at.offset_m", m.at.offset_m)),
+                           **{f: values.get(f"casing.mounts.{i}.{f}", getattr(m, f))
+                              for f in ("stiffness_N_per_m", "damping_Ns_per_m")})
+                   for i, m in enumerate(c.mounts))
+    points = tuple((n, Point(p.station, values.get(f"casing.bearing_points.{i}.offset_m", p.offset_m)))
+                   for i, (n, p) in enumerate(c.bearing_points))
+    return replace(c, mounts=mounts, bearing_points=points,
+                   cg=Point(c.cg.station, values.get("casing.cg.offset_m", c.cg.offset_m)),
+                   **{f: values.get(f"casing.{f}", getattr(c, f)) for f in CASING_LEAVES if getattr(c, f) is not None})
 
 
 def rotor_with_leaves(rotor: RotorModel, values: dict) -> RotorModel:
@@ -86,6 +113,7 @@ def rotor_with_leaves(rotor: RotorModel, values: dict) -> RotorModel:
                                       for f in ("thrust_offset_m", "thrust_angle_rad", "net_thrust_N",
                                                 "engine_mass_kg", "gravity_m_per_s2")})
     return replace(rotor, segments=tuple(segs), disks=tuple(disks), bearings=tuple(bearings), mounts=mounts,
+                   casing=_casing_with_leaves(rotor.casing, values),
                    **{f: values.get(f, getattr(rotor, f)) for f in ("eccentricity_m", "operating_speed_rad_s",
                                                                     "lp_shaft_torque_Nm")})
 
@@ -95,7 +123,11 @@ def topology_key(rotor: RotorModel) -> tuple:
     return (rotor.theory, tuple((s.name, s.elements, s.carries_torque) for s in rotor.segments),
             tuple((d.name, d.station) for d in rotor.disks),
             tuple((b.name, b.station, b.intact_stiffness_N_per_m is not None) for b in rotor.bearings),
-            tuple(getattr(rotor.mounts, n).station for n in ("front", "rear", "centre_of_gravity", "thrust_point")))
+            tuple(getattr(rotor.mounts, n).station for n in ("front", "rear", "centre_of_gravity", "thrust_point")),
+            None if rotor.casing is None else (
+                rotor.casing.cg.station, rotor.casing.pylon_mass_kg is not None,
+                tuple((m.name, m.at.station) for m in rotor.casing.mounts),
+                tuple((n, p.station) for n, p in rotor.casing.bearing_points)))
 
 
 def intact_stiffness(rotor: RotorModel) -> dict:
@@ -205,8 +237,9 @@ def nlp_scales(architecture) -> dict:
     mats0 = assemble(ref)
     k_diag = _pow2(np.abs(np.diag(mats0.K)))
     ell = float(_pow2([sum(float(s.length_m) for s in ref.segments) / sum(s.elements for s in ref.segments)])[0])
-    n = ref.dof_count
-    dof_scale = np.tile([1.0, 1.0 / ell], n // 2)
+    # (r, phi) per node; the casing's (u, psi) with psi a slope over about a metre, the pylon's w
+    extra = [] if ref.casing is None else [1.0, 1.0, 1.0][:ref.casing.dof_count]
+    dof_scale = np.concatenate([np.tile([1.0, 1.0 / ell], ref.node_count), extra])
     q_ref = float(_pow2([float(ref.eccentricity_m)])[0])
     return {"var": var_scale, "k_diag": k_diag, "dof": dof_scale, "q": q_ref * dof_scale}
 

@@ -170,7 +170,7 @@ class FESizingNLP(BlockNLP):
         if self.n_damped:
             sig, wd, pr, pim = dmode
             sigma, w_d = sig * omega, wd * omega
-            spin = s_f[0] * omega
+            spin = s_f[branch.engine] * omega
             Mx, Cx, Px, Kx = mats.M, mats.C, mats.P, mats.K
             # (lambda^2 M + lambda (C - i Omega P) + K) psi = 0, lambda = sigma + i w_d, in real parts
             a_re = Kx + (sigma**2 - w_d**2) * Mx + sigma * Cx + w_d * spin * Px
@@ -179,7 +179,7 @@ class FESizingNLP(BlockNLP):
             eq.append((a_re @ yr - a_im @ yi) * row_scale)
             eq.append((a_im @ yr + a_re @ yi) * row_scale)
             eq.append((ca.dot(pr, pr) + ca.dot(pim, pim)) / n - 1.0)
-            eq.append(ca.dot(pim, phi_f[0]) / n)          # the phase: imaginary part orthogonal to phi_1
+            eq.append(ca.dot(pim, phi_f[branch.engine]) / n)     # the phase: imaginary part orthogonal to phi
             damped_mode = (sigma, w_d)
         base_params = {k: pv[k] for k in self.param_names}
         ctx = FEContext(rotor, mats, omega, qr, qi, s_f, s_i, base_params, design, wind,
@@ -240,7 +240,7 @@ class FESizingNLP(BlockNLP):
         """What :func:`evaluate_design` adds for this NLP's rows (or None)."""
         if not (self.crossed or self.n_damped):
             return None
-        return EvalSpec(tuple(self.crossed), self.n_damped)
+        return EvalSpec(tuple(self.crossed), self.n_damped, self.branch.engine)
 
     def set_objective_scale(self, architecture, params):
         """The objective's scale: its value at the layout design (a solve-time parameter)."""
@@ -296,7 +296,7 @@ class FESizingNLP(BlockNLP):
             omega = float(state.rotor.operating_speed_rad_s)
             x0[i_sig], x0[i_w] = lam.real / omega, lam.imag / omega
             y = psi / self.dof_scale
-            phi1 = x0[modes[0][1]]
+            phi1 = x0[modes[self.branch.engine][1]]
             # the NLP's phase and norm: Im(y) orthogonal to phi_1, |y|^2 = n
             y = y * np.exp(-1j * np.angle(np.dot(phi1, y)))
             y = y * np.sqrt(self.n / np.real(np.vdot(y, y)))

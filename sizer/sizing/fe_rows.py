@@ -62,17 +62,24 @@ class Branch:
 
     windmill : modes below the windmill band (None: no band); bands : per exclusion band;
     intact : modes of the intact state below the operating range (None: no intact check)
+    engine : on the coupled engine, the engine modes (most of their kinetic energy in the casing,
+        mounts and pylon) below the rotor's first forward critical: the rotor's rows (its first
+        critical's fraction of redline, its damping, the one the run-down crosses) read forward
+        ``engine + 1``, and the windmill count includes them
     """
 
     windmill: int | None
     bands: tuple
     intact: int | None
     api684: str | None = None       # "formula" or "cap": which term of API 617's min() the row holds
+    engine: int = 0
 
     def label(self) -> str:
         parts = []
+        if self.engine:
+            parts.append(f"{self.engine} engine mode{'s' if self.engine > 1 else ''} below")
         if self.windmill is not None:
-            parts.append("windmill below" if self.windmill else "windmill above")
+            parts.append("windmill below" if self.windmill > self.engine else "windmill above")
         for i, k in enumerate(self.bands):
             parts.append(f"band {i + 1}: {k} below")
         if self.intact is not None:
@@ -85,12 +92,12 @@ class Branch:
     def side(self) -> str | None:
         if self.windmill is None:
             return None
-        return "below" if self.windmill else "above"
+        return "below" if self.windmill > self.engine else "above"
 
 
 def tracked_counts(constraints: ConstraintSet, branch: Branch) -> tuple[int, int]:
     """(post-fuse forward modes, intact forward modes) the NLP tracks for a branch."""
-    n = 1 if "max_fraction_of_redline" in constraints.critical_speed else 0
+    n = branch.engine + 1 if "max_fraction_of_redline" in constraints.critical_speed else 0
     if constraints.transient_limits:
         n = max([n] + crossed_criticals(branch))
     if branch.windmill is not None:
@@ -106,10 +113,12 @@ def critical_rows(constraints: ConstraintSet, branch: Branch) -> list[Row]:
     crit = constraints.critical_speed
     rows = []
     if "max_fraction_of_redline" in crit:
+        e = branch.engine
         rows.append(Row("critical_speed_fraction", "upper", "-", "critical_speed.max_fraction_of_redline",
-                        "max_fraction_of_redline", "first forward critical speed / FBO speed (supercritical)",
-                        lambda c: [c.forward[0] - c.params["max_fraction_of_redline"]],
-                        lambda c: float(c.forward[0]), load_case=None, quantity="critical_speed_fraction", mode=1))
+                        "max_fraction_of_redline", "first forward rotor critical speed / FBO speed (supercritical)",
+                        lambda c: [c.forward[e] - c.params["max_fraction_of_redline"]],
+                        lambda c: float(c.forward[e]), load_case=None, quantity="critical_speed_fraction",
+                        mode=e + 1))
     if branch.windmill is not None:
         k = branch.windmill
         lo_key, hi_key, sep = "windmill_low_rad_s", "windmill_high_rad_s", "windmill_separation"
@@ -186,7 +195,7 @@ def damping_rows(constraints: ConstraintSet, branch: "Branch") -> list[Row]:
     rows = []
     if "max_fraction_of_redline" not in crit:
         return rows
-    j = 1
+    j = branch.engine + 1         # the rotor's first forward critical
     crossed = j in crossed_criticals(branch)
     if "min_damping_ratio" in crit:
         def residuals(c):
@@ -236,12 +245,13 @@ def damping_rows(constraints: ConstraintSet, branch: "Branch") -> list[Row]:
 def crossed_criticals(branch: "Branch") -> list[int]:
     """The forward criticals (1-based) crossed in the run-down: the run-down ends in the windmill
     band, so a forward critical above it (and below redline, where max_fraction_of_redline keeps
-    forward 1) is crossed; with forward 1 below the band none is."""
-    return [1] if branch.windmill == 0 else []
+    the rotor's first) is crossed; with the rotor's first below the band none is (the engine modes
+    below it are not crossed either)."""
+    return [branch.engine + 1] if branch.windmill == branch.engine else []
 
 
 def damping_ratio(c):
-    """zeta = -sigma / |lambda| of the damped forward-1 eigenpair in the context."""
+    """zeta = -sigma / |lambda| of the damped eigenpair of the rotor's first forward critical."""
     sigma, w = c.damped_mode
     return -sigma / (sigma**2 + w**2) ** 0.5
 

@@ -40,7 +40,8 @@ class EvalSpec:
     """What an NLP's rows need from a dense evaluation beyond the common set."""
 
     crossed: tuple                   # crossed criticals (1-based) of the transient surrogate
-    damped_modes: int                # 1: the damped forward-1 eigenpair
+    damped_modes: int                # 1: the damped eigenpair of the rotor's first forward critical
+    rotor_first: int = 0             # its index among the forward criticals (after the engine modes)
 
 
 #: the last few dense evaluations on a layout's own rotor (a sweep over limits evaluates the same
@@ -108,7 +109,8 @@ def _evaluate(base, variables, values, design, params, max_modes, spec) -> Desig
             qc = lossy_response(r, mats, w, CROSSING_LOSS_FACTOR)
             cross.append((w, qc.real, qc.imag))
     if spec and spec.damped_modes:
-        lam, psi = fe_modes.damped_mode_near(mats.K, mats.M, mats.P, mats.C, float(fwd[0] * omega), modes[:, 0])
+        j = spec.rotor_first
+        lam, psi = fe_modes.damped_mode_near(mats.K, mats.M, mats.P, mats.C, float(fwd[j] * omega), modes[:, j])
         damped_mode, dm = (lam.real, lam.imag), (lam, psi)
     ctx = FEContext(r, mats, omega, q.real, q.imag, list(fwd), list(intact), params, design, wind,
                     [modes[:, j] for j in range(min(max_modes, modes.shape[1]))], cross, damped_mode)

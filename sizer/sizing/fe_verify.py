@@ -103,7 +103,7 @@ def verify(nlp: FESizingNLP, architecture, raw, design, params) -> tuple[bool, d
             speed_dense = float(dense[j])
             m_nlp = mac(phi, dense_modes[:, j])
             # the fine mesh has twice the nodes; its even nodes are the NLP mesh's nodes
-            fine_vec = fine_modes[:, j].reshape(-1, 2)[::2].ravel() if j < fine_modes.shape[1] else None
+            fine_vec = architecture.rotor.on_coarse_nodes(fine_modes[:, j]) if j < fine_modes.shape[1] else None
             m_fine = mac(dense_modes[:, j], fine_vec) if fine_vec is not None else 0.0
             speed_fine = float(fine_s[j]) if j < len(fine_s) else float("nan")
             ok = (abs(s - speed_dense) <= MODE_SPEED_TOLERANCE * speed_dense and m_nlp >= MAC_MINIMUM

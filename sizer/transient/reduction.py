@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..model.fe import casing
 from ..model.fe import response as fe_response
 from ..model.fe.rotor import RotorModel, assemble
 
@@ -46,10 +47,12 @@ class ReducedRotor:
     p: np.ndarray              # (d, d)
     fused: Phase
     intact: Phase
-    fan_row: np.ndarray        # (r,)
-    bearing_rows: dict         # name -> (r,)
+    fan_row: np.ndarray        # (r,): where the unbalance force acts
+    bearing_rows: dict         # name -> (r,): each bearing's deflection (relative to the casing on one)
     cutoff_rad_s: float
     description: str = ""
+    fan_orbit_row: np.ndarray | None = None     # the fan relative to the casing (None: fan_row)
+    mount_rows: dict | None = None              # on the coupled engine: each mount's stretch
 
     @property
     def modes(self) -> int:
@@ -115,7 +118,12 @@ def reduce_rotor(rotor: RotorModel, cutoff_rad_s: float, response_speeds_rad_s=(
                 "steady responses at " + ", ".join(f"{w:,.1f}" for w in response_speeds_rad_s) + " rad/s")
     else:
         text = f"{d} dynamic modes up to {cutoff_rad_s:,.0f} rad/s + quasi-static correction"
+    if rotor.casing is None:
+        rows, fan_orbit, mounts = {name: Phi[dof].copy() for name, dof in fused.bearing_dofs.items()}, None, None
+    else:       # the casing's coordinates are in the basis: the outputs are combinations of rows
+        rows = {b.name: casing.operator_row(casing.bearing_operator(rotor, b), Phi) for b in rotor.bearings}
+        fan_orbit = casing.operator_row(casing.fan_operator(rotor, fused.fan_dof), Phi)
+        mounts = {m.name: casing.operator_row(casing.mount_operator(rotor, m), Phi) for m in rotor.casing.mounts}
     return ReducedRotor(Phi, d, proj(fused.C)[:d, :d], proj(fused.P)[:d, :d], _phase(proj(K_f), g, d),
-                        _phase(proj(K_i), g, d), g, {name: Phi[dof].copy() for name, dof in fused.bearing_dofs.items()},
-                        float(cutoff_rad_s), text)
+                        _phase(proj(K_i), g, d), g, rows, float(cutoff_rad_s), text, fan_orbit, mounts)
 

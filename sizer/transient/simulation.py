@@ -38,6 +38,7 @@ import numpy as np
 
 from ..model.fe import modes as fe_modes
 from ..model.fe import response as fe_response
+from ..model.fe.casing import fan_relative
 from ..model.fe.rotor import RotorModel, assemble
 from .event import TransientEvent, event_from_constraints
 from .marching import REVS_PER_STEP, ExponentialMarcher, complex_forcing, cvodes_states, march, release_share
@@ -217,7 +218,7 @@ def _outputs(red, rotor, event, t, X, intact_flags, r):
         sel = intact_flags == flag
         if np.any(sel):
             eta[:, sel], deta[:, sel] = _full_coordinates(red, phase, rotor, event, t[sel], X[:, sel], r)
-    fan = red.fan_row @ eta
+    fan = (red.fan_row if red.fan_orbit_row is None else red.fan_orbit_row) @ eta
     out = {"t_s": t, "speed_rad_s": event.profile.speed(t), "fan_orbit_m": np.abs(fan), "fan_x_m": fan.real,
            "fan_y_m": fan.imag}
     forces = {}
@@ -235,9 +236,18 @@ def _outputs(red, rotor, event, t, X, intact_flags, r):
         out[f"bearing_{b.name}_deflection_m"] = np.abs(x)
     # casing free body: the same as the steady analysis, with the complex forces at each instant
     fake = {name: {"force_re": f.real, "force_im": f.imag} for name, f in forces.items()}
-    mounts = fe_response.mount_outputs(rotor, fake)
-    for name, m in mounts.items():
-        out[f"mount_{name}_N"] = abs(float(m["static"])) + np.sqrt(m["rotating_sq"])
+    if rotor.casing is None:
+        mounts = fe_response.mount_outputs(rotor, fake)
+        for name, m in mounts.items():
+            out[f"mount_{name}_N"] = abs(float(m["static"])) + np.sqrt(m["rotating_sq"])
+        return out
+    # on the coupled engine each mount's own spring force k s + c s' at each instant, the static
+    # part (weight, thrust) from the free body as in the steady analysis
+    static = fe_response.mount_outputs(rotor, fake, 0.0, np.zeros(rotor.dof_count), np.zeros(rotor.dof_count))
+    for m in rotor.casing.mounts:
+        row = red.mount_rows[m.name]
+        f = m.stiffness_N_per_m * (row @ eta) + m.damping_Ns_per_m * (row @ deta)
+        out[f"mount_{m.name}_N"] = abs(float(static[m.name]["static"])) + np.abs(f)
     return out
 
 
@@ -263,8 +273,8 @@ def steady_state(rotor: RotorModel, speed_rad_s: float) -> dict:
     mats = assemble(rotor)
     q = fe_response.solve_response(rotor, mats, speed_rad_s)
     b = fe_response.bearing_outputs(rotor, mats, speed_rad_s, q.real, q.imag)
-    m = fe_response.mount_outputs(rotor, b)
-    out = {"fan_orbit_m": float(abs(q[mats.fan_dof]))}
+    m = fe_response.mount_outputs(rotor, b, speed_rad_s, q.real, q.imag)
+    out = {"fan_orbit_m": float(np.hypot(*fan_relative(rotor, mats.fan_dof, q.real, q.imag)))}
     stiffness = {bearing.name: bearing.stiffness_N_per_m for bearing in rotor.bearings}
     for name, o in b.items():
         out[f"bearing_{name}_N"] = float(np.sqrt(o["force_sq"]))

@@ -22,6 +22,7 @@ from dataclasses import replace
 import numpy as np
 
 from .._math import sqrt, tan
+from . import casing
 from .elements import section_properties
 from .rotor import Matrices, RotorModel
 
@@ -69,20 +70,21 @@ def solve_responses(model: RotorModel, mats: Matrices, speeds) -> np.ndarray:
 
 def response_amplitudes(model: RotorModel, mats: Matrices, speeds, q=None) -> dict:
     """The steady response's amplitudes at each of ``speeds`` (see :func:`solve_responses`):
-    ``fan_orbit_m`` |r|, ``fan_tilt_rad`` |phi|, per bearing ``bearing_<name>_N`` |k + i w c| |x| and
-    ``bearing_<name>_deflection_m`` |x|, per mount ``mount_<name>_N`` |static| + |rotating| (the
-    largest load over a revolution). ``q`` (n, R): the responses, when already solved (a stack of
+    ``fan_orbit_m`` |r| (relative to the casing on one), ``fan_tilt_rad`` |phi|, per bearing
+    ``bearing_<name>_N`` |k + i w c| |x| and ``bearing_<name>_deflection_m`` |x|, per mount
+    ``mount_<name>_N`` |static| + |rotating| (the largest load over a revolution). ``q`` (n, R): the responses, when already solved (a stack of
     R rotors at one common speed may then give ``speeds`` as a scalar)."""
     w = np.asarray(speeds, dtype=float)
     if q is None:
         q = solve_responses(model, mats, w)
     f = mats.fan_dof
-    out = {"fan_orbit_m": np.abs(q[f]), "fan_tilt_rad": np.abs(q[f + 1])}
+    fan_re, fan_im = casing.fan_relative(model, f, q.real, q.imag)
+    out = {"fan_orbit_m": np.hypot(fan_re, fan_im), "fan_tilt_rad": np.abs(q[f + 1])}
     b_out = bearing_outputs(model, mats, w, q.real, q.imag)
     for name, o in b_out.items():
         out[f"bearing_{name}_N"] = np.sqrt(o["force_sq"])
         out[f"bearing_{name}_deflection_m"] = np.sqrt(o["deflection_sq"])
-    for name, o in mount_outputs(model, b_out).items():
+    for name, o in mount_outputs(model, b_out, w, q.real, q.imag).items():
         out[f"mount_{name}_N"] = np.abs(o["static"]) + np.sqrt(o["rotating_sq"])
     return {k: np.broadcast_to(np.asarray(v, dtype=float), q.shape[1:]).copy() for k, v in out.items()}
 
@@ -212,6 +214,11 @@ def banded_responses(model: RotorModel, mats: Matrices, speeds, blocks: dict | N
     above BANDED_RESIDUAL_TOLERANCE is re-solved densely. Returns one q per speed, DOF first,
     shape (n, S), as :func:`solve_response` returns it for a stack.
     """
+    if model.casing is not None:     # the casing couples every bearing node: no block-tridiagonal form
+        w = np.asarray(speeds, dtype=float)
+        if w.ndim == 1:
+            return [solve_response(model, mats, float(wi)) for wi in w]
+        return [solve_responses(model, mats, wi) for wi in w]
     n = mats.K.shape[-1]
     nb = n // 2
     nbk = blocks if blocks is not None else node_blocks(mats)
@@ -267,14 +274,18 @@ def response_residual(model: RotorModel, mats: Matrices, omega_rad_s, q_re, q_im
 def bearing_outputs(model: RotorModel, mats: Matrices, omega_rad_s, q_re, q_im, stiffness=None) -> dict:
     """Per bearing: deflection and force (real part, squared amplitude) [m, N].
 
-    force = (k + i Omega c) x; its amplitude is |k + i Omega c| |x|.
+    force = (k + i Omega c) x; its amplitude is |k + i Omega c| |x|. On a casing
+    (:mod:`.casing`) x is the journal's motion relative to its casing station.
     """
     out = {}
     for b in model.bearings:
         i = mats.bearing_dofs[b.name]
         k = (stiffness or {}).get(b.name, b.stiffness_N_per_m)
         c = b.damping_Ns_per_m
-        x_re, x_im = q_re[i], q_im[i]
+        if model.casing is None:
+            x_re, x_im = q_re[i], q_im[i]
+        else:       # the journal relative to its casing station
+            x_re, x_im = casing.combine(casing.bearing_operator(model, b), q_re, q_im)
         f_re = k * x_re - omega_rad_s * c * x_im
         f_im = k * x_im + omega_rad_s * c * x_re
         out[b.name] = {
@@ -285,13 +296,17 @@ def bearing_outputs(model: RotorModel, mats: Matrices, omega_rad_s, q_re, q_im, 
     return out
 
 
-def mount_outputs(model: RotorModel, bearings: dict) -> dict:
+def mount_outputs(model: RotorModel, bearings: dict, omega_rad_s=None, q_re=None, q_im=None) -> dict:
     """Engine-mount loads from the casing's free body (thesis eqs. 130-135 generalised).
 
     The rotating part: the bearing forces f_b at z_b, balanced about the rear and the
     front mount. The static part: weight at the centre of gravity and the thrust link
     at the thrust point (eqs. 134-135 without the rotor terms). Returns per mount the
     rotating real and imaginary parts, its squared amplitude and the static load [N].
+
+    On a casing (:mod:`.casing`) the rotating part is each mount's own spring force at the
+    response (``omega_rad_s``, ``q_re``, ``q_im`` needed) and the static part stays the free
+    body's (weight and thrust are steady: the mounts share them as the rigid casing does).
     """
     g = model.mounts
     z_f, z_r = model.point_z(g.front), model.point_z(g.rear)
@@ -312,6 +327,12 @@ def mount_outputs(model: RotorModel, bearings: dict) -> dict:
     static_rear = (weight * (z_f - z_cg) + g.net_thrust_N * (g.thrust_offset_m - (z_f - z_t) * tan_theta)) / base
     front_re, front_im = -sum_front_re / base, -sum_front_im / base
     rear_re, rear_im = sum_rear_re / base, sum_rear_im / base
+    if model.casing is not None:
+        if q_re is None:
+            raise ValueError("the mount loads on a casing need the response (omega_rad_s, q_re, q_im)")
+        static = {"front": static_front, "rear": static_rear}
+        springs = casing.mount_spring_outputs(model, omega_rad_s, q_re, q_im)
+        return {name: {**f, "static": static.get(name, 0.0)} for name, f in springs.items()}
     return {
         "front": {"rotating_re": front_re, "rotating_im": front_im, "rotating_sq": front_re**2 + front_im**2,
                   "static": static_front},

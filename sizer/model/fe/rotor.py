@@ -21,6 +21,7 @@ import casadi as ca
 import numpy as np
 
 from .._math import is_symbolic
+from . import casing
 from .elements import THEORIES, Element, ElementMatrices, disk_element, section_properties, shaft_element
 
 
@@ -138,6 +139,9 @@ class RotorModel:
     lp_shaft_torque_Nm: Any
     fan_disk: str = "fan"
     theory: str = "timoshenko"
+    #: the engine around the rotor in the complex form (a :class:`~.casing.EngineCasing`), or None:
+    #: the bearings on rigid ground and the mount loads from the casing's free body
+    casing: Any = None
 
     def __post_init__(self):
         if self.theory not in THEORIES:
@@ -190,8 +194,13 @@ class RotorModel:
         return self.station_nodes()[-1] + 1
 
     @property
-    def dof_count(self) -> int:
+    def rotor_dof_count(self) -> int:
+        """The rotor's own complex DOFs (r, phi per node); the casing's follow them."""
         return 2 * self.node_count
+
+    @property
+    def dof_count(self) -> int:
+        return self.rotor_dof_count + (0 if self.casing is None else self.casing.dof_count)
 
     def node_z(self) -> np.ndarray:
         """z of every mesh node [m] (floats only)."""
@@ -208,6 +217,13 @@ class RotorModel:
     def refined(self, factor: int = 2) -> "RotorModel":
         """The same rotor on a mesh ``factor`` times finer."""
         return replace(self, segments=tuple(replace(s, elements=s.elements * factor) for s in self.segments))
+
+    def on_coarse_nodes(self, fine_vector) -> np.ndarray:
+        """A DOF vector of :meth:`refined` (2) at this rotor's nodes: the fine mesh's even nodes, then the
+        casing's DOFs (which refining leaves as they are)."""
+        fine = np.asarray(fine_vector)
+        rotor_dofs = 2 * (2 * self.node_count - 1)
+        return np.concatenate([fine[:rotor_dofs].reshape(-1, 2)[::2].ravel(), fine[rotor_dofs:]])
 
     def with_mesh(self, elements: dict) -> "RotorModel":
         """The same rotor with ``elements`` per segment (name -> count)."""
@@ -244,6 +260,8 @@ class RotorModel:
             values += [b.stiffness_N_per_m, b.damping_Ns_per_m, b.intact_stiffness_N_per_m, b.fuse_load_N]
         for d in self.disks:
             values += [d.mass_kg, d.polar_inertia_kg_m2, d.transverse_inertia_kg_m2]
+        if self.casing is not None:
+            values += self.casing.numeric_fields()
         return [v for v in values if v is not None]
 
     def batch_shape(self) -> tuple:
@@ -267,7 +285,7 @@ class RotorModel:
             return obj[rows] if np.ndim(obj) else obj
 
         return replace(self, segments=pick(self.segments), disks=pick(self.disks), bearings=pick(self.bearings),
-                       mounts=pick(self.mounts), eccentricity_m=pick(self.eccentricity_m),
+                       mounts=pick(self.mounts), eccentricity_m=pick(self.eccentricity_m), casing=pick(self.casing),
                        operating_speed_rad_s=pick(self.operating_speed_rad_s),
                        lp_shaft_torque_Nm=pick(self.lp_shaft_torque_Nm))
 
@@ -279,6 +297,8 @@ class RotorModel:
             values += [b.stiffness_N_per_m, b.damping_Ns_per_m]
         for d in self.disks:
             values += [d.mass_kg, d.polar_inertia_kg_m2, d.transverse_inertia_kg_m2]
+        if self.casing is not None:
+            values += self.casing.numeric_fields()
         return is_symbolic(*values)
 
 
@@ -297,6 +317,8 @@ class Matrices:
     fan_dof: int
     bearing_dofs: dict
     element_blocks: list = field(repr=False, default_factory=list)
+    #: the casing's first DOF (u; psi follows), None on rigid ground
+    casing_dof: int | None = None
 
     def take(self, rows) -> "Matrices":
         """Rotors ``rows`` of a stack of matrices (*batch, n, n); a single rotor's are kept."""
@@ -330,6 +352,10 @@ def assemble(model: RotorModel, bearing_stiffness: dict | None = None) -> Matric
 
     nodes = model.station_nodes()
     blocks = []
+    targets = {"K": K, "M": M, "C": C}
+
+    def add_entry(target, i, j, value):
+        targets[target][at(i, j)] += value
 
     def add(first_dof, element: Element, em: ElementMatrices):
         if element.DOFS == 1:
@@ -353,7 +379,14 @@ def assemble(model: RotorModel, bearing_stiffness: dict | None = None) -> Matric
     bearing_dofs = {}
     for b in model.bearings:
         i = 2 * nodes[b.station]
-        add(i, b, b.matrices(model.theory, (bearing_stiffness or {}).get(b.name)))
+        em = b.matrices(model.theory, (bearing_stiffness or {}).get(b.name))
+        if model.casing is None:
+            add(i, b, em)
+        else:       # a spring from the journal to its casing station
+            casing.add_spring(add_entry, casing.bearing_operator(model, b), em.K, em.C)
         bearing_dofs[b.name] = i
+    if model.casing is not None:
+        casing.add_structure(model, add_entry)
     fan_dof = 2 * nodes[model.fan.station]
-    return Matrices(K, M, P, C, fan_dof, bearing_dofs, blocks)
+    return Matrices(K, M, P, C, fan_dof, bearing_dofs, blocks,
+                    None if model.casing is None else casing.casing_first_dof(model))

@@ -1,0 +1,49 @@
+"""A layout's ``[structure]`` as the complex-form engine casing the sizing NLP writes.
+
+The sizing on the coupled engine (:mod:`sizer.model.fe.casing`) needs an isotropic structure: a
+rigid casing, isotropic mounts to the ground or to a pylon spring-mass, isotropic bearings on the
+casing without a housing. :func:`engine_casing` builds that form from the validated
+:class:`~.structure.StructureInput`, or says which part of the file it cannot take (the real
+-coordinate model of ``sizer analyze`` takes every structure).
+"""
+
+from __future__ import annotations
+
+from ..model.fe.casing import CasingMount, EngineCasing
+from ..model.fe.rotor import Point
+
+
+class NotIsotropic(ValueError):
+    """The structure needs the real-coordinate model (the message says which part and why)."""
+
+
+def _isotropic(c) -> bool:
+    return c.kxx == c.kyy and c.kxy == 0.0 and c.kyx == 0.0 and c.cxx == c.cyy and c.cxy == 0.0 and c.cyx == 0.0
+
+
+def engine_casing(structure, per_direction_bearings=()) -> EngineCasing:
+    """The complex-form casing of a layout's validated ``[structure]`` (a StructureInput).
+
+    Raises :class:`NotIsotropic` naming the key that needs the real form: a mount, the pylon or a
+    bearing given per direction with different or cross-coupled coefficients, or a housing."""
+    for name in per_direction_bearings:
+        raise NotIsotropic(f"rotor bearing {name!r} is given per direction")
+    mounts = []
+    for name, point, c in structure.mounts:
+        if not _isotropic(c):
+            raise NotIsotropic(f"structure.mount.{name} is anisotropic or cross-coupled")
+        mounts.append(CasingMount(name, point, c.kxx, c.cxx))
+    placed = []
+    for name, point, housing, _ in structure.bearings:
+        if housing is not None:
+            raise NotIsotropic(f"structure.bearing.{name} has a housing in series")
+        if point is not None:
+            placed.append((name, point))
+    cg = structure.casing_cg if structure.casing_cg is not None else Point(0, structure.casing_cg_z_m)
+    pylon = structure.pylon
+    if pylon is not None and not _isotropic(pylon.coefficients):
+        raise NotIsotropic("structure.pylon is anisotropic or cross-coupled")
+    return EngineCasing(structure.casing_mass_kg, cg, structure.casing_inertia_kg_m2, tuple(mounts), tuple(placed),
+                        None if pylon is None else pylon.mass_kg,
+                        None if pylon is None else pylon.coefficients.kxx,
+                        0.0 if pylon is None else pylon.coefficients.cxx)
