@@ -72,8 +72,9 @@ def response_amplitudes(model: RotorModel, mats: Matrices, speeds, q=None) -> di
     """The steady response's amplitudes at each of ``speeds`` (see :func:`solve_responses`):
     ``fan_orbit_m`` |r| (relative to the casing on one), ``fan_tilt_rad`` |phi|, per bearing
     ``bearing_<name>_N`` |k + i w c| |x| and ``bearing_<name>_deflection_m`` |x|, per mount
-    ``mount_<name>_N`` |static| + |rotating| (the largest load over a revolution). ``q`` (n, R): the responses, when already solved (a stack of
-    R rotors at one common speed may then give ``speeds`` as a scalar)."""
+    ``mount_<name>_N`` |static| + |rotating| (the largest load over a revolution). ``q`` (n, R): the
+    responses, when already solved (a stack of R rotors at one common speed may then give ``speeds``
+    as a scalar)."""
     w = np.asarray(speeds, dtype=float)
     if q is None:
         q = solve_responses(model, mats, w)
@@ -304,9 +305,8 @@ def mount_outputs(model: RotorModel, bearings: dict, omega_rad_s=None, q_re=None
     at the thrust point (eqs. 134-135 without the rotor terms). Returns per mount the
     rotating real and imaginary parts, its squared amplitude and the static load [N].
 
-    On a casing (:mod:`.casing`) the rotating part is each mount's own spring force at the
-    response (``omega_rad_s``, ``q_re``, ``q_im`` needed) and the static part stays the free
-    body's (weight and thrust are steady: the mounts share them as the rigid casing does).
+    On a casing (:mod:`.casing`) the rotating part is each mount's own spring force at the response
+    (``omega_rad_s``, ``q_re``, ``q_im`` needed), the static part the free body's (steady loads).
     """
     g = model.mounts
     z_f, z_r = model.point_z(g.front), model.point_z(g.rear)
