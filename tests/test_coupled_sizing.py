@@ -194,3 +194,28 @@ def test_engine_flag_rejects_coupled_without_a_structure(repo_root):
     assert rc == 2
     assert len(err.strip().splitlines()) == 1 and "--engine" in err and "[structure]" in err
     assert "Traceback" not in err
+
+
+def test_trade_sizes_a_layout_with_a_structure_both_ways(repo_root, tmp_path):
+    """``sizer trade`` on a coupled layout: the rigid-ground case beside the coupled one, each load row of
+    both, and the engine mode that explains the mounts (redline 6-7 x the highest engine mode: isolated)."""
+    out = tmp_path / "t.xlsx"
+    rc, text, err = run_main(["trade", str(repo_root / ON_PYLON_2), "-c", str(repo_root / BASELINE), "-o", str(out),
+                              "--no-reduced", "--starts", "1", "--json", "--quiet"])
+    assert rc == 0, err
+    data = json.loads(text)
+    assert [c["architecture"] for c in data["cases"]] == ["NSA-2HPT on pylon (rigid ground)", "NSA-2HPT on pylon"]
+    (pair,) = data["rigid_and_coupled"]
+    assert pair["status"] == {"rigid_ground": "optimal", "coupled": "optimal"}
+    rows = pair["rows"]
+    for key in ("mount_front_N (dynamic)", "mount_rear_N (windmill)", "bearing_front_N (dynamic)"):
+        r = rows[key]
+        assert r["ratio"] == pytest.approx(r["coupled"] / r["rigid_ground"], rel=1e-12)
+    # each case's value is its own sizing's verified row
+    rigid_rows = {c["name"]: c["value"] for c in data["cases"][0]["constraints"]}
+    assert rows["mount_front_N (dynamic)"]["rigid_ground"] == pytest.approx(rigid_rows["mount_front_N (dynamic)"])
+    redline = next(w for w in pair["why"] if w["case"] == "redline")
+    omega = 448.9336
+    assert redline["transmissibility"] == pytest.approx(1 / ((omega / redline["mode_rad_s"]) ** 2 - 1), rel=1e-12)
+    assert omega / redline["mode_rad_s"] > 5
+    assert out.exists()

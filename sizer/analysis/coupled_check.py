@@ -206,3 +206,69 @@ def coupled_sizing_check(architecture, result) -> dict:
             "windmill_band_rad_s": (list(architecture.windmill_band_rad_s)
                                     if architecture.windmill_band_rad_s is not None else None),
             "optimum": optimum, "layout": layout, "misses": optimum["misses"] if optimum is not None else []}
+
+
+def _load_rows(result) -> dict:
+    """{row name: value} of the mount and bearing load rows and the fan orbit of a sizing result."""
+    return {c.name: float(c.value) for c in result.constraints
+            if c.name.startswith(("mount_", "bearing_", "fan_orbit_m")) and c.value is not None}
+
+
+def engine_modes(architecture, design: dict) -> list:
+    """[(speed rad/s, casing energy share)] of the engine modes (forward synchronous, most of their
+    kinetic energy in the casing and pylon) of ``design`` on the coupled engine, ascending."""
+    import numpy as np
+
+    from ..design import apply_design
+    from ..model.fe.casing import ENGINE_MODE_FRACTION, structure_energy_fraction
+    from ..model.fe.modes import synchronous_eigenpairs
+    from ..model.fe.rotor import assemble
+
+    variables = architecture.variables("fe")
+    names = {v.name for v in variables}
+    rotor = apply_design(architecture.rotor, variables, {k: v for k, v in design.items() if k in names})
+    mats = assemble(rotor)
+    w2, modes = synchronous_eigenpairs(mats.K, mats.M, mats.P, "forward")
+    out = []
+    for j in range(min(8, modes.shape[1])):
+        share = structure_energy_fraction(mats, modes[:, j])
+        if share >= ENGINE_MODE_FRACTION:
+            out.append((float(np.sqrt(w2[j])), share))
+    return out
+
+
+def rigid_and_coupled(architecture, rigid, coupled) -> dict:
+    """A layout's two optima side by side (``sizer trade`` on a layout with a [structure]): the one on
+    rigid ground with free-body mounts (``rigid``) and the one on the coupled engine (``coupled``), each
+    load row of both, and why the mount loads moved: the coupled optimum's engine modes against
+    redline (above them the casing is isolated: a mount passes about 1 / ((Omega / w_e)^2 - 1) of the
+    force a rigid one would) and against the windmill band (the engine mode nearest its low edge)."""
+    out = {"layout": coupled.architecture, "constraint_set": coupled.constraint_set,
+           "status": {"rigid_ground": rigid.status, "coupled": coupled.status},
+           "objective": {"name": coupled.objective_name, "rigid_ground": rigid.objective_value if rigid.optimal
+                         else None, "coupled": coupled.objective_value if coupled.optimal else None}}
+    a, b = _load_rows(rigid), _load_rows(coupled)
+    out["rows"] = {k: {"rigid_ground": a.get(k), "coupled": b[k],
+                       "ratio": b[k] / a[k] if a.get(k) else None} for k in b}
+    if not coupled.optimal:
+        out["engine_modes"], out["why"] = [], []
+        return out
+    modes = engine_modes(architecture, coupled.design)
+    out["engine_modes"] = [{"speed_rad_s": w, "casing_energy_fraction": s} for w, s in modes]
+    why = []
+    if modes:
+        top = max(w for w, _ in modes)
+        omega = float(architecture.rotor.operating_speed_rad_s)
+        why.append({"case": "redline", "mode_rad_s": top, "transmissibility": 1.0 / ((omega / top) ** 2 - 1.0),
+                    "text": f"redline is {omega / top:.1f} x the highest engine mode ({top:.1f} rad/s): the casing is "
+                            f"isolated, a mount passes about {1.0 / ((omega / top) ** 2 - 1.0):.3f} of the force "
+                            "a rigid one would"})
+        band = architecture.windmill_band_rad_s
+        if band is not None:
+            near = min(modes, key=lambda m: min(abs(m[0] - band[0]), abs(m[0] - band[1])))[0]
+            why.append({"case": "windmill", "mode_rad_s": near, "separation": separation(near, band),
+                        "text": f"the engine mode nearest the windmill band is {near:.1f} rad/s, "
+                                f"{100 * separation(near, band):.1f} % outside it: how far the band sits from "
+                                "this resonance sets the band's mount loads"})
+    out["why"] = why
+    return out

@@ -39,6 +39,39 @@ def register(subparsers, parents) -> None:
     p.set_defaults(func=run)
 
 
+#: the name a layout with a [structure] carries in the trade when it is sized on rigid ground
+RIGID_SUFFIX = " (rigid ground)"
+
+
+def both_engines(layouts: list, model: str) -> list:
+    """The trade's layouts: one with a [structure] twice on the FE model, on rigid ground (named
+    with :data:`RIGID_SUFFIX`) and on the coupled engine (its own name)."""
+    from dataclasses import replace
+
+    from .size import on_engine
+
+    out = []
+    for arch in layouts:
+        if arch.structure is None or model != "fe":
+            out.append(arch)
+            continue
+        out += [replace(arch, name=arch.name + RIGID_SUFFIX), on_engine(arch, None, model)]
+    return out
+
+
+def engine_pairs(layouts: list, study) -> list:
+    """:func:`~sizer.analysis.coupled_check.rigid_and_coupled` of every layout x set sized both ways."""
+    from ..analysis.coupled_check import rigid_and_coupled
+
+    coupled = {a.name: a for a in layouts if a.coupled}
+    out = []
+    for case in study.cases:
+        if case.architecture in coupled:
+            rigid = study.case(case.architecture + RIGID_SUFFIX, case.constraint_set)
+            out.append(rigid_and_coupled(coupled[case.architecture], rigid, case))
+    return out
+
+
 def run(args) -> int:
     from ..studies import default_inputs, trade_study
 
@@ -49,7 +82,8 @@ def run(args) -> int:
     layout_paths = args.architectures or default_layouts
     set_paths = args.constraints or default_sets
     out = _check_output(args.output, [*layout_paths, *set_paths])
-    layouts = [_load_inputs(argparse.Namespace(command="trade", architecture=p))[0] for p in layout_paths]
+    layouts = both_engines([_load_inputs(argparse.Namespace(command="trade", architecture=p))[0]
+                            for p in layout_paths], args.model)
     sets = [_load_inputs(argparse.Namespace(command="trade", architecture=layout_paths[0], constraints=p))[1]
             for p in set_paths]
     from .._distributed import cluster_or_none
@@ -77,10 +111,16 @@ def run(args) -> int:
     write_trade_workbook(study, out, embed_plots=args.embed_plots)
     from ..reports.text import study_outcome, trade_report
 
+    pairs = engine_pairs(layouts, study)
+    data["rigid_and_coupled"] = pairs
     if args.json:
         print_json(data)
         print(f"Workbook: {out}\n{study_outcome(study.cases)}", file=sys.stderr)     # stdout holds the JSON alone
     else:
         print(trade_report(study, out))
+        if pairs:
+            from ..reports.text_coupled import rigid_and_coupled_report
+
+            print("\n" + rigid_and_coupled_report(pairs))
     # a study that ran every case succeeded: an infeasible or failed case is one of its results
     return EXIT_OK
