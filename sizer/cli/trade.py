@@ -112,7 +112,8 @@ def run(args) -> int:
     from ..reports.text import study_outcome, trade_report
 
     pairs = engine_pairs(layouts, study)
-    data["rigid_and_coupled"] = pairs
+    if pairs:
+        data["rigid_and_coupled"] = pairs
     if args.json:
         print_json(data)
         print(f"Workbook: {out}\n{study_outcome(study.cases)}", file=sys.stderr)     # stdout holds the JSON alone
