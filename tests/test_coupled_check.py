@@ -153,7 +153,7 @@ def test_the_readme_paste_is_the_programs(cli_json, repo_root):
     from sizer.reports.text_coupled import coupled_check_report
 
     readme = (repo_root / "README.md").read_text(encoding="utf-8")
-    m = re.search(r"constraints/baseline.toml` ends with:\n\n```\n(.*?)\n```", readme, re.S)
+    m = re.search(r"constraints/baseline.toml --engine rigid` ends with:\n\n```\n(.*?)\n```", readme, re.S)
     assert m, "the pasted coupled check is gone from the README"
     assert m.group(1) == coupled_check_report(cli_json[1]["coupled_check"])
 
@@ -166,11 +166,12 @@ def test_every_coupled_check_key_is_in_the_readme(cli_json, repo_root):
 
 
 def test_a_trade_case_carries_the_same_check(cli_json, run_main, repo_root, tmp_path):
-    """``sizer trade --json``'s cases are ``sizer size --json`` objects: with a [structure], the check."""
+    """``sizer trade --json``'s cases are ``sizer size --json`` objects: with a [structure], the check.
+    The trade sizes such a layout both ways; its rigid-ground case is ``sizer size --engine rigid``'s."""
     rc, out, err = run_main(["trade", str(repo_root / ON_PYLON), "-c", str(repo_root / BASELINE), "--no-reduced",
                              "--starts", "1", "--json", "-o", str(tmp_path / "trade.xlsx")])
     assert rc == 0, err
-    [case] = json.loads(out)["cases"]
+    [case] = [c for c in json.loads(out)["cases"] if c["architecture"].endswith(" (rigid ground)")]
     check, sized = case["coupled_check"], cli_json[1]["coupled_check"]
     assert check["misses"] == sized["misses"]
     assert set(case) == set(cli_json[1])

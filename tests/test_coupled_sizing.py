@@ -219,3 +219,23 @@ def test_trade_sizes_a_layout_with_a_structure_both_ways(repo_root, tmp_path):
     assert redline["transmissibility"] == pytest.approx(1 / ((omega / redline["mode_rad_s"]) ** 2 - 1), rel=1e-12)
     assert omega / redline["mode_rad_s"] > 5
     assert out.exists()
+
+
+def test_the_readme_paste_is_the_programs(repo_root):
+    """README "Sizing on the coupled engine" pastes the block of this run; the two models' relative
+    differences are round-off (their digits vary between runs) and are compared as numbers below 1e-9."""
+    import re
+
+    from sizer.reports.text_coupled import coupled_check_report
+
+    rc, out, err = run_main(["size", str(repo_root / ON_PYLON_2), "-c", str(repo_root / BASELINE), "--json",
+                             "--quiet"])
+    assert rc == 0, err
+    readme = (repo_root / "README.md").read_text(encoding="utf-8")
+    m = re.search(r"and ends with:\n\n```\n(Coupled engine check \(the sizing ran.*?)\n```", readme, re.S)
+    assert m, "the pasted coupled sizing check is gone from the README"
+    number = r"\d\.\de-\d\d"
+    printed = coupled_check_report(json.loads(out)["coupled_check"])
+    for text in (m.group(1), printed):
+        assert all(float(x) < 1e-9 for x in re.findall(number, text))
+    assert re.sub(number, "X", m.group(1)) == re.sub(number, "X", printed)
