@@ -109,7 +109,10 @@ def run(args) -> int:
         raise InputError("--transient-samples", "transient-samples", args.transient_samples,
                          f"a whole number from 0 to {TRANSIENT_SAMPLES_MAX:,}")
     cons_over, arch_over = _split_overrides(args.set)
-    arch = load_architecture(args.architecture, arch_over)
+    from .size import on_engine
+
+    # a layout with a [structure] is studied on the coupled engine, as sizer size sizes it
+    arch = on_engine(load_architecture(args.architecture, arch_over), None)
     cons = load_constraints(args.constraints, cons_over)
     spec = load_uncertainty(args.uncertainty)
     design = load_design(args.design, arch, args.design_from_other_layout) if args.design else None

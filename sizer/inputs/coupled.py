@@ -9,6 +9,8 @@ casing without a housing. :func:`engine_casing` builds that form from the valida
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 from ..model.fe.casing import CasingMount, EngineCasing
 from ..model.fe.rotor import Point
 
@@ -47,3 +49,37 @@ def engine_casing(structure, per_direction_bearings=()) -> EngineCasing:
                         None if pylon is None else pylon.mass_kg,
                         None if pylon is None else pylon.coefficients.kxx,
                         0.0 if pylon is None else pylon.coefficients.cxx)
+
+
+
+#: the [structure] keys (after "structure.") a batch of samples may set, and the casing's field
+CASING_SAMPLE_FIELDS = {
+    ("casing", "mass_kg"): "mass_kg",
+    ("casing", "transverse_inertia_kg_m2"): "transverse_inertia_kg_m2",
+    ("pylon", "mass_kg"): "pylon_mass_kg",
+    ("pylon", "stiffness_N_per_m"): "pylon_stiffness_N_per_m",
+    ("pylon", "damping_Ns_per_m"): "pylon_damping_Ns_per_m",
+}
+#: a mount's fields a batch may set (``structure.mount.<name>.<field>``)
+MOUNT_SAMPLE_FIELDS = ("stiffness_N_per_m", "damping_Ns_per_m")
+
+
+def casing_sample_key_allowed(parts) -> bool:
+    """Whether ``structure.<parts>`` is a key a batch can vary on the coupled engine."""
+    parts = tuple(parts)
+    mount = len(parts) == 3 and parts[0] == "mount" and parts[2] in MOUNT_SAMPLE_FIELDS
+    return parts in CASING_SAMPLE_FIELDS or mount
+
+
+def casing_with_samples(casing: EngineCasing, values: dict) -> EngineCasing:
+    """``casing`` with sampled values ({("structure", *key parts): (S,) array}) set: the casing's mass and
+    inertia, a mount's stiffness or damper, the pylon's; its centre of gravity stays where the file puts it."""
+    for parts, v in values.items():
+        rest = tuple(parts[1:])
+        if rest in CASING_SAMPLE_FIELDS:
+            casing = replace(casing, **{CASING_SAMPLE_FIELDS[rest]: v})
+        else:
+            _, name, field = rest
+            casing = replace(casing, mounts=tuple(replace(m, **{field: v}) if m.name == name else m
+                                                  for m in casing.mounts))
+    return casing

@@ -15,6 +15,7 @@ from .._schema import Field, PatternTable, Table, TableList, typical_warning
 from ..architecture import _top_schema
 from ..constraints import SCHEMA as CONSTRAINT_SCHEMA
 from ..errors import InputError
+from ..inputs.coupled import casing_sample_key_allowed
 from .spec_file import UncertainInput, UncertaintySpec, is_number, quoted_key
 
 #: layout keys that cannot be uncertain, and why
@@ -158,6 +159,18 @@ def _check_support(source, b: BoundInput, spec_field: Field):
                          f"must be {problem} ({what}){hint}")
 
 
+def _check_structure_key(src, where, parts, architecture):
+    """A ``structure.`` key varies the coupled engine's casing: only the fields a batch sets there."""
+    if not getattr(architecture, "coupled", False):
+        raise InputError(src, where, allowed="belongs to the engine around the rotor, which this study does not "
+                         "model (the layout stands on rigid ground)", has_value=False)
+    if not casing_sample_key_allowed(parts[1:]):
+        raise InputError(src, where, allowed="is not one of the structure's keys a study can vary: "
+                         "structure.casing.mass_kg, structure.casing.transverse_inertia_kg_m2, "
+                         "structure.mount.<name>.stiffness_N_per_m or .damping_Ns_per_m, structure.pylon.mass_kg, "
+                         ".stiffness_N_per_m or .damping_Ns_per_m (isotropic)", has_value=False)
+
+
 def bind(spec: UncertaintySpec, architecture, constraints, layout=None) -> BoundSpec:
     """Check every uncertain key against the layout and the constraint set (InputError, exit 2).
 
@@ -208,6 +221,8 @@ def bind(spec: UncertaintySpec, architecture, constraints, layout=None) -> Bound
                 kind = getattr(spec_field, "kind", "a table")
                 raise InputError(src, where, allowed=f"is {'a whole number' if kind == 'int' else kind}; only "
                                  "real-valued keys can be uncertain", has_value=False)
+            if parts[0] == "structure":
+                _check_structure_key(src, where, parts, architecture)
             b = BoundInput(inp, "layout", float(nominal), spec_field.unit, tuple(parts))
             if layout is not None and not inp.relative:
                 original = tree_get(layout.data, parts)

@@ -22,15 +22,18 @@ import numpy as np
 
 from ..architecture import architecture_from_dict
 from ..errors import InputError
+from ..inputs.coupled import casing_with_samples
 from ..model.fe import response as fe_response
 from ..model.fe import ritz
 from ..model.fe.band import band_maxima
+from ..model.fe.casing import engine_modes_first
 from ..model.fe.modes import damped_mode_near, synchronous_eigenpairs, synchronous_eigenvalues
 from ..model.fe.rotor import assemble
 from ..quantities import active as active_quantities
 from ..sizing.fe_problem import WINDMILL_GRID, intact_stiffness, solve_parameters
-from ..sizing.fe_rows import Branch, FEContext, exclusion_bands, tracked_counts
+from ..sizing.fe_rows import Branch, FEContext, tracked_counts
 from ..sizing.rows import build_rows
+from .branching import design_branch
 from .layout import design_architecture, design_tree
 from .margins import MARGIN_STEPS, row_margins
 from .samples import sample_architecture, simulate_chunk, transient_rows
@@ -115,12 +118,16 @@ class BatchEvaluator:
         # the nominal design (every input at its nominal value): mode counts and the branch
         nominal = np.array([[b.nominal for b in bound.inputs]], dtype=float).reshape(1, len(bound.inputs))
         raw = self._solve(nominal)
+        one = [np.asarray(a)[0] for a in (raw["mats"].K, raw["mats"].M, raw["mats"].P, raw["mats"].C)]
+        _, modes = synchronous_eigenpairs(*one[:3], "forward")
+        # on the coupled engine the engine modes below the rotor's first critical (as the sizing counts them)
+        self.engine = engine_modes_first(replace(raw["mats"], K=one[0], M=one[1], P=one[2], C=one[3]), modes)
         fwd = raw["forward"][0] / self.omega
         ceiling = CEILING_FRACTION * self.omega
         self.n_forward = max(1, int(np.sum(raw["forward"][0] <= ceiling)))
         self.n_backward = int(np.sum(raw["backward"][0] <= ceiling))
         intact = raw["intact"][0] / self.omega if raw["intact"] is not None else None
-        self.branch = design_branch(constraints, self.params, fwd, intact, architecture)
+        self.branch = design_branch(constraints, self.params, fwd, intact, architecture, self.engine)
         n_fwd, self.n_intact = tracked_counts(constraints, self.branch)
         self.tracked = max(n_fwd, self.n_forward, 1)
         self._need_intact = self.n_intact > 0
@@ -128,9 +135,8 @@ class BatchEvaluator:
         if eigen == "ritz" and self.banded:
             self.ritz_start = self._ritz_start(raw["rotor"], raw["mats"])
         if any(r.needs_damped_mode for r in self.evaluated_rows()):
-            one = [np.asarray(a)[0] for a in (raw["mats"].K, raw["mats"].M, raw["mats"].P, raw["mats"].C)]
-            _, modes = synchronous_eigenpairs(*one[:3], "forward")
-            self.nominal_damped = damped_mode_near(*one, float(raw["forward"][0][0]), modes[:, 0])
+            e = self.engine
+            self.nominal_damped = damped_mode_near(*one, float(raw["forward"][0][e]), modes[:, e])
 
     def _ritz_start(self, rotor, mats):
         """The nominal rotor's modes: the start of every sample's certified Ritz solve."""
@@ -191,9 +197,12 @@ class BatchEvaluator:
         tree = copy.deepcopy(self.tree)
         params = dict(self.params)
         layout_keys = False
+        casing = {}
         for j, b in enumerate(self.bound.inputs):
             col = np.array(values[:, j], dtype=float)
-            if b.target == "layout":
+            if b.target == "layout" and b.parts[0] == "structure":     # set on the engine casing itself
+                casing[tuple(b.parts)] = col
+            elif b.target == "layout":
                 tree_set(tree, list(b.parts), col)
                 layout_keys = True
             else:
@@ -206,7 +215,11 @@ class BatchEvaluator:
                 raise InputError(self.bound.spec.source, allowed=f"some samples make an invalid layout: "
                                  f"{exc.key}: {exc.allowed}; narrow or truncate the distributions",
                                  has_value=False) from None
+        if layout_keys and self.architecture.coupled:
+            arch = arch.on_structure()
         rotor = arch.rotor
+        if casing:
+            rotor = replace(rotor, casing=casing_with_samples(rotor.casing, casing))
         if rotor.batch_shape() != (S,):      # no layout key varies (or a batch of 1): a stack all the same
             rotor = replace(rotor, eccentricity_m=rotor.eccentricity_m + np.zeros(S))
         return rotor, params
@@ -293,13 +306,14 @@ class BatchEvaluator:
         n_track = min(self.tracked, fwd.shape[1])
         intact = raw["intact"]
         damped, dense_damped = None, 0
+        e = self.engine         # the rotor's first forward critical (after the engine modes)
         if self.nominal_damped is not None:
             if self.banded:
-                lam, dense_damped = ritz.damped_modes_near_nominal(mats.K, mats.M, mats.P, mats.C, fwd[:, 0],
+                lam, dense_damped = ritz.damped_modes_near_nominal(mats.K, mats.M, mats.P, mats.C, fwd[:, e],
                                                                    *self.nominal_damped, raw["forward_shapes"],
                                                                    blocks=fe_response.node_blocks(mats))
             else:
-                lam = ritz.dense_damped_modes(mats.K, mats.M, mats.P, mats.C, fwd[:, 0])
+                lam = ritz.dense_damped_modes(mats.K, mats.M, mats.P, mats.C, fwd[:, e])
                 dense_damped = S
             damped = (lam.real, lam.imag)
         wind, maxima = raw["windmill"], None
@@ -364,24 +378,6 @@ def skipped(row) -> str | None:
     if row.load_case == "transient":
         return "transient"
     return None
-
-
-def design_branch(constraints, params, forward, intact, architecture) -> Branch:
-    """The branch a design sits on: per band edge, how many forward criticals lie below it
-    (a critical inside a band counts on the side of the band's centre it is on)."""
-    sides = constraints.windmill_sides()
-    omega = float(architecture.rotor.operating_speed_rad_s)
-    windmill = None
-    if sides:
-        mid = 0.5 * (params["windmill_low_rad_s"] + params["windmill_high_rad_s"]) / omega
-        windmill = 1 if sides == ("below",) else 0 if sides == ("above",) else int(forward[0] < mid)
-    bands = tuple(int(np.sum(forward < 0.5 * (lo + hi))) for lo, hi in exclusion_bands(constraints))
-    it = None
-    crit = constraints.critical_speed
-    if intact is not None and "intact_margin" in crit and architecture.idle_speed_rad_s and "intact_low" in params:
-        it = int(np.sum(intact < 0.5 * (params["intact_low"] + params["intact_high"])))
-    return Branch(windmill, bands, it)
-
 
 
 def evaluate_chunk(evaluator: BatchEvaluator, values) -> BatchResult:

@@ -22,6 +22,8 @@ def design_architecture(architecture, design: dict | None):
     tree = design_tree(architecture, design)
     arch = architecture_from_dict(tree, architecture.source, architecture.sha256, validated=True)
     arch = replace(arch, length_variables=architecture.length_variables)
+    if architecture.coupled:        # the tree holds the [structure]; the rotor stands on it again
+        arch = arch.on_structure()
     expected = dict(rotor_leaves(apply_design(architecture.rotor, architecture.variables("fe"),
                                               {k: v for k, v in design.items()
                                                if k in {v.name for v in architecture.variables("fe")}})))
