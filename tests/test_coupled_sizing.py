@@ -239,3 +239,31 @@ def test_the_readme_paste_is_the_programs(repo_root):
     for text in (m.group(1), printed):
         assert all(float(x) < 1e-9 for x in re.findall(number, text))
     assert re.sub(number, "X", m.group(1)) == re.sub(number, "X", printed)
+
+
+def test_coupled_transient_settles_onto_the_coupled_steady_response(repo_root):
+    """The event on the coupled engine (the casing's coordinates in the reduced basis): heavily damped
+    bearings (5e5 N s/m) and the file's 2 % mounts, 12 s at redline with the blade released over 2 s
+    (as tests/test_transient.py on rigid ground): every output, mount spring loads and the fan orbit
+    relative to the casing included, ends on the coupled steady-state amplitude to 1e-4."""
+    from sizer.transient import simulate
+    from sizer.transient.event import SpeedProfile, TransientEvent
+    from sizer.transient.simulation import steady_state, with_damping
+
+    arch = load_architecture(repo_root / ON_PYLON_2).on_structure()
+    rotor = with_damping(arch.rotor, 5e5)
+    redline = float(rotor.operating_speed_rad_s)
+    event = TransientEvent(SpeedProfile("constant", redline, redline), 12.0, 2.0, fuse=False)
+    sim = simulate(arch, rotor=rotor, event=event, check_convergence=False)
+    steady = steady_state(rotor, redline)
+    mats = assemble(rotor)
+    q = fe_response.solve_response(rotor, mats, redline)
+    amp = fe_response.response_amplitudes(rotor, mats, np.array([redline]))
+    # the steady reference is the coupled one: the mounts' spring loads, the relative fan orbit
+    assert steady["mount_front_N"] == pytest.approx(float(amp["mount_front_N"][0]), rel=1e-12)
+    assert steady["fan_orbit_m"] == pytest.approx(float(amp["fan_orbit_m"][0]), rel=1e-12)
+    assert steady["fan_orbit_m"] != pytest.approx(abs(q[mats.fan_dof]), rel=1e-3)
+    last = sim.history["t_s"] >= 11.8
+    for key in ("fan_orbit_m", "bearing_front_N", "bearing_rear_N", "mount_front_N", "mount_rear_N"):
+        values = sim.history[key][last]
+        assert np.max(np.abs(values / steady[key] - 1.0)) < 1e-4, key
