@@ -208,6 +208,8 @@ class Architecture:
         if rotor.casing is not None:        # the structure's keys are the file's own
             for m in rotor.casing.mounts:
                 _set_leaf(tree, f"structure.mount.{m.name}.stiffness_N_per_m", float(m.stiffness_N_per_m))
+            for h in rotor.casing.housings:
+                _set_leaf(tree, f"structure.bearing.{h.bearing}.housing_stiffness_N_per_m", float(h.stiffness_N_per_m))
         return tree
 
     def _leaves(self):

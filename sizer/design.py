@@ -9,6 +9,7 @@ in layouts, constraint files (``[design.<variable>]``), ``--set``, JSON and repo
     bearing_<bearing>_stiffness_N_per_m   bearing_<bearing>_damping_Ns_per_m
     <name>_m                          a segment's length, named by its ``length_variable``
     mount_<mount>_stiffness_N_per_m   an engine mount's, on the coupled engine (``[structure]``)
+    housing_<bearing>_stiffness_N_per_m   a bearing housing's in series, on the coupled engine
 
 The two-part NSA layouts keep the seven names of the thesis model (:data:`NSA_BOUNDS`)::
 
@@ -45,8 +46,8 @@ class DefaultBounds:
 class VariableKind:
     """One kind of design variable.
 
-    element : "segment", "bearing" or "mount" (the coupled engine's), the list of the rotor the variable
-        sizes an entry of
+    element : "segment", "bearing", "mount" or "housing" (the coupled engine's), the list of the rotor
+        the variable sizes an entry of
     grammar : how a name is written (shown in errors and the README)
     pattern : the names of this kind (group ``target``: the segment or bearing, if in the name)
     unit, display_unit : SI and as reports show it (:data:`sizer.units.DISPLAY`)
@@ -115,10 +116,15 @@ KINDS = {k.name: k for k in (
                  DefaultBounds(0.5, 2.0, True, "half to twice the layout's mount: the engine-on-pylon modes move by "
                                "1/sqrt(2) to sqrt(2) in frequency, within the 4-20 Hz of wing-mounted turbofans"),
                  "{target} engine-mount stiffness (x = y)"),
+    VariableKind("housing_stiffness", "housing", "housing_<bearing>_stiffness_N_per_m",
+                 re.compile(rf"^housing_(?P<target>{_ID})_stiffness_N_per_m$"), "N/m", "MN/m", "mount_stiffness",
+                 "stiffness_N_per_m", None,
+                 DefaultBounds(0.5, 2.0, True, "half to twice the layout's housing: a squirrel cage or casing ring "
+                               "redrawn within its envelope"), "{target} bearing housing stiffness (x = y)"),
 )}
 #: the order names are matched in: the bearing kinds (whose names end in ..._per_m) first, the
 #: catch-all length grammar last
-MATCH_ORDER = ("damping", "stiffness", "mount_stiffness", "outer_radius", "wall", "length")
+MATCH_ORDER = ("damping", "stiffness", "mount_stiffness", "housing_stiffness", "outer_radius", "wall", "length")
 
 
 def kind_of(name: str) -> VariableKind | None:
@@ -187,6 +193,8 @@ class DesignVariable:
         kind = KINDS[self.kind]
         if kind.element == "mount":
             return rotor.casing.mount(self.target).stiffness_N_per_m
+        if kind.element == "housing":
+            return rotor.casing.housing(self.target).stiffness_N_per_m
         entry = rotor.bearing(self.target) if kind.element == "bearing" else rotor.segment(self.target)
         if self.kind == "wall":
             return entry.outer_radius_m - entry.inner_radius_m
@@ -256,6 +264,8 @@ def variables_for(rotor, length_variables: dict | None = None) -> tuple:
     if getattr(rotor, "casing", None) is not None:     # on the coupled engine: the mounts are sized too
         out += [_variable(KINDS["mount_stiffness"].variable_name(m.name), "mount_stiffness", m.name)
                 for m in rotor.casing.mounts]
+        out += [_variable(KINDS["housing_stiffness"].variable_name(h.bearing), "housing_stiffness", h.bearing)
+                for h in rotor.casing.housings]
     return tuple(out)
 
 
@@ -294,7 +304,9 @@ def apply_design(rotor, variables, values: dict):
     if getattr(rotor, "casing", None) is not None:
         mounts = tuple(replace(m, stiffness_N_per_m=by_target.get(("mount", m.name), {}).get(
             "mount_stiffness", m.stiffness_N_per_m)) for m in rotor.casing.mounts)
-        changed["casing"] = replace(rotor.casing, mounts=mounts)
+        housings = tuple(replace(h, stiffness_N_per_m=by_target.get(("housing", h.bearing), {}).get(
+            "housing_stiffness", h.stiffness_N_per_m)) for h in rotor.casing.housings)
+        changed["casing"] = replace(rotor.casing, mounts=mounts, housings=housings)
     return replace(rotor, **changed)
 
 

@@ -267,3 +267,46 @@ def test_coupled_transient_settles_onto_the_coupled_steady_response(repo_root):
     for key in ("fan_orbit_m", "bearing_front_N", "bearing_rear_N", "mount_front_N", "mount_rear_N"):
         values = sim.history[key][last]
         assert np.max(np.abs(values / steady[key] - 1.0)) < 1e-4, key
+
+
+HOUSING = """
+[structure.bearing.rear]
+housing_stiffness_N_per_m = 3.0e8
+housing_damping_Ns_per_m = 2.0e3
+housing_mass_kg = {mass}
+"""
+
+
+def _with_housing(repo_root, tmp_path, mass="40.0"):
+    path = tmp_path / "housing.toml"
+    path.write_text((repo_root / ON_PYLON_2).read_text(encoding="utf-8") + HOUSING.format(mass=mass),
+                    encoding="utf-8")
+    return path
+
+
+def test_a_housing_in_series_is_sized_and_holds_in_the_real_model(repo_root, tmp_path):
+    """A 40 kg rear housing of 3e8 N/m in series: its node joins the complex form, the real model (its
+    housing node and spring, tests/test_fe_real*.py) agrees to 1e-9, and its stiffness is a design
+    variable, half to twice the layout's; the optimum is verified and agrees too."""
+    arch = load_architecture(_with_housing(repo_root, tmp_path)).on_structure()
+    names = [v.name for v in arch.variables("fe")]
+    assert names[-1] == "housing_rear_stiffness_N_per_m"
+    assert arch.rotor.dof_count == arch.rotor.rotor_dof_count + 3
+    assert real_model_check(arch, arch.rotor)["largest_relative_difference"] < 1e-9
+    result = size(arch, load_constraints(repo_root / BASELINE), starts=1)
+    assert result.optimal and result.verification["passed"]
+    k = result.design["housing_rear_stiffness_N_per_m"]
+    assert 1.5e8 * (1 - 1e-6) <= k <= 6e8 * (1 + 1e-6)
+    rotor = apply_design(arch.rotor, arch.variables("fe"), {n: result.design[n] for n in names})
+    assert rotor.casing.housing("rear").stiffness_N_per_m == k
+    assert real_model_check(arch, rotor)["largest_relative_difference"] < 1e-6
+    tree = arch.design_tree({"housing_rear_stiffness_N_per_m": k})
+    assert tree["structure"]["bearing"]["rear"]["housing_stiffness_N_per_m"] == k
+
+
+def test_a_massless_housing_is_one_line_naming_it(repo_root, tmp_path):
+    path = _with_housing(repo_root, tmp_path, mass="0.0")
+    rc, out, err = run_main(["size", str(path), "-c", str(repo_root / BASELINE)])
+    assert rc == 2 and "Traceback" not in err
+    assert len(err.strip().splitlines()) == 1
+    assert "structure.bearing.rear" in err and "massless" in err and "--engine rigid" in err

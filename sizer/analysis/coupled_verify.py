@@ -29,13 +29,19 @@ BAND_POINTS = 31
 
 
 def structure_of_design(architecture, rotor):
-    """The layout's validated ``[structure]`` with the mount stiffnesses and dampers of ``rotor``'s
-    casing (a sized design): what the real-coordinate model builds."""
+    """The layout's validated ``[structure]`` with the mount and housing stiffnesses and dampers of
+    ``rotor``'s casing (a sized design): what the real-coordinate model builds."""
     given = {m.name: m for m in rotor.casing.mounts}
     mounts = tuple((name, point, Coefficients.isotropic(float(given[name].stiffness_N_per_m),
                                                         float(given[name].damping_Ns_per_m)))
                    for name, point, _ in architecture.structure.mounts)
-    return replace(architecture.structure, mounts=mounts)
+    bearings = []
+    for name, point, housing, mass in architecture.structure.bearings:
+        h = rotor.casing.housing(name)
+        if h is not None:
+            housing = Coefficients.isotropic(float(h.stiffness_N_per_m), float(h.damping_Ns_per_m))
+        bearings.append((name, point, housing, mass))
+    return replace(architecture.structure, mounts=mounts, bearings=tuple(bearings))
 
 
 def _real_values(system, structure_input, rotor, speed) -> dict:

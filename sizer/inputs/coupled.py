@@ -2,7 +2,7 @@
 
 The sizing on the coupled engine (:mod:`sizer.model.fe.casing`) needs an isotropic structure: a
 rigid casing, isotropic mounts to the ground or to a pylon spring-mass, isotropic bearings on the
-casing without a housing. :func:`engine_casing` builds that form from the validated
+casing, directly or through an isotropic housing with mass. :func:`engine_casing` builds that form from the validated
 :class:`~.structure.StructureInput`, or says which part of the file it cannot take (the real
 -coordinate model of ``sizer analyze`` takes every structure).
 """
@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from ..model.fe.casing import CasingMount, EngineCasing
+from ..model.fe.casing import CasingHousing, CasingMount, EngineCasing
 from ..model.fe.rotor import Point
 
 
@@ -26,8 +26,9 @@ def _isotropic(c) -> bool:
 def engine_casing(structure, per_direction_bearings=()) -> EngineCasing:
     """The complex-form casing of a layout's validated ``[structure]`` (a StructureInput).
 
-    Raises :class:`NotIsotropic` naming the key that needs the real form: a mount, the pylon or a
-    bearing given per direction with different or cross-coupled coefficients, or a housing."""
+    Raises :class:`NotIsotropic` naming the key that needs the real form: a mount, the pylon, a
+    housing or a bearing given per direction with different or cross-coupled coefficients, or a
+    massless housing."""
     for name in per_direction_bearings:
         raise NotIsotropic(f"rotor bearing {name!r} is given per direction")
     mounts = []
@@ -35,10 +36,15 @@ def engine_casing(structure, per_direction_bearings=()) -> EngineCasing:
         if not _isotropic(c):
             raise NotIsotropic(f"structure.mount.{name} is anisotropic or cross-coupled")
         mounts.append(CasingMount(name, point, c.kxx, c.cxx))
-    placed = []
-    for name, point, housing, _ in structure.bearings:
+    placed, housings = [], []
+    for name, point, housing, mass in structure.bearings:
         if housing is not None:
-            raise NotIsotropic(f"structure.bearing.{name} has a housing in series")
+            if not _isotropic(housing):
+                raise NotIsotropic(f"structure.bearing.{name}'s housing is anisotropic or cross-coupled")
+            if not mass > 0:
+                raise NotIsotropic(f"structure.bearing.{name}'s housing is massless (give housing_mass_kg > 0: "
+                                   "the coupled sizing gives each housing a node with its mass)")
+            housings.append(CasingHousing(name, housing.kxx, mass, housing.cxx))
         if point is not None:
             placed.append((name, point))
     cg = structure.casing_cg if structure.casing_cg is not None else Point(0, structure.casing_cg_z_m)
@@ -48,7 +54,7 @@ def engine_casing(structure, per_direction_bearings=()) -> EngineCasing:
     return EngineCasing(structure.casing_mass_kg, cg, structure.casing_inertia_kg_m2, tuple(mounts), tuple(placed),
                         None if pylon is None else pylon.mass_kg,
                         None if pylon is None else pylon.coefficients.kxx,
-                        0.0 if pylon is None else pylon.coefficients.cxx)
+                        0.0 if pylon is None else pylon.coefficients.cxx, tuple(housings))
 
 
 

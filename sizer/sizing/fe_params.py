@@ -68,12 +68,15 @@ def rotor_leaves(rotor: RotorModel) -> list[tuple[str, float]]:
             out += [(f"casing.mounts.{i}.{f}", getattr(m, f)) for f in ("stiffness_N_per_m", "damping_Ns_per_m")]
             out.append((f"casing.mounts.{i}.at.offset_m", m.at.offset_m))
         out += [(f"casing.bearing_points.{i}.offset_m", p.offset_m) for i, (_, p) in enumerate(c.bearing_points)]
+        for i, h in enumerate(c.housings):
+            out += [(f"casing.housings.{i}.{f}", getattr(h, f)) for f in HOUSING_LEAVES]
     return [(k, v) for k, v in out]
 
 
 #: the casing's scalar fields that are solve-time parameters (the pylon's only with a pylon)
 CASING_LEAVES = ("mass_kg", "transverse_inertia_kg_m2", "pylon_mass_kg", "pylon_stiffness_N_per_m",
                  "pylon_damping_Ns_per_m")
+HOUSING_LEAVES = ("stiffness_N_per_m", "mass_kg", "damping_Ns_per_m")
 
 
 def _casing_with_leaves(c, values: dict):
@@ -85,7 +88,9 @@ def _casing_with_leaves(c, values: dict):
                    for i, m in enumerate(c.mounts))
     points = tuple((n, Point(p.station, values.get(f"casing.bearing_points.{i}.offset_m", p.offset_m)))
                    for i, (n, p) in enumerate(c.bearing_points))
-    return replace(c, mounts=mounts, bearing_points=points,
+    housings = tuple(replace(h, **{f: values.get(f"casing.housings.{i}.{f}", getattr(h, f)) for f in HOUSING_LEAVES})
+                     for i, h in enumerate(c.housings))
+    return replace(c, mounts=mounts, bearing_points=points, housings=housings,
                    cg=Point(c.cg.station, values.get("casing.cg.offset_m", c.cg.offset_m)),
                    **{f: values.get(f"casing.{f}", getattr(c, f)) for f in CASING_LEAVES if getattr(c, f) is not None})
 
@@ -127,7 +132,8 @@ def topology_key(rotor: RotorModel) -> tuple:
             None if rotor.casing is None else (
                 rotor.casing.cg.station, rotor.casing.pylon_mass_kg is not None,
                 tuple((m.name, m.at.station) for m in rotor.casing.mounts),
-                tuple((n, p.station) for n, p in rotor.casing.bearing_points)))
+                tuple((n, p.station) for n, p in rotor.casing.bearing_points),
+                tuple(h.bearing for h in rotor.casing.housings)))
 
 
 def intact_stiffness(rotor: RotorModel) -> dict:
@@ -238,7 +244,7 @@ def nlp_scales(architecture) -> dict:
     k_diag = _pow2(np.abs(np.diag(mats0.K)))
     ell = float(_pow2([sum(float(s.length_m) for s in ref.segments) / sum(s.elements for s in ref.segments)])[0])
     # (r, phi) per node; the casing's (u, psi) with psi a slope over about a metre, the pylon's w
-    extra = [] if ref.casing is None else [1.0, 1.0, 1.0][:ref.casing.dof_count]
+    extra = [] if ref.casing is None else [1.0] * ref.casing.dof_count
     dof_scale = np.concatenate([np.tile([1.0, 1.0 / ell], ref.node_count), extra])
     q_ref = float(_pow2([float(ref.eccentricity_m)])[0])
     return {"var": var_scale, "k_diag": k_diag, "dof": dof_scale, "q": q_ref * dof_scale}

@@ -18,7 +18,9 @@ and bearings beyond it. The equations, with e_k the unit vector of DOF k:
 * mount m (casing station z_m): k_m b b^T, c_m b b^T, b = e_u + (z_m - z_cg) e_psi - e_w (e_w = 0
   without a pylon);
 * the casing's mass m_c on u and its transverse inertia J_c on psi; it does not rotate (no
-  gyroscopic term); the pylon's mass on w, its spring k_p e_w e_w^T.
+  gyroscopic term); the pylon's mass on w, its spring k_p e_w e_w^T;
+* a housing in series under bearing b: one DOF h with the housing's mass; the bearing's a becomes
+  e_i - e_h and the housing's spring k_h acts on e_h - e_u - (z_b - z_cg) e_psi.
 """
 
 from __future__ import annotations
@@ -40,6 +42,17 @@ class CasingMount:
 
 
 @dataclass(frozen=True)
+class CasingHousing:
+    """A bearing housing in series [N/m, kg, N s/m]: the bearing acts between the journal and the
+    housing's node (one complex DOF, mass > 0), the housing's spring between that node and the casing."""
+
+    bearing: str
+    stiffness_N_per_m: Any
+    mass_kg: Any
+    damping_Ns_per_m: Any = 0.0
+
+
+@dataclass(frozen=True)
 class EngineCasing:
     """A rigid casing on isotropic mounts, the rotor's bearings on it [SI].
 
@@ -57,11 +70,15 @@ class EngineCasing:
     pylon_mass_kg: Any = None
     pylon_stiffness_N_per_m: Any = None
     pylon_damping_Ns_per_m: Any = 0.0
+    housings: tuple = ()                # CasingHousing, each one DOF after the pylon's
 
     @property
     def dof_count(self) -> int:
-        """Complex DOFs the structure adds: u, psi (and w with a pylon)."""
-        return 2 if self.pylon_mass_kg is None else 3
+        """Complex DOFs the structure adds: u, psi (w with a pylon, one per housing)."""
+        return 2 + (self.pylon_mass_kg is not None) + len(self.housings)
+
+    def housing(self, bearing: str) -> CasingHousing | None:
+        return next((h for h in self.housings if h.bearing == bearing), None)
 
     def mount(self, name: str) -> CasingMount:
         return next(m for m in self.mounts if m.name == name)
@@ -76,6 +93,8 @@ class EngineCasing:
         for m in self.mounts:
             values += [m.at.offset_m, m.stiffness_N_per_m, m.damping_Ns_per_m]
         values += [p.offset_m for _, p in self.bearing_points]
+        for h in self.housings:
+            values += [h.stiffness_N_per_m, h.mass_kg, h.damping_Ns_per_m]
         return [v for v in values if v is not None]
 
 
@@ -98,10 +117,30 @@ def bearing_station_z(model, bearing):
     return model.station_z()[bearing.station]
 
 
+def housing_dof(model, bearing_name: str) -> int | None:
+    """The DOF of a bearing's housing node, None without a housing."""
+    c = model.casing
+    for i, h in enumerate(c.housings):
+        if h.bearing == bearing_name:
+            return casing_first_dof(model) + 2 + (c.pylon_mass_kg is not None) + i
+    return None
+
+
 def bearing_operator(model, bearing) -> list:
-    """[(dof, coefficient)] of the journal's motion relative to its casing station."""
+    """[(dof, coefficient)] of the journal's motion relative to what it sits on: its housing's node,
+    or its casing station."""
     i = 2 * model.station_nodes()[bearing.station]
+    h = housing_dof(model, bearing.name)
+    if h is not None:
+        return [(i, 1.0), (h, -1.0)]
     return [(i, 1.0)] + [(d, -c) for d, c in station_operator(model, bearing_station_z(model, bearing))]
+
+
+def housing_operator(model, housing: CasingHousing) -> list:
+    """[(dof, coefficient)] of a housing spring's stretch: its node less the casing station."""
+    bearing = model.bearing(housing.bearing)
+    return ([(housing_dof(model, housing.bearing), 1.0)]
+            + [(d, -c) for d, c in station_operator(model, bearing_station_z(model, bearing))])
 
 
 def mount_operator(model, mount: CasingMount) -> list:
@@ -133,6 +172,10 @@ def add_structure(model, add_entry):
     if c.pylon_mass_kg is not None:
         add_entry("M", u + 2, u + 2, c.pylon_mass_kg)
         add_spring(add_entry, [(u + 2, 1.0)], c.pylon_stiffness_N_per_m, c.pylon_damping_Ns_per_m)
+    for h in c.housings:
+        i = housing_dof(model, h.bearing)
+        add_entry("M", i, i, h.mass_kg)
+        add_spring(add_entry, housing_operator(model, h), h.stiffness_N_per_m, h.damping_Ns_per_m)
 
 
 def combine(operator: list, q_re, q_im):
