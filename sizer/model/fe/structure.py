@@ -8,13 +8,15 @@ supports are
 * a :class:`RigidCasing`: a rigid body with mass, centre of gravity and transverse inertia, four
   DOFs at its centre of gravity (x, y, theta_x, theta_y); a station at z moves by
   x = x_cg + theta_y (z - z_cg), y = y_cg - theta_x (z - z_cg);
+* a :class:`~.casing_beam.BeamCasing`: non-rotating beam segments (fan case, intermediate case,
+  core casing), four DOFs a node, meshed onto every station attached to it;
 * :class:`PointMass` es: two DOFs (x, y) each (a support pedestal, a bearing housing, ROSS's
   ``PointMass`` on a linked node).
 
-Engine mounts are spring-dampers, per direction, from a support's station to the pylon, which is
-the ground unless a :class:`Pylon` (a point mass on its own spring to the ground) is given. A
-point mass may also stand on the ground through its own :class:`GroundSupport` (ROSS's support
-bearing on a linked node).
+Engine mounts (:class:`Mount`) are spring-dampers, per direction, from a support's station to the
+pylon, which is the ground unless a :class:`Pylon` (a point mass on its own spring to the ground)
+is given. A support may also stand on the ground through a :class:`Mount` with ``to="ground"``
+(:func:`GroundSupport`; ROSS's support bearing on a linked node).
 
 Everything is plain data (floats); :func:`coupled_system` turns it into a :class:`.real.RealSystem`
 whose analyses (:func:`.real.complex_modes`, :func:`.real.unbalance_response`) are the rotor's.
@@ -27,6 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .casing_beam import BeamCasing
 from .real import (
     NODE_DOFS,
     Coefficients,
@@ -36,6 +39,7 @@ from .real import (
     bearing_coefficients,
     free_rotor_matrices,
     node_point,
+    plane_maps,
 )
 from .rotor import RotorModel
 
@@ -87,22 +91,33 @@ class BearingSupport:
 
 @dataclass(frozen=True)
 class Mount:
-    """An engine mount: a spring-damper per direction from a support station to the pylon."""
+    """A spring-damper per direction from a support station to its far end: the pylon (``to =
+    "pylon"``, an engine mount; the ground when the structure has no pylon) or the ground (``to =
+    "ground"``: a support pedestal on its foundation, ROSS's support bearing on a linked node)."""
 
     name: str
     support: str
     coefficients: Coefficients
     z_m: float = 0.0
+    to: str = "pylon"
+
+    def __post_init__(self):
+        if self.to not in FAR_ENDS:
+            raise ValueError(f"mount {self.name!r}: to must be one of {FAR_ENDS}, got {self.to!r}")
+
+    @property
+    def kind(self) -> str:
+        """The connection kind: "mount" to the pylon, "ground" to the ground."""
+        return "mount" if self.to == "pylon" else "ground"
 
 
-@dataclass(frozen=True)
-class GroundSupport:
-    """A spring-damper from a point mass (or a casing station) straight to the ground."""
+#: what a :class:`Mount`'s far end may be
+FAR_ENDS = ("pylon", "ground")
 
-    name: str
-    support: str
-    coefficients: Coefficients
-    z_m: float = 0.0
+
+def GroundSupport(name: str, support: str, coefficients: Coefficients, z_m: float = 0.0) -> Mount:
+    """A :class:`Mount` straight to the ground (``to="ground"``)."""
+    return Mount(name, support, coefficients, z_m, to="ground")
 
 
 @dataclass(frozen=True)
@@ -115,7 +130,10 @@ class Pylon:
 
 @dataclass(frozen=True)
 class Structure:
-    """The static structure: supports, how the bearings sit on them, mounts and the pylon."""
+    """The static structure: supports (:class:`RigidCasing`, :class:`~.casing_beam.BeamCasing`,
+    :class:`PointMass`), how the bearings sit on them, mounts to the pylon (or the ground), supports
+    to the ground and the pylon. ``mounts`` and ``ground_supports`` are both :class:`Mount` s; each
+    goes where its ``to`` says."""
 
     bodies: tuple
     bearings: tuple
@@ -130,32 +148,44 @@ class Structure:
 class _Layout:
     """DOF bookkeeping of a two-level system: rotor nodes first, then housings, bodies, pylon.
 
-    ``masses``: per block (first DOF, diagonal masses, x-plane DOFs, y-plane DOFs), the plane DOFs
-    as (index, sign): a body's x-z plane is (x, theta_y), its y-z plane (y, -theta_x)."""
+    ``blocks``: name -> (first DOF, kind, DOF count); ``parts``: per block (first DOF, M, K or None,
+    x-plane map, y-plane map, plane mass), the plane maps taking the block's DOFs to its rows of
+    the two planes (a rigid body's x-z plane is (x, theta_y), its y-z plane (y, -theta_x))."""
 
     def __init__(self, rotor_dofs: int):
         self.n = rotor_dofs
         self.labels = []
-        self.blocks = {}          # name -> (first DOF, kind)
-        self.masses = []
+        self.blocks = {}
+        self.parts = []
+        self.nodes = {}           # a beam casing's name -> its mesh's node z
+
+    def _add(self, name, kind, labels, M, K, Tx, Ty, Mp):
+        first = self.n
+        self.n += M.shape[0]
+        self.labels += labels
+        self.blocks[name] = (first, kind, M.shape[0])
+        self.parts.append((first, M, K, Tx, Ty, Mp))
+        return first
 
     def add_point(self, name: str, mass_kg: float, kind: str):
-        first = self.n
-        self.n += 2
-        self.labels += [f"x_{name}", f"y_{name}"]
-        self.blocks[name] = (first, kind)
-        self.masses.append((first, (mass_kg, mass_kg), ((first, 1.0),), ((first + 1, 1.0),)))
-        return first
+        m = float(mass_kg)
+        return self._add(name, kind, [f"x_{name}", f"y_{name}"], np.diag([m, m]), None,
+                         np.array([[1.0, 0.0]]), np.array([[0.0, 1.0]]), np.array([[m]]))
 
     def add_rigid(self, body: RigidCasing):
-        first = self.n
-        self.n += 4
-        self.labels += [f"{d}_{body.name}" for d in NODE_DOFS]
-        self.blocks[body.name] = (first, "casing")
-        m, j = body.mass_kg, body.transverse_inertia_kg_m2
-        self.masses.append((first, (m, m, j, j), ((first, 1.0), (first + 3, 1.0)),
-                            ((first + 1, 1.0), (first + 2, -1.0))))
-        return first
+        m, j = float(body.mass_kg), float(body.transverse_inertia_kg_m2)
+        Tx = np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
+        Ty = np.array([[0.0, 1.0, 0.0, 0.0], [0.0, 0.0, -1.0, 0.0]])
+        return self._add(body.name, "casing", [f"{d}_{body.name}" for d in NODE_DOFS], np.diag([m, m, j, j]), None,
+                         Tx, Ty, np.diag([m, j]))
+
+    def add_beam(self, body: BeamCasing, stations):
+        nodes, Kp, Mp = body.plane_matrices(stations)
+        Tx, Ty = plane_maps(nodes.size)
+        self.nodes[body.name] = nodes
+        labels = [f"{d}_{body.name}_{i}" for i in range(nodes.size) for d in NODE_DOFS]
+        return self._add(body.name, "beam", labels, Tx.T @ Mp @ Tx + Ty.T @ Mp @ Ty,
+                         Tx.T @ Kp @ Tx + Ty.T @ Kp @ Ty, Tx, Ty, Mp)
 
 
 def _point_operator(n: int, layout: _Layout, structure: Structure, name: str | None, z_m: float | None):
@@ -165,15 +195,28 @@ def _point_operator(n: int, layout: _Layout, structure: Structure, name: str | N
         return L
     if name not in layout.blocks:
         raise ValueError(f"no support named {name!r}; the structure has {sorted(layout.blocks)}")
-    first, kind = layout.blocks[name]
+    first, kind, _ = layout.blocks[name]
     if kind == "casing":
         body = structure.body(name)
         arm = float(z_m) - float(body.cg_z_m)
         L[0, first], L[0, first + 3] = 1.0, arm
         L[1, first + 1], L[1, first + 2] = 1.0, -arm
+    elif kind == "beam":
+        node = structure.body(name).node_of(layout.nodes[name], z_m)
+        L[0, first + 4 * node], L[1, first + 4 * node + 1] = 1.0, 1.0
     else:
         L[0, first], L[1, first + 1] = 1.0, 1.0
     return L
+
+
+def _stations_on(structure: Structure, model: RotorModel, name: str) -> list:
+    """The z of every station attached to support ``name``: its bearings', mounts' and ground
+    supports' (a beam casing is meshed onto them)."""
+    z_station = model.station_z()
+    out = [float(z_station[model.bearing(s.bearing).station]) if s.z_m is None else float(s.z_m)
+           for s in structure.bearings if s.support == name]
+    out += [float(m.z_m) for m in structure.mounts + structure.ground_supports if m.support == name]
+    return out
 
 
 def coupled_system(model: RotorModel, structure: Structure) -> RealSystem:
@@ -200,19 +243,18 @@ def coupled_system(model: RotorModel, structure: Structure) -> RealSystem:
     for body in structure.bodies:
         if isinstance(body, RigidCasing):
             layout.add_rigid(body)
+        elif isinstance(body, BeamCasing):
+            layout.add_beam(body, _stations_on(structure, model, body.name))
         elif isinstance(body, PointMass):
             layout.add_point(body.name, body.mass_kg, "point")
         else:
-            raise TypeError(f"a support is a RigidCasing or a PointMass, got {type(body).__name__}")
+            raise TypeError(f"a support is a RigidCasing, a BeamCasing or a PointMass, got {type(body).__name__}")
     if structure.pylon is not None:
         layout.add_point("pylon", structure.pylon.mass_kg, "pylon")
     n = layout.n
     r = K_r.shape[0]
     K, M, C, G = (np.zeros((n, n)) for _ in range(4))
     K[:r, :r], M[:r, :r], G[:r, :r] = K_r, M_r, G_r
-    for first, diagonal, _, _ in layout.masses:
-        for k, m in enumerate(diagonal):
-            M[first + k, first + k] = float(m)
     # the two planes: the rotor's (from the complex form) and each body's own
     nc = n // 2
     Tx, Ty = np.zeros((nc, n)), np.zeros((nc, n))
@@ -220,11 +262,13 @@ def coupled_system(model: RotorModel, structure: Structure) -> RealSystem:
     rc = Tx_r.shape[0]
     Tx[:rc, :r], Ty[:rc, :r], Mp[:rc, :rc] = Tx_r, Ty_r, Mc_r
     row = rc
-    for _, _, px, py in layout.masses:
-        for (dx, sx), (dy, sy) in zip(px, py):
-            Tx[row, dx], Ty[row, dy] = sx, sy
-            Mp[row, row] = M[dx, dx]
-            row += 1
+    for first, Mb, Kb, px, py, mp in layout.parts:
+        block, rows = slice(first, first + Mb.shape[0]), slice(row, row + mp.shape[0])
+        M[block, block] = Mb
+        if Kb is not None:
+            K[block, block] = Kb
+        Tx[rows, block], Ty[rows, block], Mp[rows, rows] = px, py, mp
+        row += mp.shape[0]
 
     nodes = model.station_nodes()
     z_station = model.station_z()
@@ -248,12 +292,12 @@ def coupled_system(model: RotorModel, structure: Structure) -> RealSystem:
     if structure.pylon is not None:
         first = layout.blocks["pylon"][0]
         pylon[0, first], pylon[1, first + 1] = 1.0, 1.0
-    for m in structure.mounts:
-        connections.append(Connection(m.name, "mount", m.coefficients,
-                                      _point_operator(n, layout, structure, m.support, m.z_m) - pylon))
-    for g in structure.ground_supports:
-        connections.append(Connection(g.name, "ground", g.coefficients,
-                                      _point_operator(n, layout, structure, g.support, g.z_m)))
+    if any(g.to != "ground" for g in structure.ground_supports):
+        raise ValueError("ground_supports are Mounts to the ground (GroundSupport, to='ground')")
+    for m in structure.mounts + structure.ground_supports:
+        far = pylon if m.to == "pylon" else 0.0
+        connections.append(Connection(m.name, m.kind, m.coefficients,
+                                      _point_operator(n, layout, structure, m.support, m.z_m) - far))
     if structure.pylon is not None:
         connections.append(Connection("pylon", "pylon", structure.pylon.coefficients, pylon))
     seen = [(c.kind, c.name) for c in connections]
@@ -262,8 +306,7 @@ def coupled_system(model: RotorModel, structure: Structure) -> RealSystem:
     for c in connections:
         add_connection(K, C, c)
     labels = tuple(f"{d}_{i}" for i in range(model.node_count) for d in NODE_DOFS) + tuple(layout.labels)
-    bodies = {name: slice(first, first + (4 if kind == "casing" else 2))
-              for name, (first, kind) in layout.blocks.items()}
+    bodies = {name: slice(first, first + size) for name, (first, _, size) in layout.blocks.items()}
     return RealSystem(K, M, C, G, labels, model.node_count, nodes[model.fan.station], tuple(connections),
                       Tx, Ty, Mp, bodies)
 
