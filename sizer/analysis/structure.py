@@ -33,7 +33,7 @@ from ..model.fe.real import (
     grounded_system,
     unbalance_response,
 )
-from ..model.fe.structure import coupled_system
+from ..model.fe.structure import RigidCasing, coupled_system
 
 #: speeds of the windmill band's grid (as today's ``sizer analyze``: each interior maximum refined)
 WINDMILL_POINTS = 61
@@ -170,8 +170,7 @@ class StructureAnalysis:
 
     def to_dict(self) -> dict:
         """The keys ``sizer analyze --json`` gains (README "The engine around the rotor")."""
-        casing = None if self.casing is None else {"mass_kg": self.casing.mass_kg, "cg_z_m": self.casing.cg_z_m,
-                                                   "transverse_inertia_kg_m2": self.casing.transverse_inertia_kg_m2}
+        casing = None if self.casing is None else _casing_dict(self.casing)
         windmill = None
         if self.windmill is not None:
             w = self.windmill
@@ -221,7 +220,10 @@ class StructureAnalysis:
         if self.on_structure:
             c = self.casing
             where = "a spring-mass pylon" if self.pylon is not None else "the ground (the pylon)"
-            lines.append(f"The engine around the rotor ([structure]): a rigid casing of {c.mass_kg:.1f} kg (pitch "
+            what = "a rigid casing of" if isinstance(c, RigidCasing) else (
+                f"a beam casing of {len(c.segments)} segments ({', '.join(s.name for s in c.segments)}; z = "
+                f"{c.start_z_m:.4f} to {c.end_z_m:.4f} m),")
+            lines.append(f"The engine around the rotor ([structure]): {what} {c.mass_kg:.1f} kg (pitch "
                          f"inertia {c.transverse_inertia_kg_m2:.1f} kg m^2, CG at z = {c.cg_z_m:.4f} m), "
                          f"{len(self.mounts)} mounts to {where}")
         else:
@@ -267,6 +269,18 @@ class StructureAnalysis:
                 lines.append(f"  {label:<16} {v / 1e3:11.2f} {s:9.2f} {ref_text}")
         lines += ["", "Sizing, trade and the transient still use rigid ground and the free-body mount loads."]
         return "\n".join(lines)
+
+
+def _casing_dict(casing) -> dict:
+    """The casing's JSON: its rigid-body properties (a beam casing's as one rigid body) and, for a beam
+    casing, its span and segments."""
+    out = {"model": "rigid" if isinstance(casing, RigidCasing) else "beam", "mass_kg": casing.mass_kg,
+           "cg_z_m": casing.cg_z_m, "transverse_inertia_kg_m2": casing.transverse_inertia_kg_m2}
+    if not isinstance(casing, RigidCasing):
+        out.update({"start_z_m": casing.start_z_m, "end_z_m": casing.end_z_m, "element": casing.theory,
+                    "segments": [{"name": s.name, "length_m": float(s.length_m), "mass_kg": s.mass_kg}
+                                 for s in casing.segments]})
+    return out
 
 
 def _finite(v):

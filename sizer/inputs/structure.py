@@ -4,7 +4,8 @@ Without it the rotor's bearings stand on rigid ground and the engine-mount loads
 body of a rigid, massless casing (today's model, unchanged). With it (see README "The engine around
 the rotor"):
 
-* ``[structure.casing]``: the casing as one rigid body (mass, centre of gravity, pitch inertia);
+* ``[structure.casing]``: the casing as one rigid body (mass, centre of gravity, pitch inertia), or
+  as non-rotating beam segments ``[[structure.casing.segment]]`` (:mod:`sizer.inputs.casing_beam`);
 * ``[structure.bearing.<name>]`` (optional, per rotor bearing): where the bearing sits on the casing
   (default: at its own station) and a housing stiffness in series;
 * ``[structure.mount.<name>]``: engine mounts, spring-dampers per direction from a casing station to
@@ -31,9 +32,11 @@ from typing import Mapping
 
 from .._schema import Field, PatternTable, Table
 from ..errors import InputError
+from ..model.fe.casing_beam import BeamCasing
 from ..model.fe.real import Coefficients
 from ..model.fe.rotor import Point, RotorModel
 from ..model.fe.structure import BearingSupport, Mount, Pylon, RigidCasing, Structure
+from .casing_beam import BEAM_KEYS, resolve_beam, rigid_only
 from .checks import IDENT
 
 #: the name of the casing body in the model (one rigid casing)
@@ -112,14 +115,16 @@ _AT = Field(kind="str", description='station: "<segment>.start|end" or "mounts.f
 _OFFSET = Field(unit="m", required=False, default=0.0, quantity="offset", description="axial offset, + forward")
 
 CASING_SCHEMA = {
-    "mass_kg": Field(unit="kg", nonnegative=True, quantity="structure_mass",
+    "mass_kg": Field(unit="kg", required=False, nonnegative=True, quantity="structure_mass",
                      description="the casing's mass: the engine's less the rotor's (0: massless)"),
-    "transverse_inertia_kg_m2": Field(unit="kg m^2", nonnegative=True, quantity="structure_inertia",
+    "transverse_inertia_kg_m2": Field(unit="kg m^2", required=False, nonnegative=True, quantity="structure_inertia",
                                       description="pitch (= yaw) inertia about the casing's centre of gravity"),
     "cg_at": Field(kind="str", required=False, description="station of the centre of gravity (or cg_position_m)"),
     "cg_offset_m": Field(unit="m", required=False, quantity="offset", description="offset from cg_at, + forward"),
     "cg_position_m": Field(unit="m", required=False, quantity="offset",
                            description="axial position of the centre of gravity from the rotor's aft end"),
+    # or the casing as beam segments: [[structure.casing.segment]], start_at / start_position_m, element
+    **BEAM_KEYS,
 }
 BEARING_ON_CASING_SCHEMA = {
     "casing_at": Field(kind="str", required=False, description="the casing station it sits on (default: its own)"),
@@ -136,7 +141,7 @@ PYLON_SCHEMA = {"mass_kg": Field(unit="kg", positive=True, quantity="structure_m
                 **coefficient_fields(what="pylon")}
 _NAMED = re.compile(r"^[a-z][a-z0-9_]*$")
 STRUCTURE_SCHEMA = {
-    "casing": Table(CASING_SCHEMA, description="the casing as a rigid body"),
+    "casing": Table(CASING_SCHEMA, description="the casing as a rigid body or as beam segments"),
     "bearing": PatternTable(patterns=((_NAMED, Table(BEARING_ON_CASING_SCHEMA), "<bearing name>"),),
                             description="per rotor bearing: its casing station and housing"),
     "mount": PatternTable(patterns=((_NAMED, Table(MOUNT_SCHEMA), "<mount name>"),), required=True,
@@ -159,8 +164,14 @@ class StructureInput:
     bearings: tuple                  # (name, Point | None, housing Coefficients | None, housing mass)
     mounts: tuple                    # (name, Point, Coefficients)
     pylon: Pylon | None = None
+    #: the casing as beam segments: (start Point | None, start z | None, CasingSegments, theory); None: rigid
+    beam: tuple | None = None
 
-    def casing(self, rotor: RotorModel) -> RigidCasing:
+    def casing(self, rotor: RotorModel) -> RigidCasing | BeamCasing:
+        if self.beam is not None:
+            start, start_z, segments, theory = self.beam
+            z = start_z if start is None else float(rotor.point_z(start))
+            return BeamCasing(CASING, z, segments, theory)
         z = self.casing_cg_z_m if self.casing_cg is None else float(rotor.point_z(self.casing_cg))
         return RigidCasing(CASING, self.casing_mass_kg, z, self.casing_inertia_kg_m2)
 
@@ -199,17 +210,12 @@ def resolve_structure(source, tree: Mapping, canonical: Mapping, rotor: RotorMod
         raise InputError(source, key, ref, f"a station: one of {allowed}")
 
     c = s["casing"]
-    has_at, has_position = "cg_at" in c, "cg_position_m" in c
-    if has_at and has_position:
-        raise InputError(source, "structure.casing.cg_position_m", c["cg_position_m"], f"structure.casing.cg_at = "
-                         f"{c['cg_at']!r} is given too: give the centre of gravity once")
-    if not (has_at or has_position):
-        raise InputError(source, "structure.casing.cg_at", allowed="missing; required: cg_at (a station, with "
-                         "optional cg_offset_m) or cg_position_m", has_value=False)
-    if "cg_offset_m" in c and "cg_at" not in c:
-        raise InputError(source, "structure.casing.cg_offset_m", c["cg_offset_m"],
-                         "an offset from cg_at; with cg_position_m give the position itself")
-    cg = point("structure.casing.cg_at", c["cg_at"], c.get("cg_offset_m", 0.0)) if "cg_at" in c else None
+    beam, cg = None, None
+    if "segment" in c:
+        beam = resolve_beam(source, c, point)
+    else:
+        rigid_only(source, c)
+        cg = _rigid_cg(source, c, point)
     names = [b.name for b in rotor.bearings]
     bearings = []
     for name, b in s.get("bearing", {}).items():
@@ -239,9 +245,49 @@ def resolve_structure(source, tree: Mapping, canonical: Mapping, rotor: RotorMod
     pylon = None
     if "pylon" in s:
         pylon = Pylon(s["pylon"]["mass_kg"], coefficients_of(source, "structure.pylon.", s["pylon"]))
-    return StructureInput(float(c["mass_kg"]), float(c["transverse_inertia_kg_m2"]), cg,
-                          None if cg is not None else float(c["cg_position_m"]), tuple(bearings), tuple(mounts),
-                          pylon)
+    out = StructureInput(float(c.get("mass_kg", 0.0)), float(c.get("transverse_inertia_kg_m2", 0.0)), cg,
+                         None if cg is not None or beam is not None else float(c["cg_position_m"]), tuple(bearings),
+                         tuple(mounts), pylon, beam)
+    if beam is not None:
+        _on_the_casing(source, out, rotor)
+    return out
+
+
+def _rigid_cg(source, c, point):
+    """The rigid casing's centre of gravity: a rotor point (cg_at), or None with cg_position_m."""
+    has_at, has_position = "cg_at" in c, "cg_position_m" in c
+    if has_at and has_position:
+        raise InputError(source, "structure.casing.cg_position_m", c["cg_position_m"], f"structure.casing.cg_at = "
+                         f"{c['cg_at']!r} is given too: give the centre of gravity once")
+    if not (has_at or has_position):
+        raise InputError(source, "structure.casing.cg_at", allowed="missing; required: cg_at (a station, with "
+                         "optional cg_offset_m) or cg_position_m", has_value=False)
+    if "cg_offset_m" in c and "cg_at" not in c:
+        raise InputError(source, "structure.casing.cg_offset_m", c["cg_offset_m"],
+                         "an offset from cg_at; with cg_position_m give the position itself")
+    return point("structure.casing.cg_at", c["cg_at"], c.get("cg_offset_m", 0.0)) if "cg_at" in c else None
+
+
+def _on_the_casing(source, structure: StructureInput, rotor: RotorModel) -> None:
+    """Every station a beam casing holds lies on it (a mount's, a bearing's casing station)."""
+    casing = structure.casing(rotor)
+    span = f"on the casing: z from {casing.start_z_m:g} to {casing.end_z_m:g} m ([[structure.casing.segment]] from " \
+           "its start)"
+    for name, where, _, _ in structure.bearings:
+        if where is not None and not casing.contains(float(rotor.point_z(where))):
+            raise InputError(source, f"structure.bearing.{name}.casing_at", f"z = {float(rotor.point_z(where)):g} m",
+                             span)
+    placed = {name for name, where, _, _ in structure.bearings if where is not None}
+    for b in rotor.bearings:
+        z = float(rotor.station_z()[b.station])
+        if b.name not in placed and not casing.contains(z):
+            raise InputError(source, "structure.casing.segment", allowed=f"the casing spans z = {casing.start_z_m:g} "
+                             f"to {casing.end_z_m:g} m and misses bearing {b.name} at its own station, z = {z:g} m: "
+                             f"lengthen it or give [structure.bearing.{b.name}] casing_at", has_value=False)
+    for name, where, _ in structure.mounts:
+        z = float(rotor.point_z(where))
+        if not casing.contains(z):
+            raise InputError(source, f"structure.mount.{name}.at", f"z = {z:g} m", span)
 
 
 def _ident(source, key, name):
