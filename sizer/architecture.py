@@ -307,6 +307,7 @@ def _architecture_from_dict(data: Mapping, source, sha256, overrides, validated)
             nsa.fill_scaled(source, tree, scaled)
         for part in ("a", "b"):
             check_bore(source, f"shaft.{part}.", tree["shaft"][part], overrides)
+        nsa.check_bearings(source, tree)
         params = nsa.reduced_parameters(tree, fan_props)
         canonical, file_keys = nsa.expand(tree)
         station_names = nsa.STATION_NAMES
@@ -317,7 +318,7 @@ def _architecture_from_dict(data: Mapping, source, sha256, overrides, validated)
                         parameters=params, rotor=rotor, description=tree.get("description", ""),
                         raw=copy.deepcopy(dict(data)), form=form, length_variables=length_variables,
                         overrides=tuple(overrides), canonical=canonical, file_keys=file_keys, structure=structure,
-                        bearing_coefficients=bearing_coefficients(source, canonical) if form == "explicit" else {})
+                        bearing_coefficients=bearing_coefficients(source, canonical))
 
 
 def load_architecture(path, overrides: Mapping[str, Any] | None = None) -> Architecture:

@@ -12,6 +12,7 @@ form) model: :func:`reduced_parameters`.
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Mapping
 
 from .._schema import Field
@@ -20,6 +21,7 @@ from ..design import NSA_LENGTH_VARIABLES
 from ..errors import InputError
 from ..model import MountGeometry, RotorParameters
 from .rotor import DEFAULT_POISSON_RATIO, ELEMENT_FIELD, SPEED_SCHEMA
+from .structure import ANISOTROPIC_KEYS, coefficient_fields, has_anisotropic_keys, rotor_bearing_coefficients
 
 _POS = dict(positive=True)
 
@@ -32,6 +34,10 @@ ROTOR_SCHEMA = {
 #: FE mesh of the two-part form: elements in part A and part B (see docs/fe_model.md for
 #: the convergence that justifies them).
 DEFAULT_ELEMENTS = {"a": 16, "b": 8}
+
+
+#: the two supports of the two-part form and their stations in the canonical lists
+BEARINGS = (("rear", "shaft_a.start"), ("front", "shaft_a.end"))
 
 
 def _shaft_part_schema(radii_required=True):
@@ -48,13 +54,23 @@ def _shaft_part_schema(radii_required=True):
 
 
 def _bearings_schema(required=True):
+    """The ``[bearings]`` table: each support's stiffness isotropic (``<name>_stiffness_N_per_m``,
+    ``<name>_damping_Ns_per_m``) or per direction (``<name>_kxx``, ``<name>_kyy`` and optional
+    ``<name>_kxy``, ``<name>_kyx``; ``<name>_cxx``, ...: the list form's keys with the bearing's name
+    in front). ``required``: one of the two forms for each support (checked by
+    :func:`check_bearings`; the scaled fan supplies the isotropic one otherwise)."""
     damping = dict(unit="N s/m", required=False, default=0.0, nonnegative=True, quantity="damping")
     stiffness = dict(unit="N/m", quantity="stiffness", **_POS)
+    per_direction = {k: v for k, v in coefficient_fields("stiffness", what="support").items()
+                     if k not in ("stiffness_N_per_m", "damping_Ns_per_m")}
     return {
-        "rear_stiffness_N_per_m": Field(required=required, description="k_RB", **stiffness),
-        "front_stiffness_N_per_m": Field(required=required, description="k_FB, post-fuse", **stiffness),
+        "rear_stiffness_N_per_m": Field(required=False, description="k_RB (or rear_kxx and rear_kyy)", **stiffness),
+        "front_stiffness_N_per_m": Field(required=False, description="k_FB, post-fuse (or front_kxx and front_kyy)",
+                                         **stiffness),
         "rear_damping_Ns_per_m": Field(description="rear squeeze-film damper c (FE model)", **damping),
         "front_damping_Ns_per_m": Field(description="front squeeze-film damper c (FE model)", **damping),
+        **{f"{name}_{k}": replace(v, description=f"{name} {v.description}") for name, _ in BEARINGS
+           for k, v in per_direction.items()},
         "front_intact_stiffness_N_per_m": Field(required=False, description="front support stiffness before the "
                                                 "fuse breaks", **stiffness),
         "front_fuse_load_N": Field(unit="N", required=False, positive=True, quantity="force_limit",
@@ -88,7 +104,6 @@ MOUNTS_SCHEMA = {
 STATION_NAMES = ("rear bearing", "front bearing", "fan")
 #: the parts and what they are in the canonical lists: (part, segment, its length key in [rotor])
 PARTS = (("a", "shaft_a", "bearing_span_m"), ("b", "shaft_b", "overhang_m"))
-BEARINGS = (("rear", "shaft_a.start"), ("front", "shaft_a.end"))
 _SEGMENT_KEYS = ("inner_radius_m", "outer_radius_m", "youngs_modulus_Pa", "density_kg_per_m3", "poisson_ratio")
 _BEARING_KEYS = ("stiffness_N_per_m", "damping_Ns_per_m", "intact_stiffness_N_per_m", "fuse_load_N")
 
@@ -103,12 +118,48 @@ def fill_scaled(source, tree: dict, scaled) -> None:
                          has_value=False)
     shaft_b.setdefault("inner_radius_m", scaled.shaft_b_inner_radius_m)
     shaft_b.setdefault("outer_radius_m", scaled.shaft_b_outer_radius_m)
-    if ("rear_stiffness_N_per_m" in bearings) != ("front_stiffness_N_per_m" in bearings):
+    given = [_has_stiffness(bearings, name) for name, _ in BEARINGS]
+    if given[0] != given[1]:
         raise InputError(source, "bearings", allowed="give both stiffnesses or neither (neither: scaled, "
                          "eq. 110)", has_value=False)
-    bearings.setdefault("rear_stiffness_N_per_m", scaled.bearing_stiffness_N_per_m)
-    bearings.setdefault("front_stiffness_N_per_m", scaled.bearing_stiffness_N_per_m)
+    if not any(given):
+        bearings["rear_stiffness_N_per_m"] = scaled.bearing_stiffness_N_per_m
+        bearings["front_stiffness_N_per_m"] = scaled.bearing_stiffness_N_per_m
     tree["shaft"]["b"], tree["bearings"] = shaft_b, bearings
+
+
+def _has_stiffness(bearings: Mapping, name: str) -> bool:
+    return f"{name}_stiffness_N_per_m" in bearings or f"{name}_kxx" in bearings or f"{name}_kyy" in bearings
+
+
+def _spring(bearings: Mapping, name: str) -> dict:
+    """A support's spring keys without its name (``rear_kxx`` -> ``kxx``): the list form's keys."""
+    keys = ("stiffness_N_per_m", "damping_Ns_per_m") + ANISOTROPIC_KEYS
+    return {k: bearings[f"{name}_{k}"] for k in keys if f"{name}_{k}" in bearings}
+
+
+def check_bearings(source, tree: Mapping) -> dict:
+    """name -> :class:`~sizer.model.fe.real.Coefficients` of the supports given per direction in a
+    validated two-part tree (the isotropic ones are not listed). One line (InputError) naming the
+    file's key for a support given both ways, with half a pair, or not at all."""
+    out = {}
+    for name, _ in BEARINGS:
+        spring = _spring(tree["bearings"], name)
+        if has_anisotropic_keys(spring):
+            out[name] = rotor_bearing_coefficients(source, f"bearings.{name}_", spring)
+        elif "stiffness_N_per_m" not in spring:
+            raise InputError(source, f"bearings.{name}_stiffness_N_per_m", allowed=f"missing; required: "
+                             f"{name}_stiffness_N_per_m (isotropic) or {name}_kxx and {name}_kyy (per direction)",
+                             has_value=False)
+    return out
+
+
+def mean_stiffness(bearings: Mapping, name: str) -> float:
+    """A support's isotropic stiffness or the mean of its direct ones [N/m] (what the complex form
+    and the reduced model see, as for the list form)."""
+    if f"{name}_stiffness_N_per_m" in bearings:
+        return bearings[f"{name}_stiffness_N_per_m"]
+    return 0.5 * (bearings[f"{name}_kxx"] + bearings[f"{name}_kyy"])
 
 
 def expand(tree: Mapping) -> tuple[dict, dict]:
@@ -137,14 +188,14 @@ def expand(tree: Mapping) -> tuple[dict, dict]:
         keys.update({f"rotor.segment[{i}].{k}": f"shaft.{part}.{k}" for k in _SEGMENT_KEYS})
     supports = []
     for j, (name, at) in enumerate(BEARINGS):
-        entry = {"name": name, "at": at, "stiffness_N_per_m": bearings[f"{name}_stiffness_N_per_m"],
-                 "damping_Ns_per_m": bearings.get(f"{name}_damping_Ns_per_m", 0.0)}
+        entry = {"name": name, "at": at, **_spring(bearings, name)}
+        entry.setdefault("damping_Ns_per_m", 0.0)
         for k in ("intact_stiffness_N_per_m", "fuse_load_N"):
             if f"{name}_{k}" in bearings:
                 entry[k] = bearings[f"{name}_{k}"]
         supports.append(entry)
         own = _BEARING_KEYS if name == "front" else _BEARING_KEYS[:2]     # only the front support has a fuse
-        keys.update({f"rotor.bearing[{j}].{k}": f"bearings.{name}_{k}" for k in own})
+        keys.update({f"rotor.bearing[{j}].{k}": f"bearings.{name}_{k}" for k in own + ANISOTROPIC_KEYS})
     speeds = {k: rotor[k] for k in SPEED_SCHEMA if k in rotor}
     keys.update({f"rotor.{k}": f"rotor.{k}" for k in SPEED_SCHEMA})
     canonical_rotor = {**speeds, "fan_at": "shaft_b.end", "element": mesh.get("element", "timoshenko"),
@@ -177,8 +228,8 @@ def reduced_parameters(tree: Mapping, fan_props) -> RotorParameters:
         shaft_b_outer_radius_m=shaft_b["outer_radius_m"],
         shaft_b_youngs_modulus_Pa=shaft_b["youngs_modulus_Pa"],
         shaft_b_density_kg_per_m3=shaft_b["density_kg_per_m3"],
-        bearing_rear_stiffness_N_per_m=bearings["rear_stiffness_N_per_m"],
-        bearing_front_stiffness_N_per_m=bearings["front_stiffness_N_per_m"],
+        bearing_rear_stiffness_N_per_m=mean_stiffness(bearings, "rear"),
+        bearing_front_stiffness_N_per_m=mean_stiffness(bearings, "front"),
         fan_mass_kg=fan_props.mass_kg,
         fan_polar_inertia_kg_m2=fan_props.polar_inertia_kg_m2,
         fan_transverse_inertia_kg_m2=fan_props.transverse_inertia_kg_m2,
