@@ -176,3 +176,17 @@ def test_a_rigid_casing_without_its_mass_is_one_line_exit_2(tmp_path, run_main, 
     rc, out, err = run_main(["analyze", path])
     assert rc == 2 and len(err.strip().splitlines()) == 1, err
     assert "structure.casing.mass_kg" in err and "[[structure.casing.segment]]" in err
+
+
+def test_every_beam_casing_json_key_is_in_the_readme(tmp_path, run_main, repo_root):
+    import re
+
+    from json_keys import json_keys
+
+    readme = (repo_root / "README.md").read_text(encoding="utf-8")
+    words = set(re.findall(r"[A-Za-z_][A-Za-z0-9_.]*", readme))
+    rc, out, err = run_main(["analyze", _write(tmp_path, _tree(repo_root)), "--json", "--no-warnings"])
+    assert rc == 0, err
+    found = json_keys({"casing": json.loads(out)["structure"]["casing"]}, set())
+    assert found >= {"model", "segments", "start_z_m", "end_z_m", "element"}
+    assert not sorted(k for k in found if k not in words)
