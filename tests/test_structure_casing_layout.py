@@ -136,8 +136,10 @@ BAD = [
      ["unknown key"]),
     ("theory", _set(("element",), "shell"), "structure.casing.element", ["timoshenko"]),
     ("name", _set(("segment", 1, "name"), "core_casing"), "structure.casing.segment[1].name", ["its own"]),
-    ("short", _set(("segment", 0, "length_m"), 0.5), "structure.casing.segment", ["misses bearing", "front"]),
-    ("mount off", _set(("start_offset_m",), 0.0), "structure.mount.rear.at", ["z = -0.0753", "on the casing"]),
+    ("short", _set(("segment", 0, "length_m"), 0.5), "structure.casing.segment",
+     ["bearing front", "off the casing", "z = 1.63 m"]),
+    ("mount off", _set(("start_offset_m",), 0.0), "structure.mount.rear.at",
+     ["z = -0.0753", "off the casing", "z = 0 to 2.8"]),
     ("negative added mass", _set(("segment", 0, "added_mass_kg"), -5.0),
      "structure.casing.segment[0].added_mass_kg", [">= 0"]),
 ]

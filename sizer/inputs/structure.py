@@ -269,25 +269,30 @@ def _rigid_cg(source, c, point):
 
 
 def _on_the_casing(source, structure: StructureInput, rotor: RotorModel) -> None:
-    """Every station a beam casing holds lies on it (a mount's, a bearing's casing station)."""
+    """Every station a beam casing holds lies on it (a mount's, a bearing's casing station). A batch of
+    samples (:mod:`sizer.uncertainty`) is not checked: the real-coordinate model takes one rotor."""
+    if rotor.batch_shape():
+        return
     casing = structure.casing(rotor)
-    span = f"on the casing: z from {casing.start_z_m:g} to {casing.end_z_m:g} m ([[structure.casing.segment]] from " \
-           "its start)"
+
+    def off(key, what, z):
+        return InputError(source, key, allowed=f"{what} at z = {z:g} m is off the casing, which spans z = "
+                          f"{casing.start_z_m:g} to {casing.end_z_m:g} m: start [[structure.casing.segment]] further "
+                          "aft or lengthen it", has_value=False)
+
     for name, where, _, _ in structure.bearings:
         if where is not None and not casing.contains(float(rotor.point_z(where))):
-            raise InputError(source, f"structure.bearing.{name}.casing_at", f"z = {float(rotor.point_z(where)):g} m",
-                             span)
+            raise off(f"structure.bearing.{name}.casing_at", "the station", float(rotor.point_z(where)))
     placed = {name for name, where, _, _ in structure.bearings if where is not None}
     for b in rotor.bearings:
         z = float(rotor.station_z()[b.station])
         if b.name not in placed and not casing.contains(z):
-            raise InputError(source, "structure.casing.segment", allowed=f"the casing spans z = {casing.start_z_m:g} "
-                             f"to {casing.end_z_m:g} m and misses bearing {b.name} at its own station, z = {z:g} m: "
-                             f"lengthen it or give [structure.bearing.{b.name}] casing_at", has_value=False)
+            raise off("structure.casing.segment", f"bearing {b.name} (on the casing at its own station; "
+                      f"[structure.bearing.{b.name}] casing_at moves it)", z)
     for name, where, _ in structure.mounts:
         z = float(rotor.point_z(where))
         if not casing.contains(z):
-            raise InputError(source, f"structure.mount.{name}.at", f"z = {z:g} m", span)
+            raise off(f"structure.mount.{name}.at", "the mount", z)
 
 
 def _ident(source, key, name):
