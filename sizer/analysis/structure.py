@@ -1,7 +1,7 @@
 """The engine around the rotor in ``sizer analyze``: coupled modes, mount spring loads, orbits.
 
 For a layout with a ``[structure]`` (:mod:`sizer.inputs.structure`) the rotor is coupled to its
-casing, mounts and pylon (:func:`sizer.model.fe.structure.coupled_system`, real coordinates); for a
+casing (a rigid body or non-rotating beam segments), mounts and pylon (:func:`sizer.model.fe.structure.coupled_system`, real coordinates); for a
 layout without one but with bearings given per direction, the rotor stands on rigid ground in real
 coordinates (:func:`sizer.model.fe.real.grounded_system`). :func:`analyze_structure` gives
 
