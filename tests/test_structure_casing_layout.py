@@ -192,3 +192,62 @@ def test_every_beam_casing_json_key_is_in_the_readme(tmp_path, run_main, repo_ro
     found = json_keys({"casing": json.loads(out)["structure"]["casing"]}, set())
     assert found >= {"model", "segments", "start_z_m", "end_z_m", "element"}
     assert not sorted(k for k in found if k not in words)
+
+
+# ------------------------------------------------------------------------------ the shipped estimate
+BEAM_FILE = "architectures/coupled/nsa_1hpt_beam_casing.toml"
+
+
+def test_the_beam_casing_layout_is_the_on_pylon_one_with_its_casing_as_beams(repo_root):
+    """Every table but name, description and [structure.casing] is the on-pylon layout's; the beams
+    as one rigid body are its rigid estimate (2861.8 kg, z = 1.1577 m, 1885.3 kg m^2) to 1e-5 (the
+    added masses are given to 0.01 kg)."""
+    with open(repo_root / BEAM_FILE, "rb") as f:
+        beam = tomllib.load(f)
+    with open(repo_root / ON_PYLON, "rb") as f:
+        rigid = tomllib.load(f)
+    strip = {"name", "description", "structure"}
+    assert {k: v for k, v in beam.items() if k not in strip} == {k: v for k, v in rigid.items() if k not in strip}
+    assert {k: v for k, v in beam["structure"].items() if k != "casing"} == \
+        {k: v for k, v in rigid["structure"].items() if k != "casing"}
+    arch = load_architecture(repo_root / BEAM_FILE)
+    assert arch.warnings == ()
+    casing = arch.structure.casing(arch.rotor)
+    estimate = load_architecture(repo_root / ON_PYLON)
+    rigid_casing = estimate.structure.casing(estimate.rotor)
+    for key in ("mass_kg", "cg_z_m", "transverse_inertia_kg_m2"):
+        assert getattr(casing, key) == pytest.approx(getattr(rigid_casing, key), rel=1e-5), key
+    assert [s.added_mass_kg for s in casing.segments] == [1304.26, 769.55, 247.40]
+    # each wall by hand: rho pi (r_o^2 - r_i^2) L
+    walls = [8200 * math.pi * (0.400**2 - 0.392**2) * 1.5, 4430 * math.pi * (0.550**2 - 0.530**2) * 0.6,
+             2800 * math.pi * (0.917**2 - 0.905**2) * 0.6]
+    assert [s.mass_kg - s.added_mass_kg for s in casing.segments] == pytest.approx(walls, rel=1e-12)
+    assert walls == pytest.approx([244.8, 180.4, 115.4], abs=0.05)        # the file's comments
+
+
+def test_what_the_flexible_casing_changes(run_main, repo_root):
+    """The file's comments: the casing's first bending pair at 197.7 Hz (2.8 x redline), the
+    engine-on-pylon modes at 6.00 and 11.99 Hz, the criticals up to the first forward rotor one within
+    0.2 % (the second backward one 0.45 %: 777.1 against 780.6 rad/s), the redline mount spring
+    loads 3.53 / 3.88 kN (front) and 1.19 / 1.68 kN (rear) against the rigid casing."""
+    from sizer.analysis.structure import real_system
+    from sizer.model.fe.real import complex_modes
+
+    arch = load_architecture(repo_root / BEAM_FILE)
+    rest = complex_modes(real_system(arch), 0.0, max_frequency_rad_s=2500.0)
+    hz = sorted({round(m.natural_frequency_rad_s / (2 * math.pi), 2) for m in rest})
+    assert hz[:2] == pytest.approx([6.00, 11.99], abs=0.006)
+    bending = [m for m in rest if m.casing_energy_fraction > 0.7 and m.natural_frequency_rad_s > 1000.0]
+    assert bending[0].natural_frequency_rad_s / (2 * math.pi) == pytest.approx(197.7, abs=0.05)
+    assert bending[0].natural_frequency_rad_s > 2.7 * arch.rotor.operating_speed_rad_s
+    runs = []
+    for path in (BEAM_FILE, ON_PYLON):
+        rc, out, err = run_main(["analyze", path, "--json", "--no-warnings"])
+        assert rc == 0, err
+        runs.append(json.loads(out))
+    beam, rigid = runs
+    speeds = [[m["speed_rad_s"] for m in run["structure_modes"]] for run in (beam, rigid)]
+    assert speeds[0][:6] == pytest.approx(speeds[1][:6], rel=2e-3)
+    assert speeds[0][6] / speeds[1][6] == pytest.approx(777.10 / 780.57, abs=1e-4)
+    assert [beam["mounts"][n]["force_N"] / 1e3 for n in ("front", "rear")] == pytest.approx([3.53, 1.19], abs=0.005)
+    assert [rigid["mounts"][n]["force_N"] / 1e3 for n in ("front", "rear")] == pytest.approx([3.88, 1.68], abs=0.005)

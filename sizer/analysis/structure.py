@@ -1,9 +1,10 @@
 """The engine around the rotor in ``sizer analyze``: coupled modes, mount spring loads, orbits.
 
 For a layout with a ``[structure]`` (:mod:`sizer.inputs.structure`) the rotor is coupled to its
-casing (a rigid body or non-rotating beam segments), mounts and pylon (:func:`sizer.model.fe.structure.coupled_system`, real coordinates); for a
-layout without one but with bearings given per direction, the rotor stands on rigid ground in real
-coordinates (:func:`sizer.model.fe.real.grounded_system`). :func:`analyze_structure` gives
+casing (a rigid body or non-rotating beam segments), mounts and pylon
+(:func:`sizer.model.fe.structure.coupled_system`, real coordinates); for a layout without one but
+with bearings given per direction, the rotor stands on rigid ground in real coordinates
+(:func:`sizer.model.fe.real.grounded_system`). :func:`analyze_structure` gives
 
 * the synchronous critical speeds of the coupled system below the ceiling, each with its whirl
   (from its orbits) and the share of its kinetic energy in the non-rotating structure (a mode with
