@@ -304,3 +304,31 @@ def test_ross_coaxial_casing_beam_response():
         for (name, kind), (major, minor) in zip(names, forces):
             force = result.force(name, kind)
             assert (force.major, force.minor) == pytest.approx((major, minor), rel=1e-6)
+
+
+def test_the_beam_casing_has_no_gyroscopic_term_and_takes_housings_and_a_pylon():
+    """G is zero on every casing DOF (it does not spin); a massless housing k_h behind a bearing k_b
+    on the beam is one spring k_b k_h / (k_b + k_h) (modes at 300 rad/s to 1e-9); a pylon of 1e15 N/m
+    is the ground (1e-6)."""
+    from sizer.model.fe.structure import Pylon
+
+    mount = Coefficients(2e6, 1.5e6, cxx=500.0, cyy=800.0)
+    k_b, k_h = 1e6, 4e6
+    plain = _ross_structure(mount)
+    system = coupled_system(_rotor(), plain)
+    block = system.bodies["casing"]
+    assert not np.any(system.G[block, :]) and not np.any(system.G[:, block])
+    housed = replace(plain, bearings=(BearingSupport("0", Coefficients(k_b, k_b), "casing",
+                                                     housing=Coefficients(k_h, k_h)),
+                                      BearingSupport("1", Coefficients(k_b, k_b), "casing")))
+    series = k_b * k_h / (k_b + k_h)
+    direct = replace(plain, bearings=(BearingSupport("0", Coefficients(series, series), "casing"),
+                                      BearingSupport("1", Coefficients(k_b, k_b), "casing")))
+    a = [m.eigenvalue for m in complex_modes(coupled_system(_rotor(), housed), 300.0, 1100.0)]
+    b = [m.eigenvalue for m in complex_modes(coupled_system(_rotor(), direct), 300.0, 1100.0)]
+    assert np.allclose(a, b, rtol=1e-9, atol=0.0)
+    to_pylon = replace(plain, mounts=tuple(replace(m, to="pylon") for m in plain.ground_supports), ground_supports=(),
+                       pylon=Pylon(50.0, Coefficients(1e15, 1e15)))
+    c = [m.frequency_rad_s for m in complex_modes(coupled_system(_rotor(), to_pylon), 300.0, 1100.0)]
+    d = [m.frequency_rad_s for m in complex_modes(system, 300.0, 1100.0)]
+    assert c == pytest.approx(d, rel=1e-6)
