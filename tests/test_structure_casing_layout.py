@@ -140,6 +140,12 @@ BAD = [
      ["bearing front", "off the casing", "z = 1.63 m"]),
     ("mount off", _set(("start_offset_m",), 0.0), "structure.mount.rear.at",
      ["z = -0.0753", "off the casing", "z = 0 to 2.8"]),
+    ("length and end", _set(("segment", 0, "end_at"), "shaft_a.end"), "structure.casing.segment[0].end_at",
+     ["length_m or its end_at", "one of the two"]),
+    ("no length", _set(("segment", 0, "length_m"), None), "structure.casing.segment[0].length_m",
+     ["length_m or its end_at"]),
+    ("end offset alone", _set(("segment", 0, "end_offset_m"), -0.1), "structure.casing.segment[0].end_offset_m",
+     ["offset from end_at"]),
     ("negative added mass", _set(("segment", 0, "added_mass_kg"), -5.0),
      "structure.casing.segment[0].added_mass_kg", [">= 0"]),
 ]
@@ -251,3 +257,29 @@ def test_what_the_flexible_casing_changes(run_main, repo_root):
     assert speeds[0][6] / speeds[1][6] == pytest.approx(777.10 / 780.57, abs=1e-4)
     assert [beam["mounts"][n]["force_N"] / 1e3 for n in ("front", "rear")] == pytest.approx([3.53, 1.19], abs=0.005)
     assert [rigid["mounts"][n]["force_N"] / 1e3 for n in ("front", "rear")] == pytest.approx([3.88, 1.68], abs=0.005)
+
+
+def test_a_segment_that_ends_at_a_station_follows_a_sized_span(repo_root, tmp_path, run_main):
+    """The shipped core casing ends 0.28 m aft of the front bearing: a bearing span 0.3 m longer
+    lengthens it by 0.3 m (its wall mass with it, 244.8 x 1.8 / 1.5 kg), moves the intermediate and
+    fan cases forward with the front bearing, and the coupled system builds. A segment ending aft of
+    its start is one line, exit 2."""
+    from sizer.analysis.structure import real_system
+    from sizer.design import apply_design
+
+    arch = load_architecture(repo_root / BEAM_FILE)
+    span = arch.rotor.segments[0].length_m
+    rotor = apply_design(arch.rotor, arch.variables("fe"), {"bearing_span_m": span + 0.3})
+    casing = arch.structure.casing(rotor)
+    core = casing.segments[0]
+    assert core.length_m == pytest.approx(1.8, abs=1e-12)
+    assert core.mass_kg - core.added_mass_kg == pytest.approx(244.83311195 * 1.8 / 1.5, rel=1e-8)
+    assert casing.end_z_m == pytest.approx(2.85, abs=1e-12)
+    assert real_system(arch, rotor).dof_count == real_system(arch).dof_count + 3 * 4     # 18 elements, not 15
+    tree = _tree(repo_root)
+    tree["structure"]["casing"]["segment"][0].pop("length_m")
+    tree["structure"]["casing"]["segment"][0].update(end_at="shaft_a.start", end_offset_m=-0.3)
+    path = _write(tmp_path, tree)
+    rc, out, err = run_main(["analyze", path])
+    assert rc == 2 and len(err.strip().splitlines()) == 1, err
+    assert "structure.casing.segment[0].end_at" in err and "forward of the segment's start (z = -0.2 m)" in err

@@ -3,7 +3,9 @@
 The alternative to the rigid casing's ``mass_kg``, ``transverse_inertia_kg_m2`` and centre of
 gravity (README "The engine around the rotor"): the casing as non-rotating beam segments, aft to
 fore (core casing, intermediate case, fan case), from ``start_at`` (a station, with
-``start_offset_m``) or ``start_position_m``; ``element`` picks the beam theory. Each segment is a
+``start_offset_m``) or ``start_position_m``; ``element`` picks the beam theory. Each segment has a
+``length_m`` or ends at a station (``end_at``, ``end_offset_m``: its length then follows the rotor's
+when a sizing changes it, the segments beyond it moving along). Each segment is a
 tube (``inner_radius_m``, ``outer_radius_m``) or a section (``area_m2``, ``area_moment_m4``), with
 its E, density, Poisson's ratio, element count and ``added_mass_kg`` (the parts it carries,
 smeared along it). The model is :class:`sizer.model.fe.casing_beam.BeamCasing`.
@@ -12,18 +14,22 @@ smeared along it). The model is :class:`sizer.model.fe.casing_beam.BeamCasing`.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from typing import Mapping
 
 from .._schema import Field, TableList
-from .._schema import length_field as _length
 from ..errors import InputError
-from ..model.fe.casing_beam import CasingSegment
+from ..model.fe.casing_beam import BeamCasing, CasingSegment
 from ..model.fe.elements import THEORIES
 from .checks import IDENT, check_bore
 
 SEGMENT_SCHEMA = {
     "name": Field(kind="str", required=False, description="segment name (fan_case, intermediate_case, ...)"),
-    "length_m": _length("segment length"),
+    "length_m": Field(unit="m", required=False, positive=True, quantity="length",
+                      description="segment length (or end_at: the segment then ends at a station)"),
+    "end_at": Field(kind="str", required=False, description="station where the segment ends (instead of "
+                    "length_m: its length follows the rotor's, as a sizing changes it)"),
+    "end_offset_m": Field(unit="m", required=False, quantity="offset", description="offset from end_at, + forward"),
     "inner_radius_m": Field(unit="m", required=False, nonnegative=True, quantity="bore",
                             description="inner radius of the tube (or area_m2 and area_moment_m4)"),
     "outer_radius_m": Field(unit="m", required=False, positive=True, quantity="radius",
@@ -73,8 +79,7 @@ def resolve_beam(source, casing: Mapping, point) -> tuple:
         raise InputError(source, prefix + "start_offset_m", casing["start_offset_m"],
                          "an offset from start_at; with start_position_m give the position itself")
     start = point(prefix + "start_at", casing["start_at"], casing.get("start_offset_m", 0.0)) if has_at else None
-    segments = []
-    names = []
+    segments, names, ends = [], [], []
     for i, s in enumerate(casing["segment"]):
         key = f"{prefix}segment[{i}]."
         name = s.get("name", f"segment_{i}")
@@ -100,12 +105,33 @@ def resolve_beam(source, casing: Mapping, point) -> tuple:
             raise InputError(source, key + "area_moment_m4", s["area_moment_m4"], f"at least a solid circle's "
                              f"A^2 / (4 pi) = {s['area_m2'] ** 2 / (4 * math.pi):g} m^4 for area_m2 = "
                              f"{s['area_m2']:g}")
-        segments.append(CasingSegment(s["length_m"], s["youngs_modulus_Pa"], s["density_kg_per_m3"],
+        if ("length_m" in s) == ("end_at" in s):
+            raise InputError(source, key + ("end_at" if "end_at" in s else "length_m"),
+                             s.get("end_at") if "end_at" in s else None, "give the segment's length_m or its end_at "
+                             "(a station, with optional end_offset_m), one of the two", has_value="end_at" in s)
+        if "end_offset_m" in s and "end_at" not in s:
+            raise InputError(source, key + "end_offset_m", s["end_offset_m"], "an offset from end_at; with length_m "
+                             "give the length itself")
+        ends.append(point(key + "end_at", s["end_at"], s.get("end_offset_m", 0.0)) if "end_at" in s else None)
+        segments.append(CasingSegment(s.get("length_m", 1.0), s["youngs_modulus_Pa"], s["density_kg_per_m3"],
                                       s.get("inner_radius_m"), s.get("outer_radius_m"), s.get("area_m2"),
                                       s.get("area_moment_m4"), s.get("poisson_ratio", 0.3), s.get("elements"),
                                       s.get("added_mass_kg", 0.0), name))
     return (start, None if has_at else float(casing["start_position_m"]), tuple(segments),
-            casing.get("element", "timoshenko"))
+            casing.get("element", "timoshenko"), tuple(ends))
+
+
+def beam_casing(name: str, beam: tuple, rotor) -> BeamCasing:
+    """The :class:`BeamCasing` of a resolved beam form (:func:`resolve_beam`) on ``rotor``: its start
+    and every segment given by ``end_at`` follow the rotor's stations (a sized rotor's)."""
+    start, start_z, segments, theory, ends = beam
+    z = start_z if start is None else float(rotor.point_z(start))
+    placed = []
+    for segment, end in zip(segments, ends):
+        length = float(segment.length_m) if end is None else float(rotor.point_z(end)) - z
+        placed.append(replace(segment, length_m=length))
+        z += length
+    return BeamCasing(name, start_z if start is None else float(rotor.point_z(start)), tuple(placed), theory)
 
 
 def rigid_only(source, casing: Mapping) -> None:

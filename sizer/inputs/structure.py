@@ -36,7 +36,7 @@ from ..model.fe.casing_beam import BeamCasing
 from ..model.fe.real import Coefficients
 from ..model.fe.rotor import Point, RotorModel
 from ..model.fe.structure import BearingSupport, Mount, Pylon, RigidCasing, Structure
-from .casing_beam import BEAM_KEYS, resolve_beam, rigid_only
+from .casing_beam import BEAM_KEYS, beam_casing, resolve_beam, rigid_only
 from .checks import IDENT
 
 #: the name of the casing body in the model (one rigid casing)
@@ -164,14 +164,12 @@ class StructureInput:
     bearings: tuple                  # (name, Point | None, housing Coefficients | None, housing mass)
     mounts: tuple                    # (name, Point, Coefficients)
     pylon: Pylon | None = None
-    #: the casing as beam segments: (start Point | None, start z | None, CasingSegments, theory); None: rigid
+    #: the casing as beam segments (:func:`~.casing_beam.resolve_beam`); None: a rigid casing
     beam: tuple | None = None
 
     def casing(self, rotor: RotorModel) -> RigidCasing | BeamCasing:
         if self.beam is not None:
-            start, start_z, segments, theory = self.beam
-            z = start_z if start is None else float(rotor.point_z(start))
-            return BeamCasing(CASING, z, segments, theory)
+            return beam_casing(CASING, self.beam, rotor)
         z = self.casing_cg_z_m if self.casing_cg is None else float(rotor.point_z(self.casing_cg))
         return RigidCasing(CASING, self.casing_mass_kg, z, self.casing_inertia_kg_m2)
 
@@ -273,6 +271,14 @@ def _on_the_casing(source, structure: StructureInput, rotor: RotorModel) -> None
     samples (:mod:`sizer.uncertainty`) is not checked: the real-coordinate model takes one rotor."""
     if rotor.batch_shape():
         return
+    start, start_z, segments, theory, ends = structure.beam
+    z = start_z if start is None else float(rotor.point_z(start))
+    for i, (segment, end) in enumerate(zip(segments, ends)):
+        length = float(segment.length_m) if end is None else float(rotor.point_z(end)) - z
+        if end is not None and not length > 0:
+            raise InputError(source, f"structure.casing.segment[{i}].end_at", allowed=f"a station forward of the "
+                             f"segment's start (z = {z:g} m); it is at z = {z + length:g} m", has_value=False)
+        z += length
     casing = structure.casing(rotor)
 
     def off(key, what, z):

@@ -114,6 +114,9 @@ class BeamCasing:
             raise ValueError(f"theory must be one of {THEORIES}, got {self.theory!r}")
         if not self.segments:
             raise ValueError("a beam casing needs at least one segment")
+        short = [s.name or str(i) for i, s in enumerate(self.segments) if not float(s.length_m) > 0]
+        if short:
+            raise ValueError(f"casing {self.name!r}: segments {short} have no positive length")
 
     @property
     def ends_z_m(self) -> np.ndarray:
