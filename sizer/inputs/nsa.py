@@ -57,8 +57,9 @@ def _bearings_schema(required=True):
     """The ``[bearings]`` table: each support's stiffness isotropic (``<name>_stiffness_N_per_m``,
     ``<name>_damping_Ns_per_m``) or per direction (``<name>_kxx``, ``<name>_kyy`` and optional
     ``<name>_kxy``, ``<name>_kyx``; ``<name>_cxx``, ...: the list form's keys with the bearing's name
-    in front). ``required``: one of the two forms for each support (checked by
-    :func:`check_bearings`; the scaled fan supplies the isotropic one otherwise)."""
+    in front). No stiffness key is required by the schema whatever ``required`` says (it stays for the
+    callers): :func:`check_bearings` asks for one form per support after the scaled fan has filled in
+    its own (:func:`fill_scaled`)."""
     damping = dict(unit="N s/m", required=False, default=0.0, nonnegative=True, quantity="damping")
     stiffness = dict(unit="N/m", quantity="stiffness", **_POS)
     per_direction = {k: v for k, v in coefficient_fields("stiffness", what="support").items()
