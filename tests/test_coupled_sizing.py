@@ -232,7 +232,7 @@ def test_the_readme_paste_is_the_programs(repo_root):
                              "--quiet"])
     assert rc == 0, err
     readme = (repo_root / "README.md").read_text(encoding="utf-8")
-    m = re.search(r"and ends with:\n\n```\n(Coupled engine check \(the sizing ran.*?)\n```", readme, re.S)
+    m = re.search(r"the end of the output:\n\n```\n(Coupled engine check \(the sizing ran.*?)\n```", readme, re.S)
     assert m, "the pasted coupled sizing check is gone from the README"
     number = r"\d\.\de-\d\d"
     printed = coupled_check_report(json.loads(out)["coupled_check"])
@@ -310,3 +310,18 @@ def test_a_massless_housing_is_one_line_naming_it(repo_root, tmp_path):
     assert rc == 2 and "Traceback" not in err
     assert len(err.strip().splitlines()) == 1
     assert "structure.bearing.rear" in err and "massless" in err and "--engine rigid" in err
+
+
+def test_a_beam_casing_is_one_line_and_the_trade_sizes_it_on_rigid_ground(repo_root, tmp_path):
+    beam = repo_root / "architectures/coupled/nsa_1hpt_beam_casing.toml"
+    rc, out, err = run_main(["size", str(beam), "-c", str(repo_root / BASELINE)])
+    assert rc == 2 and "Traceback" not in err and len(err.strip().splitlines()) == 1
+    assert "beam segments" in err and "--engine rigid" in err
+    rc, out, err = run_main(["trade", str(beam), "-c", str(repo_root / BASELINE), "-o", str(tmp_path / "t.xlsx"),
+                             "--no-reduced", "--starts", "1", "--json", "--quiet"])
+    assert rc == 0, err
+    data = json.loads(out)
+    assert [c["architecture"] for c in data["cases"]] == ["NSA-1HPT on pylon, beam casing"]
+    assert data["cases"][0]["coupled_check"]["engine"] == "rigid"
+    assert "rigid_and_coupled" not in data
+    assert "sized on rigid ground only" in err and "beam segments" in err

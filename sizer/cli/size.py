@@ -48,9 +48,9 @@ def on_engine(arch, engine: str | None, model: str = "fe"):
     try:
         return arch.on_structure()
     except NotIsotropic as exc:
-        raise InputError(arch.source, "structure", allowed=f"the coupled sizing takes isotropic springs without "
-                         f"housings; {exc}: size with --engine rigid (then checked on the real-coordinate "
-                         "model), or make it isotropic", has_value=False) from None
+        raise InputError(arch.source, "structure", allowed=f"the coupled sizing takes a rigid casing, isotropic "
+                         f"springs and housings with mass; {exc}: size with --engine rigid (then checked on the "
+                         "real-coordinate model)", has_value=False) from None
 
 
 def register(subparsers, parents) -> None:

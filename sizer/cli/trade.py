@@ -48,14 +48,21 @@ def both_engines(layouts: list, model: str) -> list:
     with :data:`RIGID_SUFFIX`) and on the coupled engine (its own name)."""
     from dataclasses import replace
 
-    from .size import on_engine
+    from ..inputs.coupled import NotIsotropic
 
     out = []
     for arch in layouts:
         if arch.structure is None or model != "fe":
             out.append(arch)
             continue
-        out += [replace(arch, name=arch.name + RIGID_SUFFIX), on_engine(arch, None, model)]
+        try:
+            coupled = arch.on_structure()
+        except NotIsotropic as exc:     # sized on rigid ground only, its optimum checked on the real model
+            print(f"sizer trade: {arch.source}: sized on rigid ground only ({exc}); the coupled check of its "
+                  "optimum runs on the real-coordinate model", file=sys.stderr)
+            out.append(arch)
+            continue
+        out += [replace(arch, name=arch.name + RIGID_SUFFIX), coupled]
     return out
 
 

@@ -27,10 +27,12 @@ def engine_casing(structure, per_direction_bearings=()) -> EngineCasing:
     """The complex-form casing of a layout's validated ``[structure]`` (a StructureInput).
 
     Raises :class:`NotIsotropic` naming the key that needs the real form: a mount, the pylon, a
-    housing or a bearing given per direction with different or cross-coupled coefficients, or a
-    massless housing."""
+    housing or a bearing given per direction with different or cross-coupled coefficients, a
+    massless housing, or a casing of beam segments."""
     for name in per_direction_bearings:
         raise NotIsotropic(f"rotor bearing {name!r} is given per direction")
+    if getattr(structure, "beam", None) is not None:
+        raise NotIsotropic("structure.casing is beam segments (the coupled sizing takes a rigid casing)")
     mounts = []
     for name, point, c in structure.mounts:
         if not _isotropic(c):
