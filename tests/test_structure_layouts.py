@@ -177,7 +177,7 @@ def test_analyze_text_shows_the_coupled_modes_and_mount_loads(run_main, repo_roo
     assert rc == 0, err
     section = out[out.index("The engine around the rotor"):]
     assert "structural" in section and "free body kN" in section and "first forward rotor critical" in section
-    assert "still use rigid ground" in section
+    assert "run this layout on the coupled engine" in section
 
 
 def test_analyze_json_keys(run_main, repo_root):

@@ -16,7 +16,7 @@ with bearings given per direction, the rotor stands on rigid ground in real coor
   (:func:`sizer.model.fe.band.band_maxima` on a grid of the band plus the coupled criticals inside it).
 
 Today's outputs (rigid ground, free-body mount loads) are untouched; this result sits beside them
-(:meth:`StructureAnalysis.add_to`). Sizing, trade and the transient still use rigid ground.
+(:meth:`StructureAnalysis.add_to`). The sizing's own coupled form is :mod:`sizer.model.fe.casing`.
 """
 
 from __future__ import annotations
@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..inputs.coupled import NotIsotropic, engine_casing
 from ..model.fe import band as fe_band
 from ..model.fe.real import (
     ComplexMode,
@@ -125,6 +126,8 @@ class StructureAnalysis:
     windmill: dict | None = None
     casing: object = None
     pylon: object = None
+    #: how the sizing takes this structure (:func:`sizing_note`)
+    sizing: str = ""
 
     @property
     def first_forward_rad_s(self) -> float | None:
@@ -268,7 +271,7 @@ class StructureAnalysis:
                 v, s = wm["maxima"][key]
                 ref_text = (f"{ref[0] / 1e3:21.2f} {ref[1]:9.2f}" if ref is not None else f"{'-':>21} {'':>9}")
                 lines.append(f"  {label:<16} {v / 1e3:11.2f} {s:9.2f} {ref_text}")
-        lines += ["", "Sizing, trade and the transient still use rigid ground and the free-body mount loads."]
+        lines += ["", self.sizing] if self.sizing else []
         return "\n".join(lines)
 
 
@@ -371,4 +374,18 @@ def analyze_structure(architecture, fe_result, rotor=None) -> StructureAnalysis:
         rigid_bearing_force_N={n: float(b.force_N) for n, b in fe_result.bearings.items()},
         free_body=free_body, windmill=windmill,
         casing=structure.body("casing") if structure is not None else None,
-        pylon=structure.pylon if structure is not None else None)
+        pylon=structure.pylon if structure is not None else None, sizing=sizing_note(architecture))
+
+
+def sizing_note(architecture) -> str:
+    """Whether ``sizer size`` sizes the rotor on this structure (the complex form takes a rigid casing
+    with isotropic springs) or, and why, on rigid ground only."""
+    if architecture.structure is None:
+        return ""
+    try:
+        engine_casing(architecture.structure, tuple(getattr(architecture, "bearing_coefficients", {}) or {}))
+    except NotIsotropic as exc:
+        return (f"sizer size sizes this layout on rigid ground only ({exc}) and checks its optimum here; "
+                "sizer whatif uses rigid ground.")
+    return ("sizer size, trade, transient and uncertainty run this layout on the coupled engine (the mounts sized "
+            "with the rotor; --engine rigid: rigid ground); sizer whatif uses rigid ground.")

@@ -32,7 +32,7 @@ def engine_casing(structure, per_direction_bearings=()) -> EngineCasing:
     for name in per_direction_bearings:
         raise NotIsotropic(f"rotor bearing {name!r} is given per direction")
     if getattr(structure, "beam", None) is not None:
-        raise NotIsotropic("structure.casing is beam segments (the coupled sizing takes a rigid casing)")
+        raise NotIsotropic("structure.casing is beam segments, where the coupled sizing takes a rigid casing")
     mounts = []
     for name, point, c in structure.mounts:
         if not _isotropic(c):
