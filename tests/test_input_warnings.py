@@ -110,10 +110,19 @@ def test_the_shipped_inputs_give_no_warnings():
     for path in sets:
         assert load_constraints(path).warnings == (), path
     cons = load_constraints(REPO_ROOT / FESET)
+    # the *_on_pylon uncertainty files vary the engine around the rotor: they go with the layouts
+    # that have one, on the coupled engine
+    files = glob.glob(str(REPO_ROOT / "uncertainty" / "*.toml"))
     for name in ("nsa_1hpt", "nsa_2hpt"):
         arch = load_architecture(REPO_ROOT / "architectures" / f"{name}.toml")
-        for unc in glob.glob(str(REPO_ROOT / "uncertainty" / "*.toml")):
-            assert bind(load_uncertainty(unc), arch, cons).warnings == (), unc
+        for unc in files:
+            if not unc.endswith("_on_pylon.toml"):
+                assert bind(load_uncertainty(unc), arch, cons).warnings == (), unc
+        coupled = load_architecture(REPO_ROOT / "architectures" / "coupled" / f"{name}_on_pylon.toml").on_structure()
+        for unc in files:
+            if unc.endswith("_on_pylon.toml"):
+                assert bind(load_uncertainty(unc), coupled, cons).warnings == (), unc
+    assert any(f.endswith("_on_pylon.toml") for f in files)
 
 
 # ---------------------------------------------------------------------------------------------
