@@ -19,6 +19,18 @@ It is a check, not a sizing: nothing here changes the optimum or the exit code.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
+
+import numpy as np
+
+from ..design import apply_design
+from ..model.fe.casing import ENGINE_MODE_FRACTION, structure_energy_fraction
+from ..model.fe.modes import synchronous_eigenpairs
+from ..model.fe.rotor import assemble
+from . import analyze
+from .coupled_verify import real_model_check
+from .fe import analyze_fe
+from .structure import analyze_structure
 
 #: the heading of the text block and of the JSON note
 TITLE = "Coupled engine check (the optimum on its casing, mounts and pylon; the sizing used rigid ground)"
@@ -62,8 +74,6 @@ def _finite(v):
 
 def design_check(architecture, rotor, limits: dict) -> dict:
     """The coupled check of one design (``rotor``) of ``architecture`` [SI]."""
-    from . import analyze
-    from .structure import analyze_structure
 
     fe = analyze(architecture, model="fe", rotor=rotor)
     st = analyze_structure(architecture, fe)
@@ -136,7 +146,6 @@ def coupled_check(architecture, result) -> dict | None:
     """The ``coupled_check`` of a ``sizer size`` result: None for a layout without a [structure] (or a
     sizing on the reduced model); else {"title", "speed_rad_s", "windmill_band_rad_s", "optimum" (None
     when there is no optimum), "layout", "misses" (the optimum's)} [SI]."""
-    from ..design import apply_design
 
     if getattr(architecture, "structure", None) is None or getattr(result, "model", None) != "fe":
         return None
@@ -165,9 +174,6 @@ COUPLED_TITLE = ("Coupled engine check (the sizing ran on the casing, mounts and
 def _rigid_ground(architecture, rotor) -> dict:
     """The same design on rigid ground with the free-body mount loads, beside the coupled values:
     {key: {"coupled", "rigid_ground", "ratio"}} at redline, and the first forward rotor critical."""
-    from dataclasses import replace
-
-    from .fe import analyze_fe
 
     coupled = analyze_fe(architecture, rotor=rotor, extras=False)
     rigid = analyze_fe(architecture.on_rigid_ground(), rotor=replace(rotor, casing=None), extras=False)
@@ -186,8 +192,6 @@ def coupled_sizing_check(architecture, result) -> dict:
     """The ``coupled_check`` of a sizing on the coupled engine: for the optimum (when there is one) and
     the layout design, :func:`~.coupled_verify.real_model_check` and :func:`_rigid_ground`; ``misses``
     names a disagreement of the two models (the limits themselves are the sizing's verified rows)."""
-    from ..design import apply_design
-    from .coupled_verify import real_model_check
 
     variables = architecture.variables("fe")
     names = {v.name for v in variables}
@@ -217,12 +221,6 @@ def _load_rows(result) -> dict:
 def engine_modes(architecture, design: dict) -> list:
     """[(speed rad/s, casing energy share)] of the engine modes (forward synchronous, most of their
     kinetic energy in the casing and pylon) of ``design`` on the coupled engine, ascending."""
-    import numpy as np
-
-    from ..design import apply_design
-    from ..model.fe.casing import ENGINE_MODE_FRACTION, structure_energy_fraction
-    from ..model.fe.modes import synchronous_eigenpairs
-    from ..model.fe.rotor import assemble
 
     variables = architecture.variables("fe")
     names = {v.name for v in variables}
