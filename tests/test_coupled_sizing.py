@@ -325,3 +325,22 @@ def test_a_beam_casing_is_one_line_and_the_trade_sizes_it_on_rigid_ground(repo_r
     assert data["cases"][0]["coupled_check"]["engine"] == "rigid"
     assert "rigid_and_coupled" not in data
     assert "sized on rigid ground only" in err and "beam segments" in err
+
+
+def test_the_rotors_damped_critical_is_tracked_on_the_coupled_engine(repo_root):
+    """The layout's rotor mode (forward 3, damped only by the 2 % mounts) continues from its undamped
+    mode to the mounts' full damping (Newton's steps stall at round-off on this badly conditioned
+    system: that is convergence, not a lost path) and is the eigenpair the sizing's damping row reads."""
+    from sizer.analysis.fe import analyze_fe
+    from sizer.sizing.fe_problem import EvalSpec, evaluate_design, solve_parameters
+
+    arch = load_architecture(repo_root / ON_PYLON_2).on_structure()
+    an = analyze_fe(arch)
+    d = next(x for x in an.damped_criticals if x.whirl == "forward" and x.index == 3)
+    assert d.status == "tracked" and d.speed_rad_s == pytest.approx(191.13, abs=0.01)
+    params = solve_parameters(arch, load_constraints(repo_root / BASELINE), None)
+    state = evaluate_design(arch, arch.variables("fe"), {}, params, spec=EvalSpec((), 1, 2))
+    lam = state.damped_mode[0]
+    # two solvers (continuation + Newton; the state-space eigen-solve) on a system with cond ~ 4e10: 1e-5
+    assert d.damping_ratio == pytest.approx(-lam.real / abs(lam), rel=1e-5)
+    assert 1e-4 < d.damping_ratio < 1e-3

@@ -58,14 +58,19 @@ def undamped(zeta) -> bool:
     return zeta is not None and zeta < UNDAMPED
 
 
-def _zeta_text(zeta) -> str:
-    return "overdamped" if zeta is None else f"zeta {zeta:.3f}"
+def _zeta_text(zeta, status: str = "overdamped") -> str:
+    """zeta, or why there is none: ``status`` of the damped critical ("overdamped", or "lost": its
+    continuation from the undamped mode failed, so its damping is not known)."""
+    if zeta is not None:
+        return f"zeta {zeta:.3f}"
+    return "damping not found (its damped continuation was lost)" if status == "lost" else "overdamped"
 
 
 def analysis_flags(result) -> list[Flag]:
     """The resonances behind an FE analysis's values: a forward critical in its windmill band, an
     undamped forward critical its run-down crosses. Another kind of result has none."""
     damping = {(d.whirl, d.index): d.damping_ratio for d in getattr(result, "damped_criticals", None) or ()}
+    status = {(d.whirl, d.index): d.status for d in getattr(result, "damped_criticals", None) or ()}
     flags = []
     windmill = getattr(result, "windmill", None)
     if windmill is not None:
@@ -75,7 +80,8 @@ def analysis_flags(result) -> list[Flag]:
                 continue
             zeta = damping.get(("forward", c.index))
             message = (f"critical in the windmill band (forward {c.index} at {c.speed_rad_s:.1f} rad/s, "
-                       f"{_zeta_text(zeta)}): the windmilling maxima are its resonance")
+                       f"{_zeta_text(zeta, status.get(('forward', c.index), 'overdamped'))}): the windmilling "
+                       "maxima are its resonance")
             if undamped(zeta):
                 message += ", undamped: they have no bound"
             flags.append(Flag("critical_in_windmill_band", message, tuple(f"windmill.{k}" for k in windmill.maxima),
@@ -118,7 +124,7 @@ def transient_flags(transient: dict, analysis=None) -> list[Flag]:
         zeta = match[0].damping_ratio if match else None
         mode = f"forward {index}" if index is not None else "forward"
         what = "an undamped critical" if undamped(zeta) else "a critical"
-        about = f"{mode} at {wc:.1f} rad/s" + (f", {_zeta_text(zeta)}" if match else "")
+        about = f"{mode} at {wc:.1f} rad/s" + (f", {_zeta_text(zeta, match[0].status)}" if match else "")
         values = ", ".join(f"{k} {_shown(k, peaks[k]['value'])}"
                            + (f" ({peaks[k]['value'] / steady[k]:.1f} x{' steady at redline' if i == 0 else ''})"
                               if steady.get(k) else "") for i, k in enumerate(at))

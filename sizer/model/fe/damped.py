@@ -110,6 +110,10 @@ class DampedSynchronousCritical:
     note: str = ""
 
 
+#: the relative step below which Newton's stalled steps count as converged (round-off, not progress)
+ROUNDOFF_FLOOR = 1e-11
+
+
 def _synchronous_newton(K, M, P, C, sign, v, psi, sigma, omega, tol=1e-13, max_iter=30):
     """Newton's method on the synchronous damped eigenproblem in real unknowns (psi, sigma, omega):
 
@@ -120,6 +124,7 @@ def _synchronous_newton(K, M, P, C, sign, v, psi, sigma, omega, tol=1e-13, max_i
     and omega separately: dF/dsigma = (2 lambda M + C - i omega P) psi, dF/domega = i sign (2 lambda M + C
     - i omega P) psi - i lambda P psi. Returns (psi, sigma, omega, converged)."""
     n = K.shape[0]
+    previous = np.inf
     for _ in range(max_iter):
         lam = sigma + 1j * sign * omega
         T = lam * lam * M + lam * (C - 1j * omega * P) + K
@@ -144,9 +149,15 @@ def _synchronous_newton(K, M, P, C, sign, v, psi, sigma, omega, tol=1e-13, max_i
         if omega <= 0:
             return psi, sigma, omega, False
         scale = max(abs(sigma), omega)
-        if abs(step[2 * n]) <= tol * scale and abs(step[2 * n + 1]) <= tol * scale \
-                and np.max(np.abs(step[:2 * n])) <= 1e-10 * np.max(np.abs(psi)):
+        size = max(abs(step[2 * n]), abs(step[2 * n + 1]))
+        shape_done = np.max(np.abs(step[:2 * n])) <= 1e-10 * np.max(np.abs(psi))
+        if size <= tol * scale and shape_done:
             return psi, sigma, omega, True
+        # on a badly conditioned system (the coupled engine's: cond(J) ~ 4e10) the steps stall at the
+        # round-off floor above tol: converged once they stop shrinking there
+        if shape_done and size <= ROUNDOFF_FLOOR * scale and size >= 0.25 * previous:
+            return psi, sigma, omega, True
+        previous = size
     return psi, sigma, omega, False
 
 
