@@ -344,3 +344,24 @@ def test_the_rotors_damped_critical_is_tracked_on_the_coupled_engine(repo_root):
     # two solvers (continuation + Newton; the state-space eigen-solve) on a system with cond ~ 4e10: 1e-5
     assert d.damping_ratio == pytest.approx(-lam.real / abs(lam), rel=1e-5)
     assert 1e-4 < d.damping_ratio < 1e-3
+
+
+def test_one_set_bounds_the_mounts_and_serves_both_engines(repo_root, tmp_path):
+    """A set with [design.mount_front_stiffness_N_per_m] sizes the coupled engine within those bounds and
+    serves the same layout on rigid ground (where the mounts are not variables) and so the trade's two
+    cases; on a layout without a [structure] the key is an error naming why."""
+    cons = tmp_path / "mounts.toml"
+    cons.write_text((repo_root / BASELINE).read_text(encoding="utf-8")
+                    + "\n[design.mount_front_stiffness_N_per_m]\nlower = 3e6\nupper = 6e6\n", encoding="utf-8")
+    rc, out, err = run_main(["size", str(repo_root / ON_PYLON_2), "-c", str(cons), "--starts", "1", "--json",
+                             "--quiet"])
+    assert rc == 0, err
+    k = json.loads(out)["design"]["mount_front_stiffness_N_per_m"]
+    assert 3e6 * (1 - 1e-6) <= k <= 6e6 * (1 + 1e-6)
+    rc, out, err = run_main(["size", str(repo_root / ON_PYLON_2), "-c", str(cons), "--starts", "1", "--json",
+                             "--quiet", "--engine", "rigid"])
+    assert rc == 0, err
+    assert "mount_front_stiffness_N_per_m" not in json.loads(out)["design"]
+    rc, out, err = run_main(["size", str(repo_root / RIGID_2), "-c", str(cons)])
+    assert rc == 2 and len(err.strip().splitlines()) == 1
+    assert "design.mount_front_stiffness_N_per_m" in err and "coupled engine only" in err

@@ -112,3 +112,19 @@ def test_cli_studies_a_layout_with_a_structure_on_the_coupled_engine(run_main, r
     assert "windmill_separation_below (forward 2)" in data["exceedance"]
     rho = data["sensitivities"]["spearman"]["mounts.rear.peak_N"]
     assert abs(rho["structure.mount.rear.stiffness_N_per_m"]) > 0.3
+
+
+def test_the_damping_row_reads_the_rotors_mode(coupled, baseline):
+    """The damping-ratio row (forward 3 on the coupled engine: the rotor's first critical) in a study
+    with no spread is the sizing's own row at the layout design (the rotor's mode, damped only by the
+    2 % mounts: about 5e-4, not the engine mode's 0.02)."""
+    from sizer.sizing.fe_problem import EvalSpec, evaluate_design, solve_parameters
+    from sizer.sizing.fe_rows import damping_ratio
+
+    r = run_uncertainty(coupled, baseline, _zero(STRUCTURE_KEYS), samples=4, seed=2)
+    params = solve_parameters(coupled, baseline, None)
+    state = evaluate_design(coupled, coupled.variables("fe"), {}, params, spec=EvalSpec((), 1, 2))
+    zeta = float(damping_ratio(state.ctx))
+    assert 1e-4 < zeta < 1e-3
+    assert r.values.quantities["damping_ratio_forward_1"][0] == pytest.approx(zeta, rel=1e-9)
+    assert r.exceedance["damping_ratio (forward 3)"]["probability"] == 1.0       # 5e-4 < the set's 0.01

@@ -25,7 +25,7 @@ def check_reduced_inputs(architecture: Architecture, constraints: ConstraintSet)
                          "overhung rotor only ([shaft.a], [shaft.b], two bearings); size this layout with --model fe",
                          has_value=False)
     check_sizable(architecture)
-    check_design_keys(architecture.variables("fe"), constraints, architecture.name)
+    check_design_keys(architecture.variables("fe"), constraints, architecture.name, _on_rigid_ground(architecture))
     check_against_layout(constraints, architecture)
     resolve_bounds(architecture.variables("reduced"), architecture.design(), constraints)
 
@@ -33,12 +33,16 @@ def check_reduced_inputs(architecture: Architecture, constraints: ConstraintSet)
 def check_fe_inputs(architecture, constraints: ConstraintSet) -> None:
     """Every input error of an FE sizing, raised before any solve (exit 2)."""
     _check_fe_set(constraints)
-    check_design_keys(architecture.variables("fe"), constraints, architecture.name)
+    check_design_keys(architecture.variables("fe"), constraints, architecture.name, _on_rigid_ground(architecture))
     check_against_layout(constraints, architecture)
     _check_params(architecture, constraints, None)
     resolve_bounds(architecture.variables("fe"), architecture.design("fe"), constraints)
     # every optimum is simulated through the set's blade-off event: a bad event is found now
     event_from_constraints(architecture, constraints)
+
+
+def _on_rigid_ground(architecture) -> bool:
+    return getattr(architecture, "structure", None) is not None and not getattr(architecture, "coupled", False)
 
 
 def _check_fe_set(constraints: ConstraintSet) -> None:

@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..constraints import ConstraintSet
-from ..design import NSA_BOUNDS, DesignVariable
+from ..design import NSA_BOUNDS, DesignVariable, kind_of
 from ..errors import InputError
 
 #: the seven variables of the thesis model and their default bounds (kept for reports and tests)
@@ -24,14 +24,25 @@ class Bounds:
     source: str  # "default", "constraint file", "frozen"
 
 
-def check_design_keys(variables, constraints: ConstraintSet, layout_name: str) -> None:
+#: the variable kinds of the engine around the rotor: a layout with a [structure] sized on rigid ground
+#: has none of them, and a set that bounds them (for its coupled sizing) serves it too
+ENGINE_KINDS = ("mount_stiffness", "housing_stiffness")
+
+
+def check_design_keys(variables, constraints: ConstraintSet, layout_name: str, on_rigid_ground: bool = False) -> None:
     """Every [design.<var>] of the set must be a design variable of this layout (the reduced
-    model ignores the dampers, with a note; see ``fe_only_keys``)."""
+    model ignores the dampers, with a note; see ``fe_only_keys``). ``on_rigid_ground``: the layout has a
+    [structure] but is sized without it, so bounds on its mounts and housings do not apply."""
     names = [v.name for v in variables]
     for key in constraints.design:
+        kind = kind_of(key)
+        if on_rigid_ground and kind is not None and kind.name in ENGINE_KINDS:
+            continue
         if key not in names:
-            raise InputError(constraints.source, f"design.{key}", allowed=f"not a design variable of {layout_name}; "
-                             f"its variables are: {', '.join(names)}", has_value=False)
+            engine = (" (mount and housing stiffnesses are variables of the coupled engine only: a layout with a "
+                      "[structure] that names them)" if kind is not None and kind.name in ENGINE_KINDS else "")
+            raise InputError(constraints.source, f"design.{key}", allowed=f"not a design variable of {layout_name}"
+                             f"{engine}; its variables are: {', '.join(names)}", has_value=False)
 
 
 def resolve_bounds(variables: tuple[DesignVariable, ...], baseline: dict, constraints: ConstraintSet

@@ -313,7 +313,7 @@ class BatchEvaluator:
                                                                    *self.nominal_damped, raw["forward_shapes"],
                                                                    blocks=fe_response.node_blocks(mats))
             else:
-                lam = ritz.dense_damped_modes(mats.K, mats.M, mats.P, mats.C, fwd[:, e])
+                lam = ritz.dense_damped_modes(mats.K, mats.M, mats.P, mats.C, fwd[:, e], mode=e)
                 dense_damped = S
             damped = (lam.real, lam.imag)
         wind, maxima = raw["windmill"], None

@@ -27,15 +27,16 @@ def _bmv(blocks, x):
     return block_tridiagonal_product(*blocks, x.reshape(S, n // 2, 2)).reshape(S, n)
 
 
-def dense_damped_modes(K, M, P, C, spin_rad_s, undamped_shapes=None, samples=None) -> np.ndarray:
-    """The damped forward-1 eigenvalue of the chosen samples of a stack by the state-space
-    eigen-solve of the sizing's check (:func:`~.damped.damped_mode_near`): the mode most like
-    each sample's undamped forward-1 shape (``undamped_shapes`` (S, n), else solved here)."""
+def dense_damped_modes(K, M, P, C, spin_rad_s, undamped_shapes=None, samples=None, mode: int = 0) -> np.ndarray:
+    """The damped eigenvalue of forward critical ``mode`` + 1 (0: forward 1; on the coupled engine the
+    rotor's first, after the engine modes) of the chosen samples of a stack by the state-space
+    eigen-solve of the sizing's check (:func:`~.damped.damped_mode_near`): the mode most like each
+    sample's undamped shape of that critical (``undamped_shapes`` (S, n), else solved here)."""
     spin = np.broadcast_to(np.asarray(spin_rad_s, dtype=float), (np.shape(K)[0],))
     idx = np.arange(np.shape(K)[0]) if samples is None else np.asarray(samples)
     out = np.empty(idx.size, dtype=complex)
     for j, i in enumerate(idx):
-        shape = (synchronous_eigenpairs(K[i], M[i], P[i], "forward")[1][:, 0] if undamped_shapes is None
+        shape = (synchronous_eigenpairs(K[i], M[i], P[i], "forward")[1][:, mode] if undamped_shapes is None
                  else np.asarray(undamped_shapes[i], dtype=float))
         out[j] = damped_mode_near(K[i], M[i], P[i], C[i], float(spin[i]), shape)[0]
     return out
