@@ -306,7 +306,7 @@ def test_a_housing_in_series_is_sized_and_holds_in_the_real_model(repo_root, tmp
 
 def test_a_massless_housing_is_one_line_naming_it(repo_root, tmp_path):
     path = _with_housing(repo_root, tmp_path, mass="0.0")
-    rc, out, err = run_main(["size", str(path), "-c", str(repo_root / BASELINE)])
+    rc, out, err = run_main(["size", str(path), "-c", str(repo_root / BASELINE), "--engine", "coupled"])
     assert rc == 2 and "Traceback" not in err
     assert len(err.strip().splitlines()) == 1
     assert "structure.bearing.rear" in err and "massless" in err and "--engine rigid" in err
@@ -314,9 +314,13 @@ def test_a_massless_housing_is_one_line_naming_it(repo_root, tmp_path):
 
 def test_a_beam_casing_is_one_line_and_the_trade_sizes_it_on_rigid_ground(repo_root, tmp_path):
     beam = repo_root / "architectures/coupled/nsa_1hpt_beam_casing.toml"
-    rc, out, err = run_main(["size", str(beam), "-c", str(repo_root / BASELINE)])
+    rc, out, err = run_main(["size", str(beam), "-c", str(repo_root / BASELINE), "--engine", "coupled"])
     assert rc == 2 and "Traceback" not in err and len(err.strip().splitlines()) == 1
     assert "beam segments" in err and "--engine rigid" in err
+    # without --engine: the event on rigid ground, one note saying why
+    rc, out, err = run_main(["transient", str(beam), "-c", str(repo_root / BASELINE), "--json"])
+    assert rc == 0, err
+    assert err.count("note:") == 1 and "on rigid ground (structure.casing is beam segments" in err
     rc, out, err = run_main(["trade", str(beam), "-c", str(repo_root / BASELINE), "-o", str(tmp_path / "t.xlsx"),
                              "--no-reduced", "--starts", "1", "--json", "--quiet"])
     assert rc == 0, err
@@ -324,7 +328,7 @@ def test_a_beam_casing_is_one_line_and_the_trade_sizes_it_on_rigid_ground(repo_r
     assert [c["architecture"] for c in data["cases"]] == ["NSA-1HPT on pylon, beam casing"]
     assert data["cases"][0]["coupled_check"]["engine"] == "rigid"
     assert "rigid_and_coupled" not in data
-    assert "sized on rigid ground only" in err and "beam segments" in err
+    assert "sizer trade: note:" in err and "beam segments" in err
 
 
 def test_the_rotors_damped_critical_is_tracked_on_the_coupled_engine(repo_root):

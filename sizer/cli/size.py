@@ -31,10 +31,11 @@ from .robust import add_robust_arguments, check_robust_options_unused, run_robus
 ENGINES = ("coupled", "rigid")
 
 
-def on_engine(arch, engine: str | None, model: str = "fe"):
+def on_engine(arch, engine: str | None, model: str = "fe", command: str = "size"):
     """The layout as the sizing takes it: on its casing and mounts (``coupled``, the default for a
     layout with a [structure] on the FE model) or on rigid ground. A structure the complex form cannot
-    take (anisotropic, a housing) is one line, exit 2, naming the part."""
+    take (anisotropic, a massless housing, a beam casing): with ``--engine coupled`` one line, exit 2,
+    naming the part; by default rigid ground, said in one note on stderr."""
     from ..errors import InputError
     from ..inputs.coupled import NotIsotropic
 
@@ -48,9 +49,14 @@ def on_engine(arch, engine: str | None, model: str = "fe"):
     try:
         return arch.on_structure()
     except NotIsotropic as exc:
-        raise InputError(arch.source, "structure", allowed=f"the coupled sizing takes a rigid casing, isotropic "
-                         f"springs and housings with mass; {exc}: size with --engine rigid (then checked on the "
-                         "real-coordinate model)", has_value=False) from None
+        if engine == "coupled":
+            raise InputError(arch.source, "structure", allowed=f"the coupled sizing takes a rigid casing, isotropic "
+                             f"springs and housings with mass; {exc}: use --engine rigid (the optimum is then "
+                             "checked on the real-coordinate model)", has_value=False) from None
+        print(f"sizer {command}: note: {arch.source}: on rigid ground ({exc}; the coupled form takes a rigid casing, "
+              "isotropic springs and housings with mass)" + ("; the optimum is checked on the real-coordinate "
+                                                              "model" if command == "size" else ""), file=sys.stderr)
+        return arch
 
 
 def register(subparsers, parents) -> None:

@@ -48,18 +48,15 @@ def both_engines(layouts: list, model: str) -> list:
     with :data:`RIGID_SUFFIX`) and on the coupled engine (its own name)."""
     from dataclasses import replace
 
-    from ..inputs.coupled import NotIsotropic
+    from .size import on_engine
 
     out = []
     for arch in layouts:
         if arch.structure is None or model != "fe":
             out.append(arch)
             continue
-        try:
-            coupled = arch.on_structure()
-        except NotIsotropic as exc:     # sized on rigid ground only, its optimum checked on the real model
-            print(f"sizer trade: {arch.source}: sized on rigid ground only ({exc}); the coupled check of its "
-                  "optimum runs on the real-coordinate model", file=sys.stderr)
+        coupled = on_engine(arch, None, model, command="trade")
+        if not coupled.coupled:         # sized on rigid ground only (the note says why)
             out.append(arch)
             continue
         out += [replace(arch, name=arch.name + RIGID_SUFFIX), coupled]

@@ -62,7 +62,7 @@ def run(args) -> int:
     arch, cons = _load_inputs(args, arch_over, cons_over)
     from .size import on_engine
 
-    arch = on_engine(arch, None)        # a layout with a [structure]: the event on its casing and mounts
+    arch = on_engine(arch, None, command="transient")     # a layout with a [structure]: on its casing and mounts
     if cons is None and cons_over:
         raise InputError("--set", next(iter(cons_over)), allowed="a constraint-file key needs -c CONS.toml",
                          has_value=False)

@@ -112,7 +112,7 @@ def run(args) -> int:
     from .size import on_engine
 
     # a layout with a [structure] is studied on the coupled engine, as sizer size sizes it
-    arch = on_engine(load_architecture(args.architecture, arch_over), None)
+    arch = on_engine(load_architecture(args.architecture, arch_over), None, command="uncertainty")
     cons = load_constraints(args.constraints, cons_over)
     spec = load_uncertainty(args.uncertainty)
     design = load_design(args.design, arch, args.design_from_other_layout) if args.design else None
