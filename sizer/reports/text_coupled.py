@@ -54,7 +54,7 @@ def _critical_text(d: dict) -> str:
 
 def _misses_text(d: dict, who: str) -> str:
     if not d["misses"]:
-        return f"  The {who} on the coupled engine meets every limit above."
+        return f"  The {who} on the coupled engine meets every limit in this table."
     return f"  The {who} on the coupled engine misses: {', '.join(d['misses'])}."
 
 

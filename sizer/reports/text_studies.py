@@ -8,9 +8,11 @@ from .text_common import _fmt, _shown
 def trade_report(study, path) -> str:
     """Short terminal summary of a trade study: one line per case."""
     model = getattr(study, "model", "reduced")
-    lines = [f"Trade study: {len(study.cases)} cases ({', '.join(a.name for a in study.architectures)} x "
+    n = len(study.cases)
+    lines = [f"Trade study: {n} case{'' if n == 1 else 's'} ({', '.join(a.name for a in study.architectures)} x "
              f"{', '.join(c.name for c in study.constraint_sets)}), {model.upper()} model", ""]
-    lines.append(f"  {'constraint set':<18} {'layout':<12} {'status':<11} {'objective':<22} {'layout':>10} "
+    w = max([12] + [len(c.architecture) for c in study.cases])      # a long layout name keeps the columns
+    lines.append(f"  {'constraint set':<18} {'layout':<{w}} {'status':<11} {'objective':<22} {'layout':>10} "
                  f"{'optimum':>10} {'change':>8}  {'verified':<9} active constraints")
     for c in study.cases:
         unit = _shown(1.0, c.objective_unit)[1]
@@ -21,7 +23,7 @@ def trade_report(study, path) -> str:
         active = ", ".join(x.name for x in c.active_constraints if x.physical) if c.optimal else c.status
         v = c.verification
         verified = ("yes" if v and v["passed"] else ("NO" if v else "-")) if model == "fe" else "n/a"
-        lines.append(f"  {c.constraint_set:<18} {c.architecture:<12} {c.status:<11} "
+        lines.append(f"  {c.constraint_set:<18} {c.architecture:<{w}} {c.status:<11} "
                      f"{c.objective_name + ' [' + unit + ']':<22} {base:>10} {optv:>10} {change:>8}  {verified:<9} "
                      f"{active}")
     if getattr(study, "reduced", None):
@@ -34,10 +36,10 @@ def trade_report(study, path) -> str:
             if r.optimal and check:
                 claimed = _fmt(r.objective_value, r.objective_unit)
                 on_fe = _fmt(check["objective_on_fe"], r.objective_unit)
-                lines.append(f"  {cons:<18} {arch:<12} reduced optimum {claimed} {unit}, on the FE rotor {on_fe} "
+                lines.append(f"  {cons:<18} {arch:<{w}} reduced optimum {claimed} {unit}, on the FE rotor {on_fe} "
                              f"{unit}; limits: {check['summary']}")
             else:
-                lines.append(f"  {cons:<18} {arch:<12} reduced model: {r.status}")
+                lines.append(f"  {cons:<18} {arch:<{w}} reduced model: {r.status}")
     lines.append("")
     lines.append(f"Workbook: {path}")
     lines.append(study_outcome(study.cases))
