@@ -10,11 +10,15 @@ context. Everything else is derived from that declaration:
   numpy value at a checked design and the batched value on stacked samples
   (:mod:`sizer.uncertainty.evaluate`) all evaluate the same expression on an FE context;
 * the reduced model's rows (:mod:`sizer.sizing.rows`), from the quantity's ``reduced`` expression;
-* the report and workbook labels (:mod:`sizer.reports.labels`).
+* the report and workbook labels (:mod:`sizer.reports.labels`);
+* the values the analyses list at a speed point (:func:`point_values`): the windmill band's maxima
+  (:func:`sizer.analysis.fe.windmill_loads`, the sizing's check of its windmill rows, the batched
+  maxima) and the blade-off transient's histories and peaks (:mod:`sizer.transient`), each of the
+  point quantities its table allows.
 
-Expressions. ``point(outputs, subject)`` reads one speed point's outputs of the FE context (a dict
-with ``bearings``, ``mounts``, ``fan`` and ``tilt``, see :class:`sizer.sizing.fe_rows.FEContext`)
-and gives, by kind:
+Expressions. ``point(outputs, subject)`` reads one speed point's outputs (a dict with ``bearings``,
+``mounts``, ``fan`` and ``tilt``, :func:`sizer.model.fe.response.point_outputs`; the transient gives
+the same at each instant) and gives, by kind:
 
 * ``amplitude``: (re, im) of a complex amplitude; the limit holds |z| <= U;
 * ``peak``: (static, rotating^2) of a load over one revolution; the limit holds |static| + |rotating| <= U;
@@ -41,6 +45,8 @@ SUBJECTS = {"bearing": r"[a-z][a-z0-9_]*?", "segment": r"[a-z][a-z0-9_]*?", "mou
 #: the tables of a constraint file that hold limits on quantities, and where in the event they apply
 TABLES = ("limits", "limits.windmill", "transient.limits")
 KINDS = ("amplitude", "peak", "total")
+#: where one speed point's outputs list the subjects of a point quantity, in the order their values are listed
+POINT_SUBJECTS = {"bearing": "bearings", "mount": "mounts"}
 #: the subjects the reduced (thesis) model has: its two bearings and two mounts
 REDUCED_SUBJECTS = ("front", "rear")
 
@@ -202,6 +208,22 @@ class Registry:
                     return q, subject
         return None, None
 
+    def point_keys(self, names: dict, table: str | None = None) -> list[tuple[Quantity, str, str]]:
+        """(quantity, subject, file key) of every point quantity (those allowed in ``table``, or all) for
+        the subjects ``names`` ({"bearing": [...], "mount": [...]}): the quantities of no subject first,
+        then each subject's in the order of ``names``, the registry's order within one subject."""
+        qs = [q for q in self if q.point is not None and (table is None or table in q.tables)]
+        out = [(q, "", q.key) for q in qs if q.subject is None]
+        for kind, subjects in names.items():
+            out += [(q, s, q.key_of(s)) for s in subjects for q in qs if q.subject == kind]
+        return out
+
+    def point_values(self, outputs, table: str | None = None) -> dict:
+        """{file key: numpy value} of every point quantity of :meth:`point_keys` at one speed point (or
+        a stack of them), its subjects the bearings and mounts that ``outputs`` holds."""
+        names = {kind: list(outputs.get(field, ())) for kind, field in POINT_SUBJECTS.items()}
+        return {key: q.peak_value(outputs, s) for q, s, key in self.point_keys(names, table)}
+
     def fixed_keys(self, table: str) -> dict[str, tuple[str, str]]:
         """Keys of ``table`` spelled out (no placeholder, or a subject the reduced model has):
         key -> (unit, documentation)."""
@@ -274,6 +296,14 @@ _ACTIVE: contextvars.ContextVar = contextvars.ContextVar("sizer_quantity_registr
 def active() -> Registry:
     """The registry in use (the shipped one unless inside :func:`using`)."""
     return _ACTIVE.get()
+
+
+def point_values(table: str | None = None) -> Callable:
+    """outputs -> {file key: value}: the active registry's point quantities allowed in ``table`` (all of
+    them when None) at one speed point's outputs (:meth:`Registry.point_values`). The analyses and the
+    transient hand it to the model (:func:`sizer.model.fe.response.response_amplitudes`), which knows
+    no quantity by name; the registry is read at each call, so a :func:`using` block is seen."""
+    return lambda outputs: active().point_values(outputs, table)
 
 
 @contextlib.contextmanager

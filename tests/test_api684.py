@@ -22,6 +22,7 @@ from sizer.constraints import constraints_from_dict
 from sizer.model.fe import modes
 from sizer.model.fe import response as fe_response
 from sizer.model.fe.rotor import assemble
+from sizer.quantities import point_values
 from sizer.sizing.fe_rows import Branch, damping_rows
 
 HAND = {2.4: (0.0, 0.0), 3.0: (0.056667, 0.156667), 10.0: (0.150000, 0.250000), 100.0: (0.16, 0.26)}
@@ -94,7 +95,7 @@ def test_analysis_judges_criticals_in_the_band_and_crossed(nsa_architectures):
     # the half-power speeds interpolated linearly between scan points 2.5e-4 rad/s apart
     mats = assemble(rotor)
     w = np.linspace(c.peak_speed_rad_s - 5.0, c.peak_speed_rad_s + 5.0, 40001)
-    orbit = fe_response.response_amplitudes(rotor, mats, w)["fan_orbit_m"]
+    orbit = fe_response.response_amplitudes(rotor, mats, w, values=point_values())["fan_orbit_m"]
     af, n_c, _, _ = modes.half_power_amplification(w, orbit)
     assert c.peak_speed_rad_s == pytest.approx(n_c, abs=w[1] - w[0])
     assert c.amplification_factor == pytest.approx(af, rel=1e-5)

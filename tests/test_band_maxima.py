@@ -18,6 +18,7 @@ from sizer.analysis.fe import analyze_fe
 from sizer.model.fe import response as fe_response
 from sizer.model.fe.band import band_maxima
 from sizer.model.fe.rotor import assemble
+from sizer.quantities import point_values
 
 BAND = (90.0, 150.0)
 
@@ -53,7 +54,7 @@ def _nsa_1hpt(arch, damping, front=None, thesis=False):
 def _scan_max(rotor, centre, half_width, points=20001):
     mats = assemble(rotor)
     w = np.linspace(centre - half_width, centre + half_width, points)
-    amp = fe_response.response_amplitudes(rotor, mats, w)
+    amp = fe_response.response_amplitudes(rotor, mats, w, values=point_values())
     return {k: float(np.max(v)) for k, v in amp.items()}
 
 
@@ -71,7 +72,8 @@ def test_lightly_damped_resonance_in_the_band(nsa_architectures, damping, front,
     # the independent check's numbers, on its (the thesis's) unbalance; the 61-point grid misses them
     thesis = analyze_fe(arch, rotor=_nsa_1hpt(arch, damping, front, thesis=True), windmill_band_rad_s=BAND)
     assert thesis.windmill.maxima["fan_orbit_m"][0] == pytest.approx(reference, abs=0.05 if reference > 10 else 5e-4)
-    grid = fe_response.response_amplitudes(thesis.rotor, assemble(thesis.rotor), np.linspace(*BAND, 61))
+    grid = fe_response.response_amplitudes(thesis.rotor, assemble(thesis.rotor), np.linspace(*BAND, 61),
+                                         values=point_values())
     assert float(np.max(grid["fan_orbit_m"])) == pytest.approx(grid_value, abs=5e-3)
 
 
@@ -95,9 +97,11 @@ def test_batched_search_equals_the_single_rotor_search(nsa_architectures):
                     eccentricity_m=np.full(3, rotors[0].eccentricity_m))
     mats = assemble(stack)
     grid = np.linspace(*BAND, 61)
-    values = [fe_response.response_amplitudes(stack, mats, w, fe_response.solve_response(stack, mats, w))
+    values = [fe_response.response_amplitudes(stack, mats, w, fe_response.solve_response(stack, mats, w),
+                                             values=point_values())
               for w in grid]
-    found = band_maxima(lambda rows, w: fe_response.response_amplitudes(stack.take(rows), mats.take(rows), w),
+    found = band_maxima(lambda rows, w: fe_response.response_amplitudes(stack.take(rows), mats.take(rows), w,
+                                                                        values=point_values()),
                         np.tile(grid, (3, 1)), {k: np.column_stack([v[k] for v in values]) for k in values[0]})
     for i, single in enumerate(singles):
         for key, (value, _) in single.maxima.items():

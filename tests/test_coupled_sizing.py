@@ -37,6 +37,7 @@ from sizer.model.fe import response as fe_response
 from sizer.model.fe.casing import CasingMount, engine_modes_first
 from sizer.model.fe.modes import critical_speeds, synchronous_eigenpairs
 from sizer.model.fe.rotor import assemble
+from sizer.quantities import point_values
 from sizer.sizing import size
 
 ON_PYLON_2 = "architectures/coupled/nsa_2hpt_on_pylon.toml"
@@ -258,7 +259,7 @@ def test_coupled_transient_settles_onto_the_coupled_steady_response(repo_root):
     steady = steady_state(rotor, redline)
     mats = assemble(rotor)
     q = fe_response.solve_response(rotor, mats, redline)
-    amp = fe_response.response_amplitudes(rotor, mats, np.array([redline]))
+    amp = fe_response.response_amplitudes(rotor, mats, np.array([redline]), values=point_values())
     # the steady reference is the coupled one: the mounts' spring loads, the relative fan orbit
     assert steady["mount_front_N"] == pytest.approx(float(amp["mount_front_N"][0]), rel=1e-12)
     assert steady["fan_orbit_m"] == pytest.approx(float(amp["fan_orbit_m"][0]), rel=1e-12)

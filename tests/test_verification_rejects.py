@@ -25,6 +25,7 @@ from sizer.constraints import constraints_from_dict
 from sizer.model.fe import response as fe_response
 from sizer.model.fe.modes import mac
 from sizer.model.fe.rotor import assemble
+from sizer.quantities import point_values
 from sizer.sizing import fe_problem, fe_search, fe_verify
 from sizer.sizing.variables import resolve_bounds
 
@@ -127,7 +128,8 @@ def test_a_windmill_peak_between_grid_speeds_is_rejected(nsa_architectures):
     full = dict(arch.design("fe"), **design)
     state = fe_problem.evaluate_design(arch, nlp.variables, full, params, spec=nlp.eval_spec)
     rotor = state.rotor
-    grid61 = fe_response.response_amplitudes(rotor, assemble(rotor), np.linspace(90.0, 150.0, 61))["fan_orbit_m"]
+    grid61 = fe_response.response_amplitudes(rotor, assemble(rotor), np.linspace(90.0, 150.0, 61),
+                                              values=point_values())["fan_orbit_m"]
     row = next(r for r in nlp.rows if r.name == "fan_orbit_m (windmill)")
     assert row.value(state.ctx) < float(np.max(grid61)) < 1.46
     ok, info, _ = fe_verify.verify(nlp, arch, SimpleNamespace(x=nlp.start_point(state)), full, params)

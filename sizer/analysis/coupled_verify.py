@@ -21,6 +21,7 @@ from ..model.fe import response as fe_response
 from ..model.fe.real import Coefficients, Ellipse, unbalance_response
 from ..model.fe.rotor import assemble
 from ..model.fe.structure import coupled_system
+from ..quantities import point_values
 
 #: the largest relative difference between the two models that counts as agreement
 AGREEMENT_TOLERANCE = 1e-6
@@ -62,7 +63,7 @@ def _real_values(system, structure_input, rotor, speed) -> dict:
 
 
 def _complex_values(rotor, mats, speed) -> dict:
-    amp = fe_response.response_amplitudes(rotor, mats, np.array([float(speed)]))
+    amp = fe_response.response_amplitudes(rotor, mats, np.array([float(speed)]), values=point_values())
     statics = fe_response.mount_outputs(rotor, fe_response.bearing_outputs(rotor, mats, 0.0, np.zeros(rotor.dof_count),
                                                                           np.zeros(rotor.dof_count)),
                                         0.0, np.zeros(rotor.dof_count), np.zeros(rotor.dof_count))

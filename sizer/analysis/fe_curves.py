@@ -10,6 +10,7 @@ import numpy as np
 from ..model.fe import response as fe_response
 from ..model.fe.rotor import RotorModel, assemble
 from ..model.fe.whirl import modal_basis, whirl_modes
+from ..quantities import point_values
 from ..units import rpm
 
 
@@ -121,7 +122,7 @@ def response_curve(rotor: RotorModel, name: str, speeds, critical_speeds=None,
     """Damped synchronous unbalance response at each speed of ``speeds`` [rad/s]."""
     mats = assemble(rotor)
     speeds = np.asarray(speeds, dtype=float)
-    amp = fe_response.response_amplitudes(rotor, mats, speeds)
+    amp = fe_response.response_amplitudes(rotor, mats, speeds, values=point_values())
     forces = {b.name: amp[f"bearing_{b.name}_N"] for b in rotor.bearings}
     defl = {b.name: amp[f"bearing_{b.name}_deflection_m"] for b in rotor.bearings}
     mounts = {k: amp[f"mount_{k}_N"] for k in ("front", "rear")}

@@ -12,6 +12,7 @@ from ..model.fe import band as fe_band
 from ..model.fe import response as fe_response
 from ..model.fe.api684 import api684_actual_margin, api684_required_margin
 from ..model.fe.damped import damped_synchronous_critical
+from ..quantities import point_values
 
 
 @dataclass(frozen=True)
@@ -131,7 +132,8 @@ def peak_amplification(rotor, mats, centre_rad_s):
     |r|(N) - |r|(N_c) / sqrt 2 (:func:`~sizer.model.fe.band.bracketed_root`). Returns (AF or None,
     N_c): None when the orbit does not fall to half power within +-60 % of N_c (heavily damped)."""
     def orbit(w):
-        return fe_response.response_amplitudes(rotor, mats, np.atleast_1d(np.asarray(w, dtype=float)))["fan_orbit_m"]
+        return fe_response.response_amplitudes(rotor, mats, np.atleast_1d(np.asarray(w, dtype=float)),
+                                               values=point_values())["fan_orbit_m"]
 
     grid = np.linspace(0.6 * centre_rad_s, 1.4 * centre_rad_s, 81)
     values = orbit(grid)
@@ -195,7 +197,8 @@ WINDMILL_POINTS = 61
 def windmill_loads(rotor, mats, band, criticals=(), points: int = WINDMILL_POINTS) -> WindmillLoads:
     """Maxima of the damped response over the windmill band: a grid of ``points`` speeds and the
     forward critical speeds inside the band (``criticals``: undamped and damped, rad/s), each
-    interior local maximum refined (:func:`~sizer.model.fe.band.band_maxima`)."""
+    interior local maximum refined (:func:`~sizer.model.fe.band.band_maxima`); of every registered
+    quantity that ``[limits.windmill]`` may limit (:func:`sizer.quantities.point_values`), by its key."""
     lo, hi = float(band[0]), float(band[1])
     inside = sorted(float(w) for w in criticals if w is not None and lo < w < hi)
     speeds = np.unique(np.concatenate([np.linspace(lo, hi, points), inside]))
@@ -203,9 +206,10 @@ def windmill_loads(rotor, mats, band, criticals=(), points: int = WINDMILL_POINT
     if inside and not np.any(np.asarray(mats.C) != 0):
         unbounded = inside[0]           # an undamped resonance in the band: no finite maximum
         speeds = np.setdiff1d(speeds, inside)
-    amplitudes = fe_response.response_amplitudes(rotor, mats, speeds)
-    found = fe_band.band_maxima(lambda rows, w: fe_response.response_amplitudes(rotor, mats, w), speeds[None, :],
-                                {k: v[None, :] for k, v in amplitudes.items()},
+    values = point_values("limits.windmill")
+    amplitudes = fe_response.response_amplitudes(rotor, mats, speeds, values=values)
+    found = fe_band.band_maxima(lambda rows, w: fe_response.response_amplitudes(rotor, mats, w, values=values),
+                                speeds[None, :], {k: v[None, :] for k, v in amplitudes.items()},
                                 None if unbounded is None else np.array([unbounded]))
     maxima = {k: (float(found.value[k][0]), float(found.speed[k][0])) for k in found.value}
     return WindmillLoads((lo, hi), speeds, maxima, found.refined, unbounded)

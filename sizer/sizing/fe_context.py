@@ -2,8 +2,8 @@
 symbols inside the NLP, numbers when a design is checked, or stacked arrays for a batch of samples.
 
 One speed point's outputs (``redline_outputs``, each of ``windmill_outputs`` and ``crossing_outputs``)
-are a dict with ``bearings``, ``mounts``, ``fan`` and ``tilt``: what a registered quantity's ``point``
-expression reads (:mod:`sizer.quantities`).
+are a dict with ``bearings``, ``mounts``, ``fan`` and ``tilt`` (:func:`sizer.model.fe.response.point_outputs`):
+what a registered quantity's ``point`` expression reads (:mod:`sizer.quantities`).
 """
 
 from __future__ import annotations
@@ -40,14 +40,8 @@ class FEContext:
     def __post_init__(self):
         self.bearings = fe_response.bearing_outputs(self.rotor, self.mats, self.omega, self.q_re, self.q_im)
         self.mounts = fe_response.mount_outputs(self.rotor, self.bearings, self.omega, self.q_re, self.q_im)
-        self.windmill_outputs = [self._outputs_at(*point) for point in self.windmill]
-        self.crossing_outputs = [self._outputs_at(*point) for point in self.crossing]
-
-    def _outputs_at(self, w, qr, qi):
-        b = fe_response.bearing_outputs(self.rotor, self.mats, w, qr, qi)
-        i = self.mats.fan_dof
-        return {"bearings": b, "mounts": fe_response.mount_outputs(self.rotor, b, w, qr, qi),
-                "fan": fan_relative(self.rotor, i, qr, qi), "tilt": (qr[i + 1], qi[i + 1])}
+        self.windmill_outputs = [fe_response.point_outputs(self.rotor, self.mats, *point) for point in self.windmill]
+        self.crossing_outputs = [fe_response.point_outputs(self.rotor, self.mats, *point) for point in self.crossing]
 
     @property
     def redline_outputs(self):

@@ -53,6 +53,7 @@ class ReducedRotor:
     description: str = ""
     fan_orbit_row: np.ndarray | None = None     # the fan relative to the casing (None: fan_row)
     mount_rows: dict | None = None              # on the coupled engine: each mount's stretch
+    fan_tilt_row: np.ndarray | None = None      # the fan's rotation
 
     @property
     def modes(self) -> int:
@@ -125,5 +126,6 @@ def reduce_rotor(rotor: RotorModel, cutoff_rad_s: float, response_speeds_rad_s=(
         fan_orbit = casing.operator_row(casing.fan_operator(rotor, fused.fan_dof), Phi)
         mounts = {m.name: casing.operator_row(casing.mount_operator(rotor, m), Phi) for m in rotor.casing.mounts}
     return ReducedRotor(Phi, d, proj(fused.C)[:d, :d], proj(fused.P)[:d, :d], _phase(proj(K_f), g, d),
-                        _phase(proj(K_i), g, d), g, rows, float(cutoff_rad_s), text, fan_orbit, mounts)
+                        _phase(proj(K_i), g, d), g, rows, float(cutoff_rad_s), text, fan_orbit, mounts,
+                        Phi[fused.fan_dof + 1].copy())
 

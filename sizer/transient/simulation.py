@@ -38,8 +38,8 @@ import numpy as np
 
 from ..model.fe import modes as fe_modes
 from ..model.fe import response as fe_response
-from ..model.fe.casing import fan_relative
 from ..model.fe.rotor import RotorModel, assemble
+from ..quantities import point_values
 from .event import TransientEvent, event_from_constraints
 from .marching import REVS_PER_STEP, ExponentialMarcher, complex_forcing, cvodes_states, march, release_share
 from .reduction import reduce_rotor
@@ -211,7 +211,28 @@ def _full_coordinates(red, phase, rotor, event, t, X, r):
     return np.vstack([eta_d, eta_s]), np.vstack([deta_d, deta_s])
 
 
+def _parts(name, z) -> dict:
+    """A complex amplitude as a point's outputs give it: real and imaginary parts, squared modulus."""
+    return {f"{name}_re": z.real, f"{name}_im": z.imag, f"{name}_sq": z.real**2 + z.imag**2}
+
+
+def _listed(values: dict, extras: dict) -> dict:
+    """The registered quantities' ``values`` with the ``extras`` {key: {name: value}} each listed after
+    its key (the fan's x and y after its orbit, a bearing's spring force after its force)."""
+    out = {}
+    for key, value in values.items():
+        out[key] = value
+        out.update(extras.pop(key, {}))
+    for more in extras.values():
+        out.update(more)
+    return out
+
+
 def _outputs(red, rotor, event, t, X, intact_flags, r):
+    """The histories: every registered quantity ``[transient.limits]`` may limit
+    (:func:`sizer.quantities.point_values`) from the outputs at each instant, as the steady analysis
+    has them (:func:`sizer.model.fe.response.point_outputs`) with the complex force k x + c x' of each
+    bearing at that instant; and the fan's x and y and each bearing's spring force k |x|."""
     eta = np.empty((red.basis.shape[1], t.size), dtype=complex)
     deta = np.empty_like(eta)
     for flag, phase in ((True, red.intact), (False, red.fused)):
@@ -219,36 +240,33 @@ def _outputs(red, rotor, event, t, X, intact_flags, r):
         if np.any(sel):
             eta[:, sel], deta[:, sel] = _full_coordinates(red, phase, rotor, event, t[sel], X[:, sel], r)
     fan = (red.fan_row if red.fan_orbit_row is None else red.fan_orbit_row) @ eta
-    out = {"t_s": t, "speed_rad_s": event.profile.speed(t), "fan_orbit_m": np.abs(fan), "fan_x_m": fan.real,
-           "fan_y_m": fan.imag}
-    forces = {}
+    tilt = red.fan_tilt_row @ eta
+    bearings, extras = {}, {"fan_orbit_m": {"fan_x_m": fan.real, "fan_y_m": fan.imag}}
     for b in rotor.bearings:
         row = red.bearing_rows[b.name]
         x, v = row @ eta, row @ deta
         k = np.where(intact_flags, b.intact_stiffness_N_per_m, b.stiffness_N_per_m) \
             if b.intact_stiffness_N_per_m is not None else b.stiffness_N_per_m
-        f = k * x + b.damping_Ns_per_m * v
-        forces[b.name] = f
-        # the bearing's whole force on the casing |k x + c x'|, and its spring's alone k |x| (what a
-        # load cell in series with the spring, or ROSS's k x, reports)
-        out[f"bearing_{b.name}_N"] = np.abs(f)
-        out[f"bearing_{b.name}_spring_N"] = np.abs(k * x)
-        out[f"bearing_{b.name}_deflection_m"] = np.abs(x)
-    # casing free body: the same as the steady analysis, with the complex forces at each instant
-    fake = {name: {"force_re": f.real, "force_im": f.imag} for name, f in forces.items()}
-    if rotor.casing is None:
-        mounts = fe_response.mount_outputs(rotor, fake)
-        for name, m in mounts.items():
-            out[f"mount_{name}_N"] = abs(float(m["static"])) + np.sqrt(m["rotating_sq"])
-        return out
-    # on the coupled engine each mount's own spring force k s + c s' at each instant, the static
-    # part (weight, thrust) from the free body as in the steady analysis
-    static = fe_response.mount_outputs(rotor, fake, 0.0, np.zeros(rotor.dof_count), np.zeros(rotor.dof_count))
-    for m in rotor.casing.mounts:
-        row = red.mount_rows[m.name]
-        f = m.stiffness_N_per_m * (row @ eta) + m.damping_Ns_per_m * (row @ deta)
-        out[f"mount_{m.name}_N"] = abs(float(static[m.name]["static"])) + np.abs(f)
-    return out
+        # the bearing's whole force on the casing |k x + c x'| (its registered force), and its spring's
+        # alone k |x| (what a load cell in series with the spring, or ROSS's k x, reports)
+        bearings[b.name] = {**_parts("deflection", x), **_parts("force", k * x + b.damping_Ns_per_m * v),
+                            "spring_force_re": (k * x).real}
+        extras[f"bearing_{b.name}_N"] = {f"bearing_{b.name}_spring_N": np.abs(k * x)}
+    if rotor.casing is None:        # the casing's free body with the complex forces at each instant
+        mounts = fe_response.mount_outputs(rotor, bearings)
+    else:
+        # on the coupled engine each mount's own spring force k s + c s' at each instant, the static
+        # part (weight, thrust) from the free body as in the steady analysis
+        static = fe_response.mount_outputs(rotor, bearings, 0.0, np.zeros(rotor.dof_count), np.zeros(rotor.dof_count))
+        mounts = {}
+        for m in rotor.casing.mounts:
+            row = red.mount_rows[m.name]
+            f = m.stiffness_N_per_m * (row @ eta) + m.damping_Ns_per_m * (row @ deta)
+            mounts[m.name] = {"static": static[m.name]["static"], **_parts("rotating", f)}
+    outputs = {"bearings": bearings, "mounts": mounts, "fan": (fan.real, fan.imag), "tilt": (tilt.real, tilt.imag)}
+    values = point_values("transient.limits")(outputs)
+    values = {k: np.broadcast_to(np.asarray(v, dtype=float), t.shape).copy() for k, v in values.items()}
+    return {"t_s": t, "speed_rad_s": event.profile.speed(t), **_listed(values, extras)}
 
 
 def _peak(history, key, sel=None):
@@ -272,17 +290,11 @@ def steady_state(rotor: RotorModel, speed_rad_s: float) -> dict:
     """The same quantities from the damped steady-state response at ``speed_rad_s`` (post-fuse)."""
     mats = assemble(rotor)
     q = fe_response.solve_response(rotor, mats, speed_rad_s)
-    b = fe_response.bearing_outputs(rotor, mats, speed_rad_s, q.real, q.imag)
-    m = fe_response.mount_outputs(rotor, b, speed_rad_s, q.real, q.imag)
-    out = {"fan_orbit_m": float(np.hypot(*fan_relative(rotor, mats.fan_dof, q.real, q.imag)))}
-    stiffness = {bearing.name: bearing.stiffness_N_per_m for bearing in rotor.bearings}
-    for name, o in b.items():
-        out[f"bearing_{name}_N"] = float(np.sqrt(o["force_sq"]))
-        out[f"bearing_{name}_spring_N"] = float(abs(stiffness[name]) * np.sqrt(o["deflection_sq"]))
-        out[f"bearing_{name}_deflection_m"] = float(np.sqrt(o["deflection_sq"]))
-    for name, o in m.items():
-        out[f"mount_{name}_N"] = abs(float(o["static"])) + float(np.sqrt(o["rotating_sq"]))
-    return out
+    outputs = fe_response.point_outputs(rotor, mats, speed_rad_s, q.real, q.imag)
+    values = {k: float(v) for k, v in point_values("transient.limits")(outputs).items()}
+    extras = {f"bearing_{b.name}_N": {f"bearing_{b.name}_spring_N": float(
+        abs(b.stiffness_N_per_m) * np.sqrt(outputs["bearings"][b.name]["deflection_sq"]))} for b in rotor.bearings}
+    return _listed(values, extras)
 
 
 def with_damping(rotor: RotorModel, damping_Ns_per_m: float) -> RotorModel:

@@ -30,6 +30,7 @@ from ..model.fe.casing import engine_modes_first
 from ..model.fe.modes import damped_mode_near, synchronous_eigenpairs, synchronous_eigenvalues
 from ..model.fe.rotor import assemble
 from ..quantities import active as active_quantities
+from ..quantities import point_values
 from ..sizing.fe_problem import WINDMILL_GRID, intact_stiffness, solve_parameters
 from ..sizing.fe_rows import Branch, FEContext, tracked_counts
 from ..sizing.rows import build_rows
@@ -276,9 +277,11 @@ class BatchEvaluator:
             qs = fe_response.banded_responses(rotor, mats, speeds) if self.banded else \
                 [fe_response.solve_responses(rotor, mats, w) for w in speeds]
             points += [(np.where(np.isfinite(e), e, np.nan), q.real, q.imag) for e, q in zip(extra.T, qs)]
-        values = [fe_response.response_amplitudes(rotor, mats, w, qr + 1j * qi) for w, qr, qi in points]
+        of = point_values("limits.windmill")
+        values = [fe_response.response_amplitudes(rotor, mats, w, qr + 1j * qi, values=of) for w, qr, qi in points]
         speeds = np.column_stack([w for w, _, _ in points])
-        found = band_maxima(lambda rows, w: fe_response.response_amplitudes(rotor.take(rows), mats.take(rows), w),
+        found = band_maxima(lambda rows, w: fe_response.response_amplitudes(rotor.take(rows), mats.take(rows), w,
+                                                                            values=of),
                             speeds, {k: np.column_stack([v[k] for v in values]) for k in values[0]}, unbounded)
         # a maximum at one of the evaluated speeds is already among the points: only the refined
         # (between-speed) ones, and the unbounded samples, need the response at their own speed

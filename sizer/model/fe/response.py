@@ -23,6 +23,14 @@ import numpy as np
 
 from .._math import sqrt, tan
 from . import casing
+from .blocktri import (  # noqa: F401 (the block elimination moved to .blocktri; ritz and batch_damped import it here)
+    _blocks,
+    block_tridiagonal_factor,
+    block_tridiagonal_product,
+    block_tridiagonal_solve,
+    block_tridiagonal_substitute,
+    node_blocks,
+)
 from .elements import section_properties
 from .rotor import Matrices, RotorModel
 
@@ -68,133 +76,29 @@ def solve_responses(model: RotorModel, mats: Matrices, speeds) -> np.ndarray:
     return np.linalg.solve(D, rhs)[..., 0].T
 
 
-def response_amplitudes(model: RotorModel, mats: Matrices, speeds, q=None) -> dict:
-    """The steady response's amplitudes at each of ``speeds`` (see :func:`solve_responses`):
-    ``fan_orbit_m`` |r| (relative to the casing on one), ``fan_tilt_rad`` |phi|, per bearing
-    ``bearing_<name>_N`` |k + i w c| |x| and ``bearing_<name>_deflection_m`` |x|, per mount
-    ``mount_<name>_N`` |static| + |rotating| (the largest load over a revolution). ``q`` (n, R): the
-    responses, when already solved (a stack of R rotors at one common speed may then give ``speeds``
-    as a scalar)."""
+def point_outputs(model: RotorModel, mats: Matrices, omega_rad_s, q_re, q_im) -> dict:
+    """One speed point's outputs, what a limited quantity's expression reads: ``bearings``
+    (:func:`bearing_outputs`), ``mounts`` (:func:`mount_outputs`), ``fan`` (re, im) of the fan's
+    displacement (relative to the casing on one) and ``tilt`` (re, im) of its rotation. Arrays of
+    speeds (R,) with responses (n, R), or a stack of rotors, give arrays."""
+    bearings = bearing_outputs(model, mats, omega_rad_s, q_re, q_im)
+    f = mats.fan_dof
+    return {"bearings": bearings, "mounts": mount_outputs(model, bearings, omega_rad_s, q_re, q_im),
+            "fan": casing.fan_relative(model, f, q_re, q_im), "tilt": (q_re[f + 1], q_im[f + 1])}
+
+
+def response_amplitudes(model: RotorModel, mats: Matrices, speeds, q=None, *, values) -> dict:
+    """The steady response's amplitudes at each of ``speeds`` (see :func:`solve_responses`), by
+    quantity: ``values(outputs)`` gives {name: value} at the :func:`point_outputs` of every speed at
+    once (the analyses pass the registered quantities', :func:`sizer.quantities.point_values`: the
+    fan's orbit and tilt, each bearing's force and orbit, each mount's peak load, ...). ``q`` (n, R):
+    the responses, when already solved (a stack of R rotors at one common speed may then give
+    ``speeds`` as a scalar)."""
     w = np.asarray(speeds, dtype=float)
     if q is None:
         q = solve_responses(model, mats, w)
-    f = mats.fan_dof
-    fan_re, fan_im = casing.fan_relative(model, f, q.real, q.imag)
-    out = {"fan_orbit_m": np.hypot(fan_re, fan_im), "fan_tilt_rad": np.abs(q[f + 1])}
-    b_out = bearing_outputs(model, mats, w, q.real, q.imag)
-    for name, o in b_out.items():
-        out[f"bearing_{name}_N"] = np.sqrt(o["force_sq"])
-        out[f"bearing_{name}_deflection_m"] = np.sqrt(o["deflection_sq"])
-    for name, o in mount_outputs(model, b_out, w, q.real, q.imag).items():
-        out[f"mount_{name}_N"] = np.abs(o["static"]) + np.sqrt(o["rotating_sq"])
+    out = values(point_outputs(model, mats, w, q.real, q.imag))
     return {k: np.broadcast_to(np.asarray(v, dtype=float), q.shape[1:]).copy() for k, v in out.items()}
-
-
-def _blocks(A, nb: int):
-    """(diagonal, sub-diagonal, super-diagonal) 2 x 2 node blocks of stacked matrices (..., n, n):
-    shapes (..., nb, 2, 2), (..., nb - 1, 2, 2) [block (k+1, k)] and (..., nb - 1, 2, 2) [(k, k+1)]."""
-    A = np.asarray(A)
-    nodes = A.reshape(A.shape[:-2] + (nb, 2, nb, 2))          # [..., row node, i, column node, j]
-    k = nodes.ndim
-
-    def band(rows, cols):
-        # the diagonal of the (row node, column node) axes, moved in front of the 2 x 2 block
-        return np.moveaxis(nodes[..., rows, :, cols, :].diagonal(axis1=k - 4, axis2=k - 2), -1, -3).copy()
-
-    return band(slice(None), slice(None)), band(slice(1, None), slice(None, -1)), band(slice(None, -1), slice(1, None))
-
-
-def node_blocks(mats: Matrices) -> dict:
-    """{"K", "M", "P", "C": (diagonal, lower, upper) node blocks} of a stack of rotors' matrices,
-    computed once per :class:`Matrices` (the eigen-solves and the responses of a batch share them)."""
-    cache = mats.__dict__.get("_node_blocks")
-    if cache is None:
-        nb = np.shape(mats.K)[-1] // 2
-        cache = {name: _blocks(getattr(mats, name), nb) for name in ("K", "M", "P", "C")}
-        object.__setattr__(mats, "_node_blocks", cache)
-    return cache
-
-
-def _inv2(a):
-    """Inverses of stacked 2 x 2 matrices (closed form)."""
-    det = a[..., 0, 0] * a[..., 1, 1] - a[..., 0, 1] * a[..., 1, 0]
-    out = np.empty_like(a)
-    out[..., 0, 0], out[..., 1, 1] = a[..., 1, 1] / det, a[..., 0, 0] / det
-    out[..., 0, 1], out[..., 1, 0] = -a[..., 0, 1] / det, -a[..., 1, 0] / det
-    return out
-
-
-def _mm2(a, b):
-    """a @ b for stacked 2 x 2 matrices, written out (numpy's matmul loops slowly over tiny ones)."""
-    out = np.empty(np.broadcast_shapes(a.shape, b.shape), dtype=np.result_type(a, b))
-    out[..., 0, 0] = a[..., 0, 0] * b[..., 0, 0] + a[..., 0, 1] * b[..., 1, 0]
-    out[..., 0, 1] = a[..., 0, 0] * b[..., 0, 1] + a[..., 0, 1] * b[..., 1, 1]
-    out[..., 1, 0] = a[..., 1, 0] * b[..., 0, 0] + a[..., 1, 1] * b[..., 1, 0]
-    out[..., 1, 1] = a[..., 1, 0] * b[..., 0, 1] + a[..., 1, 1] * b[..., 1, 1]
-    return out
-
-
-def _mv2(a, x):
-    """a @ x for stacked 2 x 2 matrices and 2-vectors."""
-    out = np.empty(np.broadcast_shapes(a.shape[:-1], x.shape), dtype=np.result_type(a, x))
-    out[..., 0] = a[..., 0, 0] * x[..., 0] + a[..., 0, 1] * x[..., 1]
-    out[..., 1] = a[..., 1, 0] * x[..., 0] + a[..., 1, 1] * x[..., 1]
-    return out
-
-
-def block_tridiagonal_factor(diag, lower, upper):
-    """The block elimination (block LDL^T / Thomas, no pivoting) of stacked block-tridiagonal
-    matrices with 2 x 2 blocks: diag (..., nb, 2, 2), lower/upper (..., nb - 1, 2, 2).
-
-    Returns (pivot_inverses, multipliers): D_k^-1 with D_0 = A_00, D_k = A_kk - L_k D_{k-1}^-1
-    U_{k-1}, and m_k = L_k D_{k-1}^-1, each a list over the nb nodes. For a symmetric matrix
-    (upper = lower^T) the D_k are symmetric and, by Sylvester's law of inertia, the matrix has
-    as many negative eigenvalues as the D_k together.
-    """
-    nb = diag.shape[-3]
-    inv, mult = [None] * nb, [None] * nb
-    inv[0] = _inv2(diag[..., 0, :, :])
-    for k in range(1, nb):
-        mult[k] = _mm2(lower[..., k - 1, :, :], inv[k - 1])
-        inv[k] = _inv2(diag[..., k, :, :] - _mm2(mult[k], upper[..., k - 1, :, :]))
-    return inv, mult
-
-
-def _mc2(a, X):
-    """a @ X for stacked 2 x 2 matrices a (..., 2, 2) and 2-row blocks of columns X (..., 2, m)."""
-    return a[..., :, :1] * X[..., :1, :] + a[..., :, 1:2] * X[..., 1:2, :]
-
-
-def block_tridiagonal_substitute(factor, upper, rhs):
-    """X of A X = rhs from :func:`block_tridiagonal_factor`'s factor of A, for a block of m
-    right-hand sides rhs (..., nb, 2, m) (leading axes broadcast against the factor's): the
-    columns are the last axis so that every step works on contiguous (..., 2, m) slices."""
-    inv, mult = factor
-    nb = len(inv)
-    y = [None] * nb
-    y[0] = rhs[..., 0, :, :]
-    for k in range(1, nb):
-        y[k] = rhs[..., k, :, :] - _mc2(mult[k], y[k - 1])
-    x = [None] * nb
-    x[-1] = _mc2(inv[-1], y[-1])
-    for k in range(nb - 2, -1, -1):
-        x[k] = _mc2(inv[k], y[k] - _mc2(upper[..., k, :, :], x[k + 1]))
-    return np.stack(x, axis=-3)
-
-
-def block_tridiagonal_solve(diag, lower, upper, rhs):
-    """x of stacked block-tridiagonal systems with 2 x 2 blocks (block Thomas algorithm, no
-    pivoting): diag (..., nb, 2, 2), lower/upper (..., nb - 1, 2, 2), rhs (..., nb, 2)."""
-    return block_tridiagonal_substitute(block_tridiagonal_factor(diag, lower, upper), upper, rhs[..., None])[..., 0]
-
-
-def block_tridiagonal_product(diag, lower, upper, x):
-    """A x for stacked block-tridiagonal A (blocks as :func:`block_tridiagonal_factor`) and x
-    (..., nb, 2)."""
-    y = _mv2(diag, x)
-    y[..., 1:, :] += _mv2(lower, x[..., :-1, :])
-    y[..., :-1, :] += _mv2(upper, x[..., 1:, :])
-    return y
 
 
 #: a banded solution whose residual |D q - F| exceeds this fraction of |D| |q| + |F| is
