@@ -13,9 +13,11 @@ from .event import TransientEvent
 class TransientResult:
     """Time histories and peaks of one simulated event (SI).
 
-    history : dict of arrays on the output grid: t_s, speed_rad_s, fan_orbit_m, bearing_<name>_N
-        (|k x + c x'|, the bearing's force on the casing), bearing_<name>_spring_N (k |x|, its spring's),
-        bearing_<name>_deflection_m, mount_<name>_N (|static| + |rotating(t)|)
+    history : dict of arrays on the output grid: t_s, speed_rad_s and every registered quantity that
+        ``[transient.limits]`` may limit (:func:`sizer.quantities.point_values`; the shipped ones
+        fan_orbit_m, bearing_<name>_N (|k x + c x'|, the bearing's force on the casing),
+        bearing_<name>_deflection_m, mount_<name>_N (|static| + |rotating(t)|)), with fan_x_m and fan_y_m
+        after the fan's orbit and bearing_<name>_spring_N (k |x|, its spring's) after each bearing's force
     peaks : name -> {value, time_s, speed_rad_s}
     crossing_peaks : per forward critical below redline: {critical_rad_s, window_rad_s, peaks}
     """
