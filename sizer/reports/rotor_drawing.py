@@ -156,6 +156,22 @@ def rotor_sizes(rotors) -> dict:
             "symbol_mm": 0.9 * r_max}
 
 
+#: the drawing's margins [in]: left (the y tick labels and label), right (the last x tick label's
+#: overhang), bottom (the x tick labels and label), top (the title and the first panel's caption), and
+#: the gap between panels (the next panel's caption), and the title's top: what constrained_layout
+#: gave, fixed, since its layout pass cost a third of the drawing's time
+MARGINS_IN = {"left": 0.72, "right": 0.12, "bottom": 0.47, "top": 0.45, "gap": 0.32, "title": 0.04}
+
+
+def _fixed_margins(fig, n: int) -> None:
+    """The panels placed with the fixed :data:`MARGINS_IN`."""
+    width, height = fig.get_size_inches()
+    m = MARGINS_IN
+    panel = (height - m["top"] - m["bottom"] - (n - 1) * m["gap"]) / n
+    fig.subplots_adjust(left=m["left"] / width, right=1 - m["right"] / width, bottom=m["bottom"] / height,
+                        top=1 - m["top"] / height, hspace=m["gap"] / panel)
+
+
 def plot_rotor(panels, title, path=None):
     """The rotor drawn as ROSS's ``Rotor.plot_rotor()`` draws it: shaft segments to scale as
     tubes (half-section above the axis: outer and inner radius in mm against z in m), disks,
@@ -165,7 +181,8 @@ def plot_rotor(panels, title, path=None):
     rotors = [r for _, r in panels]
     sizes = rotor_sizes(rotors)
     fig, axes = plt.subplots(len(panels), 1, figsize=(10, 3.3 * len(panels) + 0.5), sharex=True, sharey=True,
-                             squeeze=False, constrained_layout=True)
+                             squeeze=False)
+    _fixed_margins(fig, len(panels))
     for ax, (caption, rotor) in zip(axes[:, 0], panels):
         _draw_rotor(ax, rotor, sizes)
         mass = float(rotor.shaft_mass_kg())
@@ -177,7 +194,7 @@ def plot_rotor(panels, title, path=None):
     ax.set_ylim(-0.85 * sizes["radius_mm"], sizes["radius_mm"] + 1.45 * sizes["symbol_mm"])
     ax.set_xlabel("z along the shaft [m] (0 at the aft end; the fan forward, to the right)")
     fig.suptitle(f"{title}: shaft to scale (half-section, hatched: the wall); disks, supports and mounts are "
-                 "symbols", fontsize=10)
+                 "symbols", fontsize=10, y=1 - MARGINS_IN["title"] / fig.get_size_inches()[1], va="top")
     return save_figure(fig, path, dpi=120)
 
 
