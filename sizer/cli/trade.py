@@ -59,10 +59,13 @@ def run(args) -> int:
         for arch in layouts:
             check_case(arch, cons, args.model)
     WARNINGS.flush()
+    from ..reports.excel.trade import case_figures, write_trade_workbook
+
     with cluster_or_none(args.scheduler) as executor:
+        # each case's drawing and Campbell solves made by the process that sized it (case_figures)
         study = trade_study(layouts, sets, starts=args.starts, progress=progress(args, "trade study"),
-                            model=args.model, compare_reduced=not args.no_reduced, executor=executor)
-    from ..reports.excel import write_trade_workbook
+                            model=args.model, compare_reduced=not args.no_reduced, executor=executor,
+                            case_extras=case_figures)
 
     data = study.to_dict()
     from ..analysis.coupled_check import coupled_check

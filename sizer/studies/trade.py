@@ -86,6 +86,7 @@ class TradeStudy:
     model: str = "fe"
     reduced: dict = field(default_factory=dict)    # (layout, set) -> the reduced model's answer
     rechecks: dict = field(default_factory=dict)   # (layout, set) -> that answer re-checked on the FE rotor
+    extras: dict = field(default_factory=dict)     # (layout, set) -> case_extras' answer (see trade_study)
 
     def case(self, architecture: str, constraint_set: str) -> SizingResult:
         for c in self.cases:
@@ -119,11 +120,13 @@ def _strip(result):
     return result
 
 
-def _size_cases(pairs, starts, model, compare_reduced, indices=None):
-    """Size (layout, set) pairs in this process with one NLP cache; returns results in order.
-    Emits ("step", k, fraction) as case k's sizing advances and ("case", k, status) when it is
-    done (:mod:`._events`); ``indices`` are the pairs' numbers in the study."""
-    cache = ProblemCache()
+def _size_cases(pairs, starts, model, compare_reduced, indices=None, case_extras=None, cache=None):
+    """Size (layout, set) pairs in this process with one NLP cache (``cache``, default a new one);
+    returns [(case, reduced, check, extra)] in order. Emits ("step", k, fraction) as case k's sizing
+    advances and ("case", k, status) when it is done (:mod:`._events`); ``indices`` are the pairs'
+    numbers in the study; ``case_extras(layout, set, case)``, if given, runs on each case here, once
+    it is sized."""
+    cache = cache or ProblemCache()
     out = []
     for k, (arch, cons) in zip(indices or range(len(pairs)), pairs):
         case = size(arch, cons, starts=starts, cache=cache, model=model,
@@ -134,7 +137,8 @@ def _size_cases(pairs, starts, model, compare_reduced, indices=None):
             if reduced.optimal and case.nlp is not None:
                 check = recheck_on_fe(case, arch, cons, reduced.design)
                 check.pop("analysis", None)
-        out.append((case, reduced, check))
+        extra = case_extras(arch, cons, case) if case_extras is not None else None
+        out.append((case, reduced, check, extra))
         emit("case", k, case.status)
     return out
 
@@ -150,15 +154,42 @@ def reduced_counterpart(constraints: ConstraintSet) -> ConstraintSet:
     return replace(constraints, data=data)
 
 
-def _worker(payload):
-    pairs, starts, model, compare_reduced, *indices = payload
-    return [(_strip(c), _strip(r) if r is not None else None, k)
-            for c, r, k in _size_cases(pairs, starts, model, compare_reduced, *indices)]
+#: the NLP cache of a worker process of the study's pool, by process id (a forked worker never takes
+#: its parent's): the cases it sizes one after the other share the NLPs they have in common
+_WORKER_CACHE: dict = {}
+
+
+def _worker(payload, cache=None):
+    """The cases of one task in a worker process (default: the pool's, with its process's cache)."""
+    pairs, starts, model, compare_reduced, indices, case_extras = payload
+    if cache is None:
+        cache = _WORKER_CACHE.setdefault(os.getpid(), ProblemCache())
+    return [(_strip(case), _strip(reduced) if reduced is not None else None, check, extra)
+            for case, reduced, check, extra in _size_cases(pairs, starts, model, compare_reduced, indices,
+                                                           case_extras, cache)]
 
 
 def _dask_cases(shared, pairs):
-    starts, model, compare_reduced = shared
-    return _worker((pairs, starts, model, compare_reduced))
+    # a cache of the task's own: a cluster's worker outlives the study
+    starts, model, compare_reduced, case_extras = shared
+    return _worker((pairs, starts, model, compare_reduced, None, case_extras), ProblemCache())
+
+
+def bundles(pairs, model) -> list[list[int]]:
+    """The study's cases as the tasks of its processes: the cases of one layout whose sets have the
+    same NLP structure (objective and rows; they differ in limits, bounds or windmill side, e.g.
+    baseline and windmill_below) in one task, so that they share its NLPs (built once: a second
+    case of the structure took 1.4 s less); every other case a task of its own. The tasks likely
+    longest first: a set with transient limits re-solves after each simulation of the event, then
+    the larger tasks; within that the study's order."""
+    from ..sizing.fe_params import structure_key
+
+    groups: dict = {}
+    for k, (arch, cons) in enumerate(pairs):
+        key = (id(arch), structure_key(arch, cons, None, None)) if model == "fe" else k
+        groups.setdefault(key, []).append(k)
+    tasks = list(groups.values())
+    return sorted(tasks, key=lambda t: (not any(pairs[k][1].transient_limits for k in t), -len(t)))
 
 
 def default_workers(n_cases: int) -> int:
@@ -168,7 +199,7 @@ def default_workers(n_cases: int) -> int:
 
 def trade_study(architectures: list[Architecture], constraint_sets: list[ConstraintSet], starts: int = 4,
                 progress=None, model: str = "fe", compare_reduced: bool = True, workers: int | None = None,
-                executor=None) -> TradeStudy:
+                executor=None, case_extras=None) -> TradeStudy:
     """Size every layout under every constraint set.
 
     Parameters
@@ -182,6 +213,11 @@ def trade_study(architectures: list[Architecture], constraint_sets: list[Constra
     workers : processes (default: one per core, at most two); each takes the next case when free
     executor : an entered :class:`~sizer._distributed.DaskExecutor` (``--scheduler``): each
         constraint set's cases go to the cluster as one task
+    case_extras : optional callable(layout, set, case) -> a picklable value, run in the process
+        that sized the case, right after it (a module-level function: it crosses to the worker
+        processes); kept in ``study.extras[(layout name, set name)]``. The workbook's per-case
+        drawings and Campbell solves are made this way (``sizer trade``), in parallel with the
+        other cases' sizings instead of one after another at the end
     """
     names = [a.name for a in architectures]
     if len(set(names)) != len(names):
@@ -208,7 +244,7 @@ def trade_study(architectures: list[Architecture], constraint_sets: list[Constra
                 progress(sum(len(g) for g in groups[:done]), total, item=item and "cases finished")
 
         answers = executor.map(_dask_cases, [[pairs[k] for k in g] for g in groups],
-                               shared=(starts, model, compare_reduced), progress=group_done)
+                               shared=(starts, model, compare_reduced, case_extras), progress=group_done)
         for g, res in zip(groups, answers):
             for k, r in zip(g, res):
                 results[k] = r
@@ -232,22 +268,24 @@ def trade_study(architectures: list[Architecture], constraint_sets: list[Constra
                          finished=len(finished))
 
         if workers == 1:
+            cache = ProblemCache()
             with handled_by(on_event):
                 for k, pair in enumerate(pairs):
-                    results[k] = _size_cases([pair], starts, model, compare_reduced, [k])[0]
+                    results[k] = _size_cases([pair], starts, model, compare_reduced, [k], case_extras, cache)[0]
         else:
-            # a case to whichever process is free, the likely longest first (a set with transient
-            # limits re-solves after each simulation of the event), so no process idles while
-            # another finishes a heavy set. Keeping a set's cases in one process would gain
-            # nothing: they share no NLP (each is another layout's)
-            order = sorted(range(total), key=lambda k: not pairs[k][1].transient_limits)
-            answers = pool_map(_worker, [([pairs[k]], starts, model, compare_reduced, [k]) for k in order],
-                               on_event, processes=workers)
-            for k, answer in zip(order, answers):
-                results[k] = answer[0]
+            # each task to whichever process is free (:func:`bundles`: the likely longest first), so
+            # no process idles while another finishes a heavy set
+            tasks = bundles(pairs, model)
+            answers = pool_map(_worker, [([pairs[k] for k in t], starts, model, compare_reduced, t, case_extras)
+                                         for t in tasks], on_event, processes=workers)
+            for t, answer in zip(tasks, answers):
+                for k, r in zip(t, answer):
+                    results[k] = r
     for k, (a, c) in enumerate(pairs):
-        case, reduced, check = results[k]
+        case, reduced, check, extra = results[k]
         study.cases.append(case)
+        if extra is not None:
+            study.extras[(a.name, c.name)] = extra
         if reduced is not None:
             study.reduced[(a.name, c.name)] = reduced
         if check is not None:

@@ -189,9 +189,20 @@ def write_reduced_response(wb, cases, points=240, bands=None):
 
 
 
-def write_fe_campbell(wb, cases, bands, points=61):
+#: speeds of the FE Campbell sheet's curves
+FE_CAMPBELL_POINTS = 61
+
+
+def fe_campbell_diagram(case, points=FE_CAMPBELL_POINTS):
+    """The damped FE Campbell diagram the Campbell sheet shows of a case (at its optimum, the layout
+    design where there is none)."""
+    return case_analysis(case).campbell(points=points)
+
+
+def write_fe_campbell(wb, cases, bands, points=FE_CAMPBELL_POINTS, diagrams=None):
     """Damped FE Campbell diagram per case: every mode up to the ceiling, the 1x line, the FBO
-    speed, the synchronous critical speeds and the windmill band (``bands``: case -> (lo, hi))."""
+    speed, the synchronous critical speeds and the windmill band (``bands``: case -> (lo, hi));
+    ``diagrams``: id(case) -> its :func:`fe_campbell_diagram` at ``points``, where made already."""
     ws = wb.create_sheet("Campbell")
     ws["A1"] = ("Campbell diagram per case, FE rotor, at the optimum (layout design where there is none): damped whirl "
                 "frequency of every mode up to the ceiling (2 x FBO speed) against spin speed, forward solid, backward "
@@ -204,7 +215,8 @@ def write_fe_campbell(wb, cases, bands, points=61):
     for k, case in enumerate(cases):
         a = case_analysis(case)
         band = bands.get(id(case))
-        d = a.campbell(points=points)
+        d = (diagrams or {}).get(id(case))
+        d = fe_campbell_diagram(case, points) if d is None else d
         d = type(d)(**{**d.__dict__, "windmill_band_rad_s": band})
         w = d.speeds_rad_s
         names = ["spin speed [rad/s]"] + [f"forward {j + 1} [rad/s]" for j in range(d.forward.shape[1])] + \

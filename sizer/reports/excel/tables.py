@@ -74,9 +74,10 @@ def write_constraints(wb, cases, title="Constraints"):
     return ws
 
 
-def write_design(wb, cases, architectures=()):
+def write_design(wb, cases, architectures=(), drawings=None):
     """Every design variable with its bounds, layout value and optimum; below, each case's rotor
-    drawn to scale, the layout above the optimum, one drawing per printed page."""
+    drawn to scale, the layout above the optimum, one drawing per printed page (``drawings``:
+    id(case) -> its :func:`rotor_png`, where already drawn)."""
     ws = wb.create_sheet("Design")
     landscape(ws, "3:3")
     ws["A1"] = "Design variables: bounds, layout (thesis) design and optimum"
@@ -113,30 +114,36 @@ def write_design(wb, cases, architectures=()):
     drawn = [c for c in cases if c.architecture in by_name]
     if drawn:
         # as wide as the table (a column of w characters is about 7 w + 5 pixels)
-        _rotor_drawings(ws, r + 1, drawn, by_name, sum(7 * w + 5 for w in widths.values()))
+        _rotor_drawings(ws, r + 1, drawn, by_name, sum(7 * w + 5 for w in widths.values()), drawings or {})
     return ws
 
 
-def _rotor_drawings(ws, row, cases, architectures, width_px):
-    """Each case's rotor drawing (:func:`sizer.reports.rotor_drawing.plot_rotor`) as a picture ``width_px`` wide from
-    ``row`` down, with a page break before each, so each prints on a page of its own."""
+def rotor_png(architecture, case) -> bytes:
+    """The case's rotor drawing (:func:`sizer.reports.rotor_drawing.plot_rotor`: the layout design
+    above the optimum) as the Design sheet shows it, a PNG."""
     # matplotlib on call: the other sheets and workbooks never need it (start-up time)
     from .._mpl import plt
     from ..rotor_drawing import plot_rotor, sizing_rotor_panels
 
+    fig = plot_rotor(sizing_rotor_panels(architecture, case), f"{case.architecture} under '{case.constraint_set}'")
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110)
+    plt.close(fig)
+    return buf.getvalue()
+
+
+def _rotor_drawings(ws, row, cases, architectures, width_px, drawings):
+    """Each case's rotor drawing (:func:`rotor_png`, or ``drawings[id(case)]`` where made already) as a
+    picture ``width_px`` wide from ``row`` down, with a page break before each, so each prints on a
+    page of its own."""
     ws.cell(row=row, column=1, value="The rotor of each case drawn to scale: the layout design above the optimum "
             "(sizer size --plots and sizer analyze --plots write the same drawing)").font = BOLD
     row += 1
     for case in cases:
         ws.row_breaks.append(Break(id=row - 1))
         ws.cell(row=row, column=1, value=f"{case.architecture} | {case.constraint_set} ({case.status})").font = BOLD
-        fig = plot_rotor(sizing_rotor_panels(architectures[case.architecture], case),
-                         f"{case.architecture} under '{case.constraint_set}'")
-        buf = io.BytesIO()
-        fig.savefig(buf, format="png", dpi=110)
-        plt.close(fig)
-        buf.seek(0)
-        image = Image(buf)
+        png = drawings.get(id(case))
+        image = Image(io.BytesIO(png if png is not None else rotor_png(architectures[case.architecture], case)))
         image.width, image.height = width_px, image.height * width_px / image.width
         image.anchor = f"A{row + 1}"
         ws.add_image(image)

@@ -22,10 +22,16 @@ from .common import (
     save,
     shown,
 )
-from .curves import write_fe_campbell, write_fe_response, write_reduced_campbell, write_reduced_response
+from .curves import (
+    fe_campbell_diagram,
+    write_fe_campbell,
+    write_fe_response,
+    write_reduced_campbell,
+    write_reduced_response,
+)
 from .inputs import write_inputs
 from .summary import fe_rows, reduced_rows, write_summary
-from .tables import write_constraints, write_design
+from .tables import rotor_png, write_constraints, write_design
 
 REDUCED_NOTES = [
     "How to read this: one column per case (layout x constraint set), grouped by constraint set so the layouts "
@@ -114,9 +120,26 @@ def _write_reduced_vs_fe(wb, study):
     return ws
 
 
+def case_figures(architecture, constraints, case) -> dict:
+    """What the trade workbook draws and solves for one case, apart from the others: its rotor
+    drawing (a PNG) and, on the FE rotor, its Campbell diagram. ``sizer trade`` has the process
+    that sized the case make them (``trade_study(case_extras=case_figures)``), in parallel with the
+    other cases' sizings; the workbook takes them from ``study.extras``."""
+    return {"rotor_png": rotor_png(architecture, case),
+            "campbell": fe_campbell_diagram(case) if case.model == "fe" else None}
+
+
+def _made(study, what) -> dict:
+    """id(case) -> the ``what`` of :func:`case_figures` the study's processes made for it."""
+    extras = getattr(study, "extras", None) or {}
+    made = {id(c): (extras.get((c.architecture, c.constraint_set)) or {}).get(what) for c in study.cases}
+    return {k: v for k, v in made.items() if v is not None}
+
+
 def _write_sheets(wb, study, title, single=False, embed_plots=False):
     """The sheets of a study (``study.cases``, ``.architectures``, ``.constraint_sets``, ``.model``,
-    ``.reduced``, ``.rechecks``, ``.provenance``); one case (``single``) is a sizing's workbook."""
+    ``.reduced``, ``.rechecks``, ``.provenance``, and ``.extras`` if it has them: the
+    :func:`case_figures` of its cases); one case (``single``) is a sizing's workbook."""
     if study.model == "reduced":
         notes = REDUCED_NOTES if not single else [SINGLE_NOTE] + REDUCED_NOTES[1:]
         write_summary(wb, study, reduced_rows(study.cases), notes, title)
@@ -124,13 +147,13 @@ def _write_sheets(wb, study, title, single=False, embed_plots=False):
         notes = _fe_notes(study) if not single else [SINGLE_NOTE] + _fe_notes(study)[1:]
         write_summary(wb, study, fe_rows(study.cases, study.reduced, study.rechecks), notes, title)
     write_constraints(wb, study.cases)
-    write_design(wb, study.cases, study.architectures)
+    write_design(wb, study.cases, study.architectures, _made(study, "rotor_png"))
     bands = _bands(study)
     if study.model == "reduced":
         write_reduced_campbell(wb, study.cases, bands=bands)
         write_reduced_response(wb, study.cases, bands=bands)
     else:
-        write_fe_campbell(wb, study.cases, bands)
+        write_fe_campbell(wb, study.cases, bands, diagrams=_made(study, "campbell"))
         write_fe_response(wb, study.cases, bands)
         if study.rechecks:
             _write_reduced_vs_fe(wb, study)
