@@ -86,21 +86,48 @@ def bench_size(checkout: Checkout, cwd: Path, repeats: int) -> dict:
             "infeasible_max_s": max(infeasible) if infeasible else None}
 
 
-def bench_commands(checkout: Checkout, cwd: Path, repeats: int, sweep_points: int, samples: int) -> dict:
-    out = {"size": bench_size(checkout, cwd, repeats)}
-    wall, rc, _ = checkout.run(["trade", "-o", "trade.xlsx"], cwd)
-    out["trade_s"] = wall
-    out["help_s"] = statistics.median(checkout.run(["--help"], cwd)[0] for _ in range(5))
-    out["analyze_s"] = statistics.median(checkout.run(["analyze", "architectures/nsa_2hpt.toml"], cwd)[0]
-                                         for _ in range(5))
-    sweep = ["whatif", "architectures/nsa_2hpt.toml", "-c", "constraints/baseline.toml", "--vary",
-             f"{SWEEP_KEY}=4.6e-3:5.0e-3:{sweep_points}", "-o", "sweep.xlsx"]
-    wall, rc, _ = checkout.run(sweep, cwd)
-    out["sweep_points"], out["sweep_s"] = sweep_points, wall
-    unc = ["uncertainty", "architectures/nsa_2hpt.toml", "-c", "constraints/baseline.toml", "-u",
-           "uncertainty/nsa.toml", "--samples", str(samples), "-o", "u.xlsx"]
-    wall, rc, _ = checkout.run(unc, cwd)
-    out["uncertainty_samples"], out["uncertainty_s"], out["uncertainty_rc"] = samples, wall, rc
+#: the aims bench_fe_size.py --only can pick; the first four are commands of both checkouts
+COMMAND_AIMS = ("size", "trade", "startup", "whatif", "uncertainty")
+IN_PROCESS_AIMS = ("solves", "slsqp")
+
+
+def bench_commands(checkout: Checkout, cwd: Path, repeats: int, sweep_points: int, samples: int,
+                   only=COMMAND_AIMS) -> dict:
+    """The user commands of ``only`` (see COMMAND_AIMS), each in a fresh process."""
+    out = {}
+    if "size" in only:
+        out["size"] = bench_size(checkout, cwd, repeats)
+    if "trade" in only:
+        wall, rc, _ = checkout.run(["trade", "-o", "trade.xlsx"], cwd)
+        out["trade_s"], out["trade_runs_s"] = wall, [wall]
+    if "startup" in only:
+        out["help_s"] = statistics.median(checkout.run(["--help"], cwd)[0] for _ in range(5))
+        out["analyze_s"] = statistics.median(checkout.run(["analyze", "architectures/nsa_2hpt.toml"], cwd)[0]
+                                             for _ in range(5))
+    if "whatif" in only:
+        sweep = ["whatif", "architectures/nsa_2hpt.toml", "-c", "constraints/baseline.toml", "--vary",
+                 f"{SWEEP_KEY}=4.6e-3:5.0e-3:{sweep_points}", "-o", "sweep.xlsx"]
+        wall, rc, _ = checkout.run(sweep, cwd)
+        out["sweep_points"], out["sweep_s"] = sweep_points, wall
+    if "uncertainty" in only:
+        unc = ["uncertainty", "architectures/nsa_2hpt.toml", "-c", "constraints/baseline.toml", "-u",
+               "uncertainty/nsa.toml", "--samples", str(samples), "-o", "u.xlsx"]
+        wall, rc, _ = checkout.run(unc, cwd)
+        out["uncertainty_samples"], out["uncertainty_s"], out["uncertainty_rc"] = samples, wall, rc
+        out["uncertainty_runs_s"] = [wall]
+    return out
+
+
+def merge_runs(runs: list[dict]) -> dict:
+    """One checkout's runs of bench_commands as one: each figure from the first run that measured it;
+    the trade and uncertainty commands' wall times of every run listed, their median reported."""
+    out = {}
+    for r in runs:
+        out.update({k: v for k, v in r.items() if k not in out})
+    for key in ("trade", "uncertainty"):
+        walls = [w for r in runs for w in r.get(f"{key}_runs_s", ())]
+        if walls:
+            out[f"{key}_runs_s"], out[f"{key}_s"] = walls, statistics.median(walls)
     return out
 
 
