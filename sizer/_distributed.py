@@ -43,12 +43,15 @@ class SerialExecutor:
     def __exit__(self, *exc):
         return False
 
-    def map(self, fn, items, shared=None, progress=None) -> list:
+    def map(self, fn, items, shared=None, progress=None, meanwhile=None) -> list:
+        """``[fn(shared, item) for item in items]``; then ``meanwhile()`` (see DaskExecutor.map)."""
         out = []
         for i, item in enumerate(items):
             out.append(fn(shared, item))
             if progress:
                 progress(i + 1, len(items), item="finished")
+        if meanwhile is not None:
+            meanwhile()
         return out
 
     def describe(self) -> str:
@@ -167,7 +170,10 @@ class DaskExecutor:
         where = "embedded LocalCluster" if self.cluster is not None else f"Dask cluster at {self.scheduler}"
         return f"{where}, {self.workers} worker(s)"
 
-    def map(self, fn, items, shared=None, progress=None) -> list:
+    def map(self, fn, items, shared=None, progress=None, meanwhile=None) -> list:
+        """``[fn(shared, item) for item in items]`` on the cluster, in the items' order.
+        ``meanwhile``: a callable this process runs once every task is submitted, while the
+        workers compute (its own part of the study that does not need the results)."""
         from distributed import as_completed
 
         client = self.client
@@ -178,6 +184,8 @@ class DaskExecutor:
         index = {f.key: i for i, f in enumerate(futures)}
         results = [None] * len(futures)
         try:
+            if meanwhile is not None:
+                meanwhile()
             done = 0
             for fut in as_completed(futures):
                 results[index[fut.key]] = fut.result()

@@ -99,3 +99,16 @@ def test_a_second_embedded_cluster_starts_without_dashboard_noise(dask_executor,
     messages = [str(w.message) for w in caught]
     assert not any("already in use" in m or "dashboard" in m.lower() for m in messages), messages
     assert "already in use" not in capfd.readouterr().err
+
+
+def test_map_runs_this_processs_own_part_once_while_the_workers_compute(dask_executor):
+    """``map(..., meanwhile=f)``: f runs once in this process (on a cluster, once the tasks are
+    submitted; serially, after them), and the results keep the items' order."""
+    import operator
+
+    from sizer._distributed import SerialExecutor
+
+    for executor in (dask_executor, SerialExecutor()):
+        calls = []
+        out = executor.map(operator.add, [1, 2, 3], shared=10, meanwhile=lambda: calls.append(1))
+        assert out == [11, 12, 13] and calls == [1]

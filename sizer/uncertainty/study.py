@@ -205,11 +205,20 @@ def run_uncertainty(architecture, constraints, spec: UncertaintySpec, design: di
                      f"{draw.count} evaluations")
     executor = executor or SerialExecutor()
     slices = chunks(draw.count, chunk)
-    parts = executor.map(evaluate_chunk, [draw.values[s] for s in slices], shared=evaluator, progress=progress)
+    nominal = np.array([[b.nominal for b in bound.inputs]], dtype=float)
+    made = {}
+
+    def meanwhile():
+        # this process's own part, while a cluster's workers evaluate the samples (after them, on
+        # a serial executor): the deterministic answer, and the statistics' SciPy loaded
+        made["det"] = evaluator(nominal)
+        import scipy.stats  # noqa: F401  (the intervals and ranks of sizer.uncertainty.stats; 1 s to load)
+
+    parts = executor.map(evaluate_chunk, [draw.values[s] for s in slices], shared=evaluator, progress=progress,
+                         meanwhile=meanwhile)
     values = BatchResult.concatenate(parts)
     rows = saltelli_ab_rows(draw) if use_sobol else np.arange(draw.count)
-    nominal = np.array([[b.nominal for b in bound.inputs]], dtype=float)
-    det = evaluator(nominal)
+    det = made["det"]
     quantities = {}
     for name, v in values.quantities.items():
         entry = stats.summary(v[rows])
