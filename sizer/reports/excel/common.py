@@ -168,10 +168,11 @@ def save(wb, path) -> str:
     for ws in wb.worksheets:
         if ws.title in AS_GIVEN:
             continue
-        for row in ws.iter_rows():
-            for cell in row:
-                if isinstance(cell.value, float) and cell.number_format == "General":
-                    cell.number_format = number_format(cell.value)
+        # the cells written, not ws.iter_rows(): that makes an empty cell at every blank of the
+        # sheet's rectangle (100,000 in the trade workbook, half of its save time)
+        for cell in ws._cells.values():
+            if isinstance(cell.value, float) and cell.number_format == "General":
+                cell.number_format = number_format(cell.value)
     with atomic_path(path) as tmp:
         wb.save(tmp)
     return str(path)
