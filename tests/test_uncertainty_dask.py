@@ -112,3 +112,23 @@ def test_map_runs_this_processs_own_part_once_while_the_workers_compute(dask_exe
         calls = []
         out = executor.map(operator.add, [1, 2, 3], shared=10, meanwhile=lambda: calls.append(1))
         assert out == [11, 12, 13] and calls == [1]
+
+
+def test_trade_on_a_cluster_draws_each_case_on_its_worker(dask_executor, run_main, in_repo, tmp_path):
+    """`sizer trade --scheduler ADDRESS`: each constraint set's cases are a task on the cluster,
+    and the worker that sized a case draws its rotor for the workbook (case_figures); the
+    workbook has every drawing and the --json the numbers of a run without a cluster."""
+    import json
+
+    import openpyxl
+
+    argv = ["trade", "architectures/nsa_1hpt.toml", "architectures/nsa_2hpt.toml", "-c",
+            "tests/data/reduced_sets/baseline.toml", "--model", "reduced", "--json"]
+    rc, out, err = run_main(argv + ["-o", str(tmp_path / "remote.xlsx"), "--scheduler", dask_executor.address])
+    assert rc == 0, err
+    remote = json.loads(out)
+    rc, out, err = run_main(argv + ["-o", str(tmp_path / "here.xlsx")])
+    here = json.loads(out)
+    assert [c["objective"] for c in remote["cases"]] == [c["objective"] for c in here["cases"]]
+    assert [c["design"] for c in remote["cases"]] == [c["design"] for c in here["cases"]]
+    assert len(openpyxl.load_workbook(tmp_path / "remote.xlsx")["Design"]._images) == 2
