@@ -219,7 +219,14 @@ def test_trade_sizes_a_layout_with_a_structure_both_ways(repo_root, tmp_path):
     omega = 448.9336
     assert redline["transmissibility"] == pytest.approx(1 / ((omega / redline["mode_rad_s"]) ** 2 - 1), rel=1e-12)
     assert omega / redline["mode_rad_s"] > 5
-    assert out.exists()
+    from openpyxl import load_workbook
+
+    ws = load_workbook(out)["Rigid vs coupled"]
+    cells = {ws.cell(row=r, column=1).value: (ws.cell(row=r, column=3).value, ws.cell(row=r, column=4).value)
+             for r in range(1, ws.max_row + 1)}
+    rigid_kN, coupled_kN = cells["mount_front_N (dynamic)"]
+    assert rigid_kN == pytest.approx(rows["mount_front_N (dynamic)"]["rigid_ground"] / 1e3, rel=1e-9)
+    assert coupled_kN == pytest.approx(rows["mount_front_N (dynamic)"]["coupled"] / 1e3, rel=1e-9)
 
 
 def test_the_readme_paste_is_the_programs(repo_root):

@@ -115,10 +115,10 @@ def run(args) -> int:
     for entry in data.get("reduced", ()):
         entry["coupled_check"] = None       # the reduced model's answer: no coupled check
     data = checked_result(data, layouts)
-    write_trade_workbook(study, out, embed_plots=args.embed_plots)
+    pairs = engine_pairs(layouts, study)
+    write_trade_workbook(study, out, embed_plots=args.embed_plots, rigid_and_coupled=pairs)
     from ..reports.text import study_outcome, trade_report
 
-    pairs = engine_pairs(layouts, study)
     if pairs:
         data["rigid_and_coupled"] = pairs
     if args.json:

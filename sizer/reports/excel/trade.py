@@ -22,6 +22,7 @@ from .common import (
     save,
     shown,
 )
+from .coupled import write_rigid_and_coupled_sheet
 from .curves import (
     fe_campbell_diagram,
     write_fe_campbell,
@@ -162,11 +163,14 @@ def _write_sheets(wb, study, title, single=False, embed_plots=False):
         _embed_plots(wb, study.cases)
 
 
-def write_trade_workbook(study, path, embed_plots=False) -> str:
-    """Write the trade-study workbook atomically; returns the path."""
+def write_trade_workbook(study, path, embed_plots=False, rigid_and_coupled=None) -> str:
+    """Write the trade-study workbook atomically; returns the path. ``rigid_and_coupled``: the layouts
+    with a [structure] sized both ways (:func:`sizer.analysis.coupled_check.rigid_and_coupled`), their
+    sheet (:mod:`.coupled`)."""
     wb = Workbook()
     _write_sheets(wb, study, "fbo-sizer trade study: fan blade-off sizing of "
                   + " vs ".join(a.name for a in study.architectures), embed_plots=embed_plots)
+    write_rigid_and_coupled_sheet(wb, rigid_and_coupled or [])
     return save(wb, path)
 
 
