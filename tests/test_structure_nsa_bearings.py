@@ -17,8 +17,6 @@ form's per-direction keys with the support's name in front, validated the same w
 from __future__ import annotations
 
 import copy
-import json
-import tomllib
 
 import numpy as np
 import pytest
@@ -27,8 +25,8 @@ from sizer.analysis.structure import real_system, synchronous_criticals
 from sizer.architecture import architecture_from_dict
 from sizer.design import apply_design
 from sizer.model.fe.real import complex_modes, unbalance_response
-from test_structure_layouts import _same
-from toml_writer import dumps
+from test_structure_layouts import _analyze, _same, _write
+from test_structure_layouts import _tree as read_tree
 
 NSA = "architectures/nsa_1hpt.toml"
 ON_PYLON = "architectures/coupled/nsa_1hpt_on_pylon.toml"
@@ -38,20 +36,7 @@ REDLINE = 448.9336
 
 
 def _tree(repo_root, path=NSA) -> dict:
-    with open(repo_root / path, "rb") as f:
-        return tomllib.load(f)
-
-
-def _write(tmp_path, tree, name="layout.toml"):
-    path = tmp_path / name
-    path.write_text(dumps(tree))
-    return str(path)
-
-
-def _analyze(run_main, path) -> dict:
-    rc, out, err = run_main(["analyze", path, "--json", "--no-warnings"])
-    assert rc == 0, err
-    return json.loads(out)
+    return read_tree(repo_root / path)
 
 
 def _per_direction(tree, x=1.0, y=1.0, damping=None):
