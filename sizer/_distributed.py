@@ -174,6 +174,7 @@ class DaskExecutor:
         """``[fn(shared, item) for item in items]`` on the cluster, in the items' order.
         ``meanwhile``: a callable this process runs once every task is submitted, while the
         workers compute (its own part of the study that does not need the results)."""
+        # Dask's distributed only with a cluster (an optional dependency)
         from distributed import as_completed
 
         client = self.client

@@ -18,6 +18,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 import hashlib
+import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
@@ -230,8 +231,6 @@ def _constraints_from_dict(data, source, sha256, default_name, overrides) -> Con
 
 def parse_override(source: str, text: str) -> tuple[str, Any]:
     """``KEY=VALUE`` from ``--set``/``--vary``: VALUE is read as a TOML value, else as a bare string."""
-    import tomllib
-
     if "=" not in text:
         raise InputError(source, text, allowed="expected KEY=VALUE, e.g. limits.mount_front_N=250e3",
                          has_value=False)

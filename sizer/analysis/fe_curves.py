@@ -48,6 +48,7 @@ class FECampbellDiagram:
         return [c.speed_rad_s for c in self.critical_speeds if c.whirl == "backward"]
 
     def frame(self):
+        # pandas on call (about 0.55 s to import): only this DataFrame view uses it
         import pandas as pd
 
         data = {"spin_speed_rad_s": self.speeds_rad_s, "spin_speed_rpm": rpm(self.speeds_rad_s)}
@@ -75,6 +76,7 @@ class FEResponseCurve:
     windmill_band_rad_s: tuple | None = None
 
     def frame(self):
+        # pandas on call (about 0.55 s to import): only this DataFrame view uses it
         import pandas as pd
 
         data = {"spin_speed_rad_s": self.speeds_rad_s, "spin_speed_rpm": rpm(self.speeds_rad_s),

@@ -148,6 +148,7 @@ class CampbellDiagram:
 
     def frame(self):
         """pandas DataFrame: spin speed and the four branches as whirl-frequency magnitudes."""
+        # pandas on call (about 0.55 s to import): only this DataFrame view uses it
         import pandas as pd
 
         data = {"spin_speed_rad_s": self.speeds_rad_s, "spin_speed_rpm": rpm(self.speeds_rad_s)}
@@ -169,6 +170,7 @@ class ResponseCurve:
     critical_speeds_rad_s: list
 
     def frame(self):
+        # pandas on call (about 0.55 s to import): only this DataFrame view uses it
         import pandas as pd
 
         return pd.DataFrame({"spin_speed_rad_s": self.speeds_rad_s, "spin_speed_rpm": rpm(self.speeds_rad_s),

@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..inputs.coupled import NotIsotropic, engine_casing
+from ..inputs.structure import coefficients_for
 from ..model.fe import band as fe_band
 from ..model.fe.real import (
     ComplexMode,
@@ -52,6 +53,7 @@ def synchronous_criticals(system: RealSystem, ceiling_rad_s: float) -> list:
     psi = 0 (damping left out, as for today's critical speeds): the generalised eigenproblem
     K psi = Omega^2 (M - i G) psi, whose roots are the forward and the backward criticals at once (on
     isotropic rigid ground exactly today's, tested). Massless DOFs give infinite roots, dropped."""
+    # SciPy on call: the generalised eigen-solve of a pencil with a singular M only
     from scipy.linalg import eig
 
     w2, vecs = eig(system.K, system.M - 1j * system.G)
@@ -73,8 +75,6 @@ def synchronous_criticals(system: RealSystem, ceiling_rad_s: float) -> list:
 def real_system(architecture, rotor=None) -> RealSystem:
     """The layout's rotor (or ``rotor``, a sized one) on its structure, or on rigid ground in real
     coordinates when it has none."""
-    from ..inputs.structure import coefficients_for
-
     rotor = rotor or architecture.rotor
     coefficients = coefficients_for(rotor, getattr(architecture, "bearing_coefficients", {}) or {})
     if architecture.structure is None:

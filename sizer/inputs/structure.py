@@ -193,6 +193,7 @@ def resolve_structure(source, tree: Mapping, canonical: Mapping, rotor: RotorMod
     s = tree.get("structure")
     if s is None:
         return None
+    # .rotor imports this module (the cycle is broken here)
     from .rotor import stations
 
     at = stations(canonical)

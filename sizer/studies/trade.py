@@ -18,6 +18,7 @@ from ..architecture import Architecture
 from ..constraints import LOAD_CASE_DEFAULTS, ConstraintSet
 from ..errors import InputError
 from ..sizing import ProblemCache, SizingResult, check_inputs, size
+from ..sizing.fe_params import structure_key
 from ..sizing.fe_problem import FE_IPOPT_OPTIONS
 from ..sizing.fe_verify import recheck_on_fe
 from ..sizing.problem import IPOPT_OPTIONS
@@ -182,8 +183,6 @@ def bundles(pairs, model) -> list[list[int]]:
     case of the structure took 1.4 s less); every other case a task of its own. The tasks likely
     longest first: a set with transient limits re-solves after each simulation of the event, then
     the larger tasks; within that the study's order."""
-    from ..sizing.fe_params import structure_key
-
     groups: dict = {}
     for k, (arch, cons) in enumerate(pairs):
         key = (id(arch), structure_key(arch, cons, None, None)) if model == "fe" else k

@@ -23,6 +23,7 @@ from ..constraints import ConstraintSet, constraints_from_dict, design_quantity
 from ..errors import InputError
 from ..sizing import ProblemCache, check_inputs, size
 from ._events import emit, handled_by, pool_map
+from .trade import provenance
 
 
 @dataclass(frozen=True)
@@ -298,8 +299,6 @@ def whatif_study(architecture: Architecture, constraints: ConstraintSet, axes: l
                                          on_event):
                 study.points.extend(block_points)
     study.wall_time_s = time.perf_counter() - t0
-    from .trade import provenance
-
     study.provenance = provenance([architecture], [constraints],
                                   {"varied": [f"{a.key} = {a.values[0]:g} .. {a.values[-1]:g} ({len(a.values)} points)"
                                               for a in axes], "workers": study.workers, "model": model,

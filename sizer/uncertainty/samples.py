@@ -9,6 +9,7 @@ from dataclasses import replace
 import numpy as np
 
 from ..architecture import architecture_from_dict
+from ..sizing.fe_transient import simulate_design
 from .spec import tree_set
 
 
@@ -33,8 +34,6 @@ def sample_architecture(evaluator, row_values):
 def simulate_chunk(evaluator, values) -> dict:
     """The set's blade-off event simulated on each sample of ``values``: {key: (S,) peak [SI]} for
     every [transient.limits] key, and {"limit." + key: (S,) the sample's limit}."""
-    from ..sizing.fe_transient import simulate_design
-
     keys = [r.key for r in transient_rows(evaluator)]
     out = {k: [] for k in keys} | {f"limit.{k}": [] for k in keys}
     for row_values in np.asarray(values, dtype=float):

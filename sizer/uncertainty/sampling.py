@@ -98,6 +98,7 @@ def next_power_of_two(n: int) -> int:
 def saltelli(bound: BoundSpec, n: int, seed: int) -> Samples:
     """Saltelli's design for first-order and total Sobol indices (SALib, scrambled Sobol'
     sequence): N (d + 2) rows, N rounded up to a power of two. Needs independent inputs."""
+    # SALib on call: only a Sobol study needs it (start-up time)
     from SALib.sample import sobol as sobol_sample
 
     base = next_power_of_two(n)

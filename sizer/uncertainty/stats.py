@@ -39,6 +39,7 @@ def summary(x: np.ndarray) -> dict:
 
 def clopper_pearson(k: int, n: int, confidence: float = CONFIDENCE) -> tuple[float, float]:
     """Exact binomial interval for k successes in n trials."""
+    # SciPy on call (start-up time: sizer --help and analyze never need it)
     from scipy.stats import beta
 
     a = 1.0 - confidence
@@ -49,6 +50,7 @@ def clopper_pearson(k: int, n: int, confidence: float = CONFIDENCE) -> tuple[flo
 
 def wilson(k: int, n: int, confidence: float = CONFIDENCE) -> tuple[float, float]:
     """Wilson's score interval for k successes in n trials."""
+    # SciPy on call (start-up time)
     from scipy.special import ndtri
 
     z = float(ndtri(0.5 + confidence / 2))
@@ -71,6 +73,7 @@ def exceedance(flags: np.ndarray, confidence: float = CONFIDENCE) -> dict:
 
 
 def _ranks(a: np.ndarray) -> np.ndarray:
+    # SciPy on call (start-up time)
     from scipy.stats import rankdata
 
     return rankdata(a, axis=0)
@@ -97,6 +100,7 @@ def sobol_indices(keys, y: np.ndarray, seed: int, confidence: float = CONFIDENCE
 
     Returns {"S1": {key: value}, "S1_conf": {...}, "ST": {...}, "ST_conf": {...}}; an output
     without variance gets zeros (nothing to apportion)."""
+    # SALib on call: only a Sobol study needs it (start-up time)
     from SALib.analyze import sobol
 
     y = np.asarray(y, dtype=float)

@@ -10,6 +10,7 @@ from typing import NamedTuple
 from ...units import RAD_S_TO_RPM, display
 from ..labels import label as quantity_label
 from ..labels import unit as quantity_unit
+from ..text import OTHER_SOLVES, diagnosis_notes, limit_move_text
 from .common import (
     design_display,
     design_names,
@@ -82,8 +83,6 @@ def _no_optimum_rows(rows, cases):
     """Why a case has no optimum, as ``sizer size`` reports it: an infeasible case's least total
     violation, each limit to move and to what value, the limits in conflict; a failed case's
     reasons. Only when some case is not optimal."""
-    from ..text import diagnosis_notes, limit_move_text
-
     if all(c.optimal for c in cases):
         return
     g = "Why there is no optimum (as sizer size reports it)"
@@ -138,8 +137,6 @@ def _solver_rows(rows, cases):
     for key, label in (("starts", "starts run (kept branch)"), ("converged_starts", "starts converged"),
                        ("verified_starts", "starts verified")):
         rows.add("Solver", label, "", lambda c, k=key: c.solver.get(k), fmt="0")
-    from ..text import OTHER_SOLVES
-
     for key, _, many in OTHER_SOLVES:
         if any(c.solver.get(key) for c in cases):
             rows.add("Solver", many, "", lambda c, k=key: c.solver.get(k), fmt="0")

@@ -191,6 +191,7 @@ def write_sizing_workbook(result, path, architecture, constraints, provenance) -
 
 def _embed_plots(wb, cases):
     """A 'Plots' sheet with the matplotlib Campbell and response figures of each case."""
+    # matplotlib (and the figures, which load it) only for --embed-plots: a workbook without them does not
     import matplotlib.pyplot as plt
     from openpyxl.drawing.image import Image
 

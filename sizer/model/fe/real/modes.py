@@ -150,6 +150,7 @@ def complex_modes(system: RealSystem, spin_rad_s, max_frequency_rad_s=None, refi
         A[n:] = np.linalg.solve(system.M, A[n:])
         s, vecs = np.linalg.eig(A)
     else:
+        # SciPy on call: the generalised eigen-solve of a pencil with a singular M only
         from scipy.linalg import eig
 
         s, vecs = eig(A, B)
