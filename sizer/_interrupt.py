@@ -35,10 +35,29 @@ def check() -> None:
         raise KeyboardInterrupt
 
 
+#: retry delay [s] of an interrupt that arrived inside a garbage-collection callback
+GC_RETRY_S = 0.02
+
+
+def _in_gc_callback(frame) -> bool:
+    """Whether ``frame`` runs inside Dask's garbage-collection callback (distributed/gc.py): Python
+    ignores an exception raised there (it prints "Exception ignored in ..." with a traceback)."""
+    while frame is not None:
+        name = frame.f_code.co_filename.replace("\\", "/")
+        if name.endswith("distributed/gc.py"):
+            return True
+        frame = frame.f_back
+    return False
+
+
 def _handler(signum, frame):
     _state["interrupted"] = True
-    if not _state["deferred"]:
-        raise KeyboardInterrupt
+    if _state["deferred"]:
+        return
+    if _in_gc_callback(frame):      # raised here it would be lost: deliver it again just after
+        threading.Timer(GC_RETRY_S, signal.raise_signal, (signal.SIGINT,)).start()
+        return
+    raise KeyboardInterrupt
 
 
 class _DropCasadiWarning:

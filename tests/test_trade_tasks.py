@@ -98,3 +98,38 @@ def test_workbook_from_the_workers_figures_equals_the_one_drawn_at_the_end(repo_
 
     assert Image.open(io.BytesIO(data)).size == Image.open(io.BytesIO(extras[("NSA-2HPT", "baseline")]
                                                                       ["rotor_png"])).size
+
+
+def test_a_task_starts_from_fresh_nlps_whatever_its_process_ran_before(repo_root, tmp_path):
+    """A worker process runs whichever tasks timing gives it: a task's answer must not depend on them.
+    The reduced model's infeasible case (front-bearing limit 1e-3 N) sized after another case in the
+    same process gives exactly `sizer size`'s diagnosis (it came out two ways when the process kept its
+    NLP cache across tasks)."""
+    import re
+    from pathlib import Path
+
+    from sizer.studies.trade import _worker
+
+    text = Path(repo_root / "tests/data/reduced_sets/baseline.toml").read_text(encoding="utf-8")
+    path = tmp_path / "impossible.toml"
+    path.write_text(re.sub(r"(?m)^bearing_front_N = .*$", "bearing_front_N = 1e-3", text), encoding="utf-8")
+    arch = load_architecture(repo_root / "architectures/nsa_1hpt.toml")
+    base, impossible = load_constraints(repo_root / "tests/data/reduced_sets/baseline.toml"), load_constraints(path)
+    alone = size(arch, impossible, starts=4, model="reduced")
+    _worker(([(arch, base)], 4, "reduced", False, [0], None))            # the process's earlier task
+    [(after, _, _, _)] = _worker(([(arch, impossible)], 4, "reduced", False, [1], None))
+    assert alone.status == after.status == "infeasible"
+    assert after.diagnosis == alone.diagnosis
+
+
+def test_an_interrupt_inside_a_gc_callback_is_delivered_again():
+    """Python ignores an exception raised in a garbage-collection callback (Dask's, distributed/gc.py):
+    the handler recognises that frame and re-delivers the interrupt instead of losing it."""
+    import sys
+
+    from sizer._interrupt import _in_gc_callback
+
+    ns: dict = {}
+    exec(compile("import sys\nframe = sys._getframe()", "/venv/site-packages/distributed/gc.py", "exec"), ns)
+    assert _in_gc_callback(ns["frame"])
+    assert not _in_gc_callback(sys._getframe())

@@ -155,16 +155,14 @@ def reduced_counterpart(constraints: ConstraintSet) -> ConstraintSet:
     return replace(constraints, data=data)
 
 
-#: the NLP cache of a worker process of the study's pool, by process id (a forked worker never takes
-#: its parent's): the cases it sizes one after the other share the NLPs they have in common
-_WORKER_CACHE: dict = {}
-
-
 def _worker(payload, cache=None):
-    """The cases of one task in a worker process (default: the pool's, with its process's cache)."""
+    """The cases of one task in a worker process, with one NLP cache for the task (default a new one).
+    Not one per process across its tasks: which tasks a process gets depends on timing, and a cached
+    NLP carries what its earlier solves left (a reduced case's elastic diagnosis came out two ways in
+    three identical trades), so every task starts from fresh NLPs and a study gives one answer."""
     pairs, starts, model, compare_reduced, indices, case_extras = payload
     if cache is None:
-        cache = _WORKER_CACHE.setdefault(os.getpid(), ProblemCache())
+        cache = ProblemCache()
     return [(_strip(case), _strip(reduced) if reduced is not None else None, check, extra)
             for case, reduced, check, extra in _size_cases(pairs, starts, model, compare_reduced, indices,
                                                            case_extras, cache)]

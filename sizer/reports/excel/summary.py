@@ -96,7 +96,7 @@ def _no_optimum_rows(rows, cases):
              lambda c: "\n".join(limit_move_text(m) for m in diagnosis(c)["limits_to_move"]) if diagnosis(c)
              else "-")
     rows.add(g, "in conflict, and how it was judged", "",
-             lambda c: "\n".join(diagnosis_notes(diagnosis(c))) if diagnosis(c) else "-")
+             lambda c: ("\n".join(diagnosis_notes(diagnosis(c))) or "-") if diagnosis(c) else "-")
     rows.add(g, "why not optimal (failed)", "",
              lambda c: "\n".join(c.failure_reasons) if not c.optimal and c.failure_reasons else "-")
 
