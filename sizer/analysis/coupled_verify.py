@@ -64,12 +64,10 @@ def _real_values(system, structure_input, rotor, speed) -> dict:
 
 def _complex_values(rotor, mats, speed) -> dict:
     amp = fe_response.response_amplitudes(rotor, mats, np.array([float(speed)]), values=point_values())
-    statics = fe_response.mount_outputs(rotor, fe_response.bearing_outputs(rotor, mats, 0.0, np.zeros(rotor.dof_count),
-                                                                          np.zeros(rotor.dof_count)),
-                                        0.0, np.zeros(rotor.dof_count), np.zeros(rotor.dof_count))
     out = {k: float(v[0]) for k, v in amp.items() if k.endswith("_N") or k == "fan_orbit_m"}
-    for name, m in statics.items():     # the spring force alone, as the real model's connection gives it
-        out[f"mount_{name}_N"] -= abs(float(m["static"]))
+    static = fe_response.static_mount_loads(rotor)
+    for m in rotor.casing.mounts:       # the spring force alone, as the real model's connection gives it
+        out[f"mount_{m.name}_N"] -= abs(float(static.get(m.name, 0.0)))
     return out
 
 

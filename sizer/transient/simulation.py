@@ -257,12 +257,12 @@ def _outputs(red, rotor, event, t, X, intact_flags, r):
     else:
         # on the coupled engine each mount's own spring force k s + c s' at each instant, the static
         # part (weight, thrust) from the free body as in the steady analysis
-        static = fe_response.mount_outputs(rotor, bearings, 0.0, np.zeros(rotor.dof_count), np.zeros(rotor.dof_count))
+        static = fe_response.static_mount_loads(rotor)
         mounts = {}
         for m in rotor.casing.mounts:
             row = red.mount_rows[m.name]
             f = m.stiffness_N_per_m * (row @ eta) + m.damping_Ns_per_m * (row @ deta)
-            mounts[m.name] = {"static": static[m.name]["static"], **_parts("rotating", f)}
+            mounts[m.name] = {"static": static.get(m.name, 0.0), **_parts("rotating", f)}
     outputs = {"bearings": bearings, "mounts": mounts, "fan": (fan.real, fan.imag), "tilt": (tilt.real, tilt.imag)}
     values = point_values("transient.limits")(outputs)
     values = {k: np.broadcast_to(np.asarray(v, dtype=float), t.shape).copy() for k, v in values.items()}

@@ -201,20 +201,38 @@ def bearing_outputs(model: RotorModel, mats: Matrices, omega_rad_s, q_re, q_im, 
     return out
 
 
+def static_mount_loads(model: RotorModel) -> dict:
+    """The static part of each mount's load [N]: the weight at the centre of gravity and the thrust
+    link at the thrust point, balanced about the two mounts (thesis eqs. 134-135 without the rotor
+    terms); the same on rigid ground and on the coupled engine (steady loads)."""
+    g = model.mounts
+    z_f, z_r = model.point_z(g.front), model.point_z(g.rear)
+    z_cg, z_t = model.point_z(g.centre_of_gravity), model.point_z(g.thrust_point)
+    base = z_f - z_r
+    weight = g.engine_mass_kg * g.gravity_m_per_s2
+    tan_theta = tan(g.thrust_angle_rad)
+    return {"front": (weight * (z_cg - z_r) - g.net_thrust_N * ((z_t - z_r) * tan_theta + g.thrust_offset_m)) / base,
+            "rear": (weight * (z_f - z_cg) + g.net_thrust_N * (g.thrust_offset_m - (z_f - z_t) * tan_theta)) / base}
+
+
 def mount_outputs(model: RotorModel, bearings: dict, omega_rad_s=None, q_re=None, q_im=None) -> dict:
     """Engine-mount loads from the casing's free body (thesis eqs. 130-135 generalised).
 
     The rotating part: the bearing forces f_b at z_b, balanced about the rear and the
-    front mount. The static part: weight at the centre of gravity and the thrust link
-    at the thrust point (eqs. 134-135 without the rotor terms). Returns per mount the
+    front mount. The static part: :func:`static_mount_loads`. Returns per mount the
     rotating real and imaginary parts, its squared amplitude and the static load [N].
 
     On a casing (:mod:`.casing`) the rotating part is each mount's own spring force at the response
     (``omega_rad_s``, ``q_re``, ``q_im`` needed), the static part the free body's (steady loads).
     """
+    static = static_mount_loads(model)
+    if model.casing is not None:
+        if q_re is None:
+            raise ValueError("the mount loads on a casing need the response (omega_rad_s, q_re, q_im)")
+        springs = casing.mount_spring_outputs(model, omega_rad_s, q_re, q_im)
+        return {name: {**f, "static": static.get(name, 0.0)} for name, f in springs.items()}
     g = model.mounts
     z_f, z_r = model.point_z(g.front), model.point_z(g.rear)
-    z_cg, z_t = model.point_z(g.centre_of_gravity), model.point_z(g.thrust_point)
     base = z_f - z_r
     z = model.station_z()
     sum_front_re = sum_front_im = sum_rear_re = sum_rear_im = 0.0
@@ -225,23 +243,13 @@ def mount_outputs(model: RotorModel, bearings: dict, omega_rad_s=None, q_re=None
         sum_front_im = sum_front_im + f["force_im"] * (zb - z_r)
         sum_rear_re = sum_rear_re + f["force_re"] * (zb - z_f)
         sum_rear_im = sum_rear_im + f["force_im"] * (zb - z_f)
-    weight = g.engine_mass_kg * g.gravity_m_per_s2
-    tan_theta = tan(g.thrust_angle_rad)
-    static_front = (weight * (z_cg - z_r) - g.net_thrust_N * ((z_t - z_r) * tan_theta + g.thrust_offset_m)) / base
-    static_rear = (weight * (z_f - z_cg) + g.net_thrust_N * (g.thrust_offset_m - (z_f - z_t) * tan_theta)) / base
     front_re, front_im = -sum_front_re / base, -sum_front_im / base
     rear_re, rear_im = sum_rear_re / base, sum_rear_im / base
-    if model.casing is not None:
-        if q_re is None:
-            raise ValueError("the mount loads on a casing need the response (omega_rad_s, q_re, q_im)")
-        static = {"front": static_front, "rear": static_rear}
-        springs = casing.mount_spring_outputs(model, omega_rad_s, q_re, q_im)
-        return {name: {**f, "static": static.get(name, 0.0)} for name, f in springs.items()}
     return {
         "front": {"rotating_re": front_re, "rotating_im": front_im, "rotating_sq": front_re**2 + front_im**2,
-                  "static": static_front},
+                  "static": static["front"]},
         "rear": {"rotating_re": rear_re, "rotating_im": rear_im, "rotating_sq": rear_re**2 + rear_im**2,
-                 "static": static_rear},
+                 "static": static["rear"]},
     }
 
 
