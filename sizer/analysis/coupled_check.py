@@ -213,8 +213,8 @@ def coupled_sizing_check(architecture, result) -> dict:
 
 
 def _load_rows(result) -> dict:
-    """{row name: value} of the mount and bearing load rows and the fan orbit of a sizing result."""
-    return {c.name: float(c.value) for c in result.constraints
+    """{row name: (value, SI unit)} of the mount and bearing rows and the fan orbit of a sizing result."""
+    return {c.name: (float(c.value), c.unit) for c in result.constraints
             if c.name.startswith(("mount_", "bearing_", "fan_orbit_m")) and c.value is not None}
 
 
@@ -243,11 +243,14 @@ def rigid_and_coupled(architecture, rigid, coupled) -> dict:
     force a rigid one would) and against the windmill band (the engine mode nearest its low edge)."""
     out = {"layout": coupled.architecture, "constraint_set": coupled.constraint_set,
            "status": {"rigid_ground": rigid.status, "coupled": coupled.status},
-           "objective": {"name": coupled.objective_name, "rigid_ground": rigid.objective_value if rigid.optimal
-                         else None, "coupled": coupled.objective_value if coupled.optimal else None}}
+           "objective": {"name": coupled.objective_name, "unit": coupled.objective_unit,
+                         "rigid_ground": rigid.objective_value if rigid.optimal else None,
+                         "coupled": coupled.objective_value if coupled.optimal else None}}
     a, b = _load_rows(rigid), _load_rows(coupled)
-    out["rows"] = {k: {"rigid_ground": a.get(k), "coupled": b[k],
-                       "ratio": b[k] / a[k] if a.get(k) else None} for k in b}
+    out["rows"] = {}
+    for k, (value, unit) in b.items():
+        r = a[k][0] if k in a else None
+        out["rows"][k] = {"rigid_ground": r, "coupled": value, "ratio": value / r if r else None, "unit": unit}
     if not coupled.optimal:
         out["engine_modes"], out["why"] = [], []
         return out

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..inputs.coupled import NotIsotropic, engine_casing
+from ..inputs.coupled import NotIsotropic
 from ..inputs.structure import coefficients_for
 from ..model.fe import band as fe_band
 from ..model.fe.real import (
@@ -383,7 +383,7 @@ def sizing_note(architecture) -> str:
     if architecture.structure is None:
         return ""
     try:
-        engine_casing(architecture.structure, tuple(getattr(architecture, "bearing_coefficients", {}) or {}))
+        architecture.on_structure()
     except NotIsotropic as exc:
         return (f"sizer size sizes this layout on rigid ground only ({exc}) and checks its optimum here; "
                 "sizer whatif uses rigid ground.")

@@ -52,14 +52,10 @@ def both_engines(layouts: list, model: str) -> list:
 
     out = []
     for arch in layouts:
-        if arch.structure is None or model != "fe":
-            out.append(arch)
-            continue
         coupled = on_engine(arch, None, model, command="trade")
-        if not coupled.coupled:         # sized on rigid ground only (the note says why)
-            out.append(arch)
-            continue
-        out += [replace(arch, name=arch.name + RIGID_SUFFIX), coupled]
+        # a layout without a [structure], on the reduced model, or one the coupled form cannot take (its
+        # note says why): once, on rigid ground
+        out += [replace(arch, name=arch.name + RIGID_SUFFIX), coupled] if coupled.coupled else [arch]
     return out
 
 

@@ -29,8 +29,8 @@ def engine_casing(structure, per_direction_bearings=()) -> EngineCasing:
     Raises :class:`NotIsotropic` naming the key that needs the real form: a mount, the pylon, a
     housing or a bearing given per direction with different or cross-coupled coefficients, a
     massless housing, or a casing of beam segments."""
-    for name in per_direction_bearings:
-        raise NotIsotropic(f"rotor bearing {name!r} is given per direction")
+    if per_direction_bearings:
+        raise NotIsotropic(f"rotor bearing {per_direction_bearings[0]!r} is given per direction")
     if getattr(structure, "beam", None) is not None:
         raise NotIsotropic("structure.casing is beam segments, where the coupled sizing takes a rigid casing")
     mounts = []

@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import math
 
+from ..units import display
+
 
 def _value(v, scale) -> str:
     return "unbounded" if v is None or not math.isfinite(v) else f"{v * scale:.2f}"
@@ -135,20 +137,20 @@ def coupled_check_report(check: dict) -> str:
 def rigid_and_coupled_report(entries: list) -> str:
     """The trade's block for the layouts with a [structure]: each case sized on rigid ground and on the
     coupled engine (:func:`sizer.analysis.coupled_check.rigid_and_coupled`)."""
-    lines = ["Rigid ground against the coupled engine (layouts with a [structure]: each sized both ways); "
-             "kN, fan orbit mm"]
+    lines = ["Rigid ground against the coupled engine (layouts with a [structure]: each sized both ways)"]
     for e in entries:
         st = e["status"]
         obj = e["objective"]
-        unit, scale = ("kg", 1.0) if obj["name"] == "shaft_mass" else ("kN", 1e-3)
+        scale, unit = display(1.0, obj["unit"])
         lines.append(f"  {e['layout']} under '{e['constraint_set']}': rigid ground {st['rigid_ground']}, coupled "
                      f"{st['coupled']}; {obj['name']} {_value(obj['rigid_ground'], scale)} -> "
                      f"{_value(obj['coupled'], scale)} {unit}")
-        lines.append(f"    {'row':<38} {'rigid':>10} {'coupled':>10} {'ratio':>7}")
+        lines.append(f"    {'row':<38} {'unit':<5} {'rigid':>10} {'coupled':>10} {'ratio':>7}")
         for name, r in e["rows"].items():
-            s = 1e3 if name.startswith("fan_orbit") or "_deflection_m" in name else 1e-3
+            s, shown_unit = display(1.0, r["unit"])
             ratio = f"{r['ratio']:.3f}" if r["ratio"] is not None else "-"
-            lines.append(f"    {name:<38} {_value(r['rigid_ground'], s):>10} {_value(r['coupled'], s):>10} {ratio:>7}")
+            lines.append(f"    {name:<38} {shown_unit:<5} {_value(r['rigid_ground'], s):>10} "
+                         f"{_value(r['coupled'], s):>10} {ratio:>7}")
         for w in e["why"]:
             lines.append(f"    why ({w['case']}): {w['text']}")
     return "\n".join(lines)

@@ -13,11 +13,6 @@ NOTE = ("Each layout with a [structure] is sized twice: on rigid ground with the
         "casing). Each row is the same constraint row of the two optima; ratio = coupled / rigid.")
 
 
-def _unit(row_name: str) -> str:
-    name = row_name.split(" ")[0]
-    return "m" if name.endswith("_m") else "N"
-
-
 def write_rigid_and_coupled_sheet(wb, entries: list) -> None:
     """Add the sheet (nothing when ``entries`` is empty)."""
     if not entries:
@@ -33,10 +28,9 @@ def write_rigid_and_coupled_sheet(wb, entries: list) -> None:
         row += 1
         header(ws, row, ["row", "unit", "rigid ground", "coupled", "ratio"])
         row += 1
-        scale_unit = "kg" if obj["name"] == "shaft_mass" else "N"
         for label, rigid, coupled, unit in [(f"objective: {obj['name']}", obj["rigid_ground"], obj["coupled"],
-                                            scale_unit)] + [(k, r["rigid_ground"], r["coupled"], _unit(k))
-                                                            for k, r in e["rows"].items()]:
+                                            obj["unit"])] + [(k, r["rigid_ground"], r["coupled"], r["unit"])
+                                                             for k, r in e["rows"].items()]:
             a, shown_unit = shown(rigid, unit)
             b, _ = shown(coupled, unit)
             ws.cell(row=row, column=1, value=label)
