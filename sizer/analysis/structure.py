@@ -386,6 +386,6 @@ def sizing_note(architecture) -> str:
         architecture.on_structure()
     except NotIsotropic as exc:
         return (f"sizer size sizes this layout on rigid ground only ({exc}) and checks its optimum here; "
-                "sizer whatif uses rigid ground.")
-    return ("sizer size, trade, transient and uncertainty run this layout on the coupled engine (the mounts sized "
-            "with the rotor; --engine rigid: rigid ground); sizer whatif uses rigid ground.")
+                "the other commands use rigid ground too.")
+    return ("sizer size, trade, whatif, transient and uncertainty run this layout on the coupled engine (the mounts "
+            "sized with the rotor; --engine rigid: rigid ground).")

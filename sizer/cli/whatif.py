@@ -33,6 +33,9 @@ def register(subparsers, parents) -> None:
     head.add_argument("--set", action="append", metavar="KEY=VALUE", help="fixed override, as for sizer size")
     head.add_argument("-o", "--output", metavar="PATH.xlsx", help="also write a workbook")
     tail = section()
+    tail.add_argument("--engine", choices=("coupled", "rigid"), default=None,
+                      help="on a layout with a [structure]: 'coupled' (default) sizes every point on its casing, "
+                           "mounts and pylon; 'rigid' on rigid ground with the free-body mount loads")
     tail.add_argument("--workers", type=int, default=1, metavar="N", help="processes to run the points in")
     tail.add_argument("--json", action="store_true", help='print {"varied": [...], "points": [...]}')
     tail.add_argument("--scheduler", metavar="ADDRESS", help="run the blocks of points on an existing Dask cluster, "
@@ -56,6 +59,9 @@ def run(args) -> int:
     axes = [parse_vary(v, arch) for v in args.vary]
     if args.model == "reduced":
         _require_reduced(arch)
+    from .size import on_engine
+
+    arch = on_engine(arch, args.engine, args.model, command="whatif")
     from .._distributed import cluster_or_none
     from ..studies.whatif import check_sweep
 

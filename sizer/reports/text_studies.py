@@ -67,7 +67,8 @@ def whatif_report(study, path) -> str:
     keys = [a.key for a in study.axes]
     lines = [f"What-if: {study.architecture.name} under '{study.constraints.name}', {len(study.points)} points "
              f"in {study.wall_time_s:.2f} s ({study.workers} worker{'s' if study.workers > 1 else ''}), "
-             f"{getattr(study, 'model', 'reduced').upper()} model", ""]
+             f"{getattr(study, 'model', 'reduced').upper()} model"
+             + (", on the coupled engine (casing, mounts, pylon)" if study.architecture.coupled else ""), ""]
     lines.append("  " + " ".join(f"{k:>28}" for k in keys)
                  + f" {'status':>11} {first.objective_name + ' [' + unit + ']':>24}"
                  "  active constraints")

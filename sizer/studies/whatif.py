@@ -76,7 +76,7 @@ def parse_vary(text: str, architecture: Architecture) -> SweepAxis:
     if not isinstance(spec_field, Field) or spec_field.kind not in ("float", "int"):
         raise InputError(src, key, allowed="not a numeric key of the constraint file (limits.*, critical_speed.*, "
                          "strength.*, design.<var>.lower/upper) or of the layout (rotor.*, shaft.*, bearings.*, "
-                         "fan.*, mounts.*)", has_value=False)
+                         "fan.*, mounts.*, structure.*)", has_value=False)
     parts = spec.split(":")
     if len(parts) != 3:
         raise InputError(src, key, spec, "expected START:STOP:N")
@@ -145,9 +145,14 @@ class WhatIfStudy:
     provenance: dict = field(default_factory=dict)
     model: str = "fe"
 
+    @property
+    def engine(self) -> str:
+        """What every point's rotor stands on: "coupled" (its casing, mounts and pylon) or "rigid" (ground)."""
+        return "coupled" if self.architecture.coupled else "rigid"
+
     def to_dict(self) -> dict:
         """The ``sizer whatif --json`` object; points in sweep order."""
-        return {"model": self.model, "varied": [a.key for a in self.axes],
+        return {"model": self.model, "engine": self.engine, "varied": [a.key for a in self.axes],
                 "points": [p.to_dict() for p in self.points]}
 
 
@@ -164,6 +169,8 @@ def _inputs_at(base_arch_data, base_cons_data, arch, cons, axes, index):
         (arch_over if axis.target == "layout" else cons_over)[axis.key] = value
     a = arch if not arch_over else architecture_from_dict(
         apply_overrides(base_arch_data, arch_over, arch.source), arch.source, arch.sha256)
+    if arch.coupled and not a.coupled:          # a layout key's point stands where the sweep's layout does
+        a = a.on_structure()
     c = cons if not cons_over else constraints_from_dict(
         apply_overrides(base_cons_data, cons_over, cons.source), cons.source, cons.sha256, cons.name)
     values = {axis.key: axis.values[i] for axis, i in zip(axes, index)}
@@ -302,5 +309,6 @@ def whatif_study(architecture: Architecture, constraints: ConstraintSet, axes: l
     study.provenance = provenance([architecture], [constraints],
                                   {"varied": [f"{a.key} = {a.values[0]:g} .. {a.values[-1]:g} ({len(a.values)} points)"
                                               for a in axes], "workers": study.workers, "model": model,
+                                   "engine": study.engine,
                                    **({"cluster": executor.describe()} if executor is not None else {})})
     return study
