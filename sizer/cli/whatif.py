@@ -18,6 +18,7 @@ from .common import (
     progress,
     section,
 )
+from .size import ENGINES, on_engine
 
 # The project's heavier modules (numpy, CasADi, the sizing, studies and reports) are imported inside
 # the functions that use them, not at the top: `sizer --help` imports every command module and must
@@ -33,7 +34,7 @@ def register(subparsers, parents) -> None:
     head.add_argument("--set", action="append", metavar="KEY=VALUE", help="fixed override, as for sizer size")
     head.add_argument("-o", "--output", metavar="PATH.xlsx", help="also write a workbook")
     tail = section()
-    tail.add_argument("--engine", choices=("coupled", "rigid"), default=None,
+    tail.add_argument("--engine", choices=ENGINES, default=None,
                       help="on a layout with a [structure]: 'coupled' (default) sizes every point on its casing, "
                            "mounts and pylon; 'rigid' on rigid ground with the free-body mount loads")
     tail.add_argument("--workers", type=int, default=1, metavar="N", help="processes to run the points in")
@@ -59,8 +60,6 @@ def run(args) -> int:
     axes = [parse_vary(v, arch) for v in args.vary]
     if args.model == "reduced":
         _require_reduced(arch)
-    from .size import on_engine
-
     arch = on_engine(arch, args.engine, args.model, command="whatif")
     from .._distributed import cluster_or_none
     from ..studies.whatif import check_sweep
