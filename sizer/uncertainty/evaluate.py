@@ -314,7 +314,7 @@ class BatchEvaluator:
             if self.banded:
                 lam, dense_damped = ritz.damped_modes_near_nominal(mats.K, mats.M, mats.P, mats.C, fwd[:, e],
                                                                    *self.nominal_damped, raw["forward_shapes"],
-                                                                   blocks=fe_response.node_blocks(mats))
+                                                                   blocks=fe_response.node_blocks(mats), mode=e)
             else:
                 lam = ritz.dense_damped_modes(mats.K, mats.M, mats.P, mats.C, fwd[:, e], mode=e)
                 dense_damped = S

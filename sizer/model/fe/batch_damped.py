@@ -8,7 +8,7 @@ import numpy as np
 
 from .damped import damped_mode_near
 from .modes import synchronous_eigenpairs
-from .response import _blocks, block_tridiagonal_factor, block_tridiagonal_product, block_tridiagonal_substitute
+from .bordered import BorderedFactor, blocks_of, bordered_product
 
 #: Newton steps from the nominal rotor's damped mode before a sample goes to the dense route
 DAMPED_MAX_ITERATIONS = 12
@@ -22,9 +22,8 @@ DAMPED_MIN_MAC = 0.9
 
 
 def _bmv(blocks, x):
-    """A @ x for a stack given by its node blocks (d, lo, up) and vectors x (S, n), O(n) each."""
-    S, n = x.shape
-    return block_tridiagonal_product(*blocks, x.reshape(S, n // 2, 2)).reshape(S, n)
+    """A @ x for a stack given by its blocks (:mod:`.bordered`) and vectors x (S, n), O(n) each."""
+    return bordered_product(blocks, x)
 
 
 def dense_damped_modes(K, M, P, C, spin_rad_s, undamped_shapes=None, samples=None, mode: int = 0) -> np.ndarray:
@@ -43,7 +42,7 @@ def dense_damped_modes(K, M, P, C, spin_rad_s, undamped_shapes=None, samples=Non
 
 
 def damped_modes_near_nominal(K, M, P, C, spin_rad_s, nominal_lambda, nominal_psi, undamped_shapes=None,
-                              blocks: dict | None = None):
+                              blocks: dict | None = None, mode: int = 0):
     """The damped forward-1 eigenpair of every rotor of a stack at its own spin, continued from
     the nominal rotor's: (lambda^2 M + lambda (C - i Omega P) + K) psi = 0 by Newton's method on
     the normalised problem (u^H psi = 1 with u the nominal psi), which is one block-tridiagonal
@@ -65,7 +64,10 @@ def damped_modes_near_nominal(K, M, P, C, spin_rad_s, nominal_lambda, nominal_ps
     undamped_shapes : (S, n) each sample's undamped forward-1 mode shape, or (S, n, k) its
         forward 1..k shapes (then the mode must also be more like forward 1 than like the others),
         or None
-    blocks : the node blocks of K, M, P, C when already at hand (:func:`~.response.node_blocks`)
+    mode : the index of the continued mode among (S, n, k) ``undamped_shapes`` (on the coupled engine
+        the rotor's first critical, after the engine modes; those count among the other shapes)
+    blocks : the blocks of K, M, P, C when already at hand (:func:`~.bordered.node_blocks`; on the engine
+        casing they must be given, its DOFs the border)
 
     Returns
     -------
@@ -73,18 +75,18 @@ def damped_modes_near_nominal(K, M, P, C, spin_rad_s, nominal_lambda, nominal_ps
     """
     K, M, P, C = (np.asarray(a, dtype=float) for a in (K, M, P, C))
     S, n, _ = K.shape
-    nb = n // 2
     spin = np.broadcast_to(np.asarray(spin_rad_s, dtype=float), (S,))
     u = np.asarray(nominal_psi, dtype=complex) / np.vdot(nominal_psi, nominal_psi) ** 0.5
     if blocks is None:
-        blocks = {name: _blocks(A, nb) for name, A in (("K", K), ("M", M), ("C", C), ("P", P))}
+        blocks = {name: blocks_of(A, n // 2) for name, A in (("K", K), ("M", M), ("C", C), ("P", P))}
     lam = np.full(S, complex(nominal_lambda))
     psi = np.broadcast_to(u, (S, n)).copy()
     others = None
     if undamped_shapes is not None and np.ndim(undamped_shapes) == 3:
         # forward 1 and the other tracked forward shapes: the mode must be most like forward 1
-        others = np.asarray(undamped_shapes, dtype=float)[:, :, 1:]
-        undamped_shapes = np.asarray(undamped_shapes, dtype=float)[:, :, 0]
+        shapes3 = np.asarray(undamped_shapes, dtype=float)
+        order = [mode, *range(mode), *range(mode + 1, shapes3.shape[2])]
+        others, undamped_shapes = shapes3[:, :, order[1:]], shapes3[:, :, mode]
     if undamped_shapes is not None:
         # a closer start: the sample's own undamped shape, and the nominal eigenvalue scaled to the
         # sample's critical speed (at the synchronous spin the undamped eigenvalue is i Omega)
@@ -109,8 +111,7 @@ def damped_modes_near_nominal(K, M, P, C, spin_rad_s, nominal_lambda, nominal_ps
             # Q'(lambda) psi = (2 lambda M + C - i Omega P) psi
             sub = {name: tuple(pick(b, active) for b in blocks[name]) for name in ("M", "C", "P")}
             rhs = (2.0 * la[:, None] * _bmv(sub["M"], x) + _bmv(sub["C"], x) - 1j * w[:, None] * _bmv(sub["P"], x))
-            y = block_tridiagonal_substitute(block_tridiagonal_factor(*Q), Q[2],
-                                             rhs.reshape(-1, nb, 2)[..., None])[..., 0].reshape(-1, n)
+            y = BorderedFactor(Q).solve(rhs[..., None])[..., 0]
             uy = y @ np.conj(u)
             step = 1.0 / uy
             lam[active] = la - step

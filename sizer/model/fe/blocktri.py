@@ -4,7 +4,8 @@ their elimination without pivoting (block Thomas algorithm / block LDL^T: Golub 
 Computations, block tridiagonal LU), which costs O(n) per system instead of O(n^3).
 
 :func:`sizer.model.fe.response.banded_responses` solves the unbalance responses of a stack of rotors
-with it, :mod:`.ritz` and :mod:`.batch_damped` the shifted eigen-problems of a batch.
+with it, :mod:`.ritz` and :mod:`.batch_damped` the shifted eigen-problems of a batch, and on the engine
+casing :mod:`.bordered` adds the casing's DOFs as a border.
 """
 
 from __future__ import annotations
@@ -24,17 +25,6 @@ def _blocks(A, nb: int):
         return np.moveaxis(nodes[..., rows, :, cols, :].diagonal(axis1=k - 4, axis2=k - 2), -1, -3).copy()
 
     return band(slice(None), slice(None)), band(slice(1, None), slice(None, -1)), band(slice(None, -1), slice(1, None))
-
-
-def node_blocks(mats) -> dict:
-    """{"K", "M", "P", "C": (diagonal, lower, upper) node blocks} of a stack of rotors' matrices,
-    computed once per :class:`~.rotor.Matrices` (the eigen-solves and the responses of a batch share them)."""
-    cache = mats.__dict__.get("_node_blocks")
-    if cache is None:
-        nb = np.shape(mats.K)[-1] // 2
-        cache = {name: _blocks(getattr(mats, name), nb) for name in ("K", "M", "P", "C")}
-        object.__setattr__(mats, "_node_blocks", cache)
-    return cache
 
 
 def _inv2(a):

@@ -23,14 +23,7 @@ import numpy as np
 
 from .._math import sqrt, tan
 from . import casing
-from .blocktri import (  # noqa: F401 (the block elimination moved to .blocktri; ritz and batch_damped import it here)
-    _blocks,
-    block_tridiagonal_factor,
-    block_tridiagonal_product,
-    block_tridiagonal_solve,
-    block_tridiagonal_substitute,
-    node_blocks,
-)
+from .bordered import BorderedFactor, bordered_product, node_blocks
 from .elements import section_properties
 from .rotor import Matrices, RotorModel
 
@@ -110,7 +103,8 @@ def banded_responses(model: RotorModel, mats: Matrices, speeds, blocks: dict | N
     """The forward synchronous unbalance response of a stack of rotors (matrices (S, n, n)) at
     several speeds at once: the same equations as :func:`solve_response`, solved with the
     rotor's block-tridiagonal structure (each beam element couples two neighbouring nodes; a
-    node's (r, phi) is a 2 x 2 block), so a solve costs O(n) instead of O(n^3).
+    node's (r, phi) is a 2 x 2 block) and, on the engine casing, its DOFs as a border (the Schur
+    complement of :mod:`.bordered`), so a solve costs O(n) instead of O(n^3).
 
     speeds : (W,) the same speeds for every rotor, or (W, S) a speed per rotor at each of W points
     blocks : the stack's :func:`node_blocks`, when already made
@@ -119,37 +113,33 @@ def banded_responses(model: RotorModel, mats: Matrices, speeds, blocks: dict | N
     above BANDED_RESIDUAL_TOLERANCE is re-solved densely. Returns one q per speed, DOF first,
     shape (n, S), as :func:`solve_response` returns it for a stack.
     """
-    if model.casing is not None:     # the casing couples every bearing node: no block-tridiagonal form
-        w = np.asarray(speeds, dtype=float)
-        if w.ndim == 1:
-            return [solve_response(model, mats, float(wi)) for wi in w]
-        return [solve_responses(model, mats, wi) for wi in w]
     n = mats.K.shape[-1]
-    nb = n // 2
     nbk = blocks if blocks is not None else node_blocks(mats)
-    parts = Matrices(*(nbk[name] for name in ("K", "M", "P", "C")), mats.fan_dof, mats.bearing_dofs)
-    S = np.shape(parts.K[0])[0]
+    S = np.shape(nbk["K"][0])[0]
     w = np.asarray(speeds, dtype=float)
     per_sample = w.ndim == 2
     W = w.shape[0]
     wb = w.reshape((W, S if per_sample else 1, 1, 1, 1))
-    blocks_d = []
-    for j in range(3):        # diagonal, lower, upper blocks of D = K - w^2 (M - P) + i w C, every speed
-        sub = Matrices(parts.K[j], parts.M[j], parts.P[j], parts.C[j], mats.fan_dof, mats.bearing_dofs)
-        re, im = dynamic_stiffness_parts(sub, wb)
-        blocks_d.append(re + 1j * im)
-    d, lo, up = blocks_d
+    # the blocks of D = K - w^2 (M - P) + i w C at every speed (a linear combination of blocks is the
+    # blocks of the combination, the border's parts too)
+    d_blocks = []
+    for parts in zip(*(nbk[name] for name in ("K", "M", "P", "C"))):
+        re, im = dynamic_stiffness_parts(Matrices(*parts, mats.fan_dof, mats.bearing_dofs), wb)
+        d_blocks.append(re + 1j * im)
     force = np.broadcast_to(unbalance_force_N(model, w if per_sample else w.reshape(-1, 1)), (W, S))
-    rhs = np.zeros((W, S, nb, 2), dtype=complex)
-    rhs[..., mats.fan_dof // 2, mats.fan_dof % 2] = force
-    x = block_tridiagonal_solve(d, lo, up, rhs)
-    r = block_tridiagonal_product(d, lo, up, x) - rhs       # the residual check
-    scale = (np.abs(d).max(axis=(-3, -2, -1)) * np.abs(x).max(axis=(-2, -1)) + np.abs(force))
-    bad = np.abs(r).max(axis=(-2, -1)) > BANDED_RESIDUAL_TOLERANCE * scale
-    x = x.reshape(W, S, n)
+    rhs = np.zeros((W, S, n), dtype=complex)
+    rhs[..., mats.fan_dof] = force
+    x = BorderedFactor(tuple(d_blocks)).solve(rhs[..., None])[..., 0]
+    r = bordered_product(d_blocks, x) - rhs       # the residual check
+    # |D| by its diagonal node blocks (and the casing's corner): the largest entries of a stiffness
+    scale = np.abs(d_blocks[0]).max(axis=(-3, -2, -1))
+    if len(d_blocks) == 6:
+        scale = np.maximum(scale, np.abs(d_blocks[5]).max(axis=(-3, -2, -1)))
+    scale = scale * np.abs(x).max(axis=-1) + np.abs(force)
+    bad = np.abs(r).max(axis=-1) > BANDED_RESIDUAL_TOLERANCE * scale
     for i, k in zip(*np.nonzero(bad | ~np.isfinite(x).all(axis=-1))):
         one = Matrices(*(np.asarray(a)[k] for a in (mats.K, mats.M, mats.P, mats.C)), mats.fan_dof,
-                       mats.bearing_dofs)
+                       mats.bearing_dofs, casing_dof=mats.casing_dof)
         sample = _sample_model(model, k)
         x[i, k] = solve_response(sample, one, float(w[i, k] if per_sample else w[i]))
     return [np.moveaxis(x[i], -1, 0) for i in range(W)]

@@ -48,7 +48,7 @@ from .batch_damped import (
     dense_damped_modes,
 )
 from .modes import StackedSpectra, synchronous_eigenpairs, synchronous_eigenvalues
-from .response import _blocks, block_tridiagonal_factor, block_tridiagonal_substitute
+from .bordered import BorderedFactor, blocks_of
 
 # the damped forward-1 mode lives in batch_damped; callers import its names from here as well
 __all__ = [
@@ -104,48 +104,34 @@ class RitzStart:
 
 def is_block_tridiagonal(mats) -> bool:
     """Whether every matrix of ``mats`` (K, M, P; one rotor or a stack) couples only neighbouring
-    nodes: the structure the block factor and the inertia count rely on."""
+    nodes of the rotor, the engine casing's DOFs (if any) a border: the structure the block factor
+    and the inertia count rely on (:mod:`.bordered`)."""
     for A in (mats.K, mats.M, mats.P):
         A = np.asarray(A)
-        n = A.shape[-1]
+        n = mats.casing_dof if mats.casing_dof is not None else A.shape[-1]
         node = np.arange(n) // 2
         outside = np.abs(node[:, None] - node[None, :]) > 1
-        if n % 2 or np.any(A[..., outside] != 0):
+        if n % 2 or np.any(A[..., :n, :n][..., outside] != 0):
             return False
     return True
 
 
 class _BlockFactor:
-    """A stack of symmetric block-tridiagonal matrices (S, n, n) as node blocks, factored."""
+    """A stack of symmetric (bordered) block-tridiagonal matrices (S, n, n) as blocks, factored."""
 
     def __init__(self, A, nb, blocks=None):
-        self.blocks = blocks if blocks is not None else _blocks(A, nb)
-        self.factor = block_tridiagonal_factor(*self.blocks)
+        self.blocks = blocks if blocks is not None else blocks_of(A, nb)
+        self.factor = BorderedFactor(self.blocks)
 
     def take(self, idx) -> "_BlockFactor":
         out = object.__new__(_BlockFactor)
         out.blocks = tuple(b[idx] for b in self.blocks)
-        out.factor = tuple([f[idx] if f is not None else None for f in part] for part in self.factor)
+        out.factor = self.factor.take(idx)
         return out
 
     def solve(self, R):
         """A^-1 R for R (S, n, m)."""
-        S, n, m = R.shape
-        X = block_tridiagonal_substitute(self.factor, self.blocks[2], R.reshape(S, n // 2, 2, m))
-        return X.reshape(S, n, m)
-
-
-def _negative_count(factor):
-    """Negative eigenvalues of a factored symmetric block-tridiagonal matrix, and whether the
-    count is in doubt (a near-singular pivot)."""
-    inv = np.stack(factor[0], axis=-3)                   # (..., nb, 2, 2) = D_k^-1
-    det = inv[..., 0, 0] * inv[..., 1, 1] - inv[..., 0, 1] * inv[..., 1, 0]
-    trace = inv[..., 0, 0] + inv[..., 1, 1]
-    neg = np.where(det < 0, 1, np.where(trace < 0, 2, 0))
-    norm_sq = np.sum(inv**2, axis=(-2, -1))
-    with np.errstate(invalid="ignore", divide="ignore"):
-        doubt = ~(np.abs(det) >= PIVOT_TOLERANCE * norm_sq) | ~np.isfinite(det)
-    return neg.sum(axis=-1), doubt.any(axis=-1)
+        return self.factor.solve(R)
 
 
 def _ritz_step(K, Kf: _BlockFactor, B, X):
@@ -203,7 +189,8 @@ def _certify(Kf: _BlockFactor, Bblocks, mu, X, Bx, Kx, k):
         counted = np.ones(idx.size, dtype=bool)
         for i in range(k):
             sig = alpha[idx, i][:, None, None, None]
-            neg, doubt = _negative_count(block_tridiagonal_factor(*(sig * kb - bb for kb, bb in zip(blocks, bblocks))))
+            neg, doubt = BorderedFactor(tuple(sig * kb - bb for kb, bb in zip(blocks, bblocks))).negative_count(
+                PIVOT_TOLERANCE)
             counted &= ~doubt & (neg == i + 1)
         ok[idx] = counted
     return ok, top
@@ -231,7 +218,8 @@ def lowest_synchronous_eigenvalues(K, M, P, start: RitzStart, pencil_K: dict | N
     """
     K, M, P = (np.asarray(a, dtype=float) for a in (K, M, P))
     S, n, _ = K.shape
-    nb = n // 2
+    # the rotor's nodes (the engine casing's DOFs, if any, are the blocks' border)
+    nb = blocks["K"][0].shape[-3] if blocks is not None else n // 2
     out, dense, factors, shape_out = {}, 0, {}, {}
     for name, basis in start.basis.items():
         k = start.counts[name]
@@ -245,7 +233,7 @@ def lowest_synchronous_eigenvalues(K, M, P, start: RitzStart, pencil_K: dict | N
         sign = -1.0 if whirl == "forward" else 1.0
         Bmat = M + sign * P
         Bblocks = (tuple(m + sign * p for m, p in zip(blocks["M"], blocks["P"])) if blocks is not None
-                   else _blocks(Bmat, nb))
+                   else blocks_of(Bmat, nb))
         result = np.full((S, k), np.nan)
         shapes = np.full((S, n, k), np.nan) if name in vectors else None
         todo = np.arange(S)
