@@ -18,8 +18,8 @@ import numpy as np
 import pytest
 
 from sizer import load_architecture
-from sizer.model.fe import ritz
 from sizer.model.fe import response as fe_response
+from sizer.model.fe import ritz
 from sizer.model.fe.bordered import BorderedFactor, blocks_of, border_size, bordered_product, node_blocks
 from sizer.model.fe.casing import CasingHousing, engine_modes_first
 from sizer.model.fe.damped import damped_mode_near

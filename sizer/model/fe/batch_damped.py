@@ -6,9 +6,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from .bordered import BorderedFactor, blocks_of, bordered_product
 from .damped import damped_mode_near
 from .modes import synchronous_eigenpairs
-from .bordered import BorderedFactor, blocks_of, bordered_product
 
 #: Newton steps from the nominal rotor's damped mode before a sample goes to the dense route
 DAMPED_MAX_ITERATIONS = 12

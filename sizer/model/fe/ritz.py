@@ -47,8 +47,8 @@ from .batch_damped import (
     damped_modes_near_nominal,
     dense_damped_modes,
 )
-from .modes import StackedSpectra, synchronous_eigenpairs, synchronous_eigenvalues
 from .bordered import BorderedFactor, blocks_of
+from .modes import StackedSpectra, synchronous_eigenpairs, synchronous_eigenvalues
 
 # the damped forward-1 mode lives in batch_damped; callers import its names from here as well
 __all__ = [
