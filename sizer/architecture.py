@@ -155,7 +155,7 @@ class Architecture:
         has no ``[structure]``."""
         if self.structure is None:
             raise ValueError(f"{self.source}: no [structure] table: the rotor stands on rigid ground")
-        casing = engine_casing(self.structure, tuple(self.bearing_coefficients))
+        casing = engine_casing(self.structure, dict(self.bearing_coefficients))
         return replace(self, rotor=replace(self.rotor, casing=casing))
 
     def on_rigid_ground(self) -> "Architecture":

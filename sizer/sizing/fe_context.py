@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from ..model.fe import response as fe_response
+from ..model.fe import casing_fb
 from ..model.fe.casing import fan_relative
 
 
@@ -69,9 +70,13 @@ class FEContext:
     @property
     def fan_displacement(self):
         """The fan's orbit (relative to the casing on the coupled engine: the rub allowance's measure)."""
+        if self.rotor.forward_backward:     # the major semi-axis over a revolution, as (major, 0)
+            return casing_fb.fan_orbit(self.rotor, self.mats.fan_dof, self.q_re, self.q_im)
         return fan_relative(self.rotor, self.mats.fan_dof, self.q_re, self.q_im)
 
     @property
     def fan_tilt(self):
+        if self.rotor.forward_backward:
+            return casing_fb.fan_tilt(self.rotor, self.mats.fan_dof, self.q_re, self.q_im)
         i = self.mats.fan_dof + 1
         return self.q_re[i], self.q_im[i]

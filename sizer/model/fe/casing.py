@@ -31,18 +31,57 @@ from typing import Any
 import numpy as np
 
 
+def direction_coefficients(k, c, k_y=None, c_y=None, cross=None) -> tuple:
+    """(kxx, kyy, kxy, kyx, cxx, cyy, cxy, cyx) of a support given as its x (or isotropic) stiffness and
+    damper, optionally its y ones (None: the same) and its cross terms (kxy, kyx, cxy, cyx) (None: 0)."""
+    kxy, kyx, cxy, cyx = (0.0, 0.0, 0.0, 0.0) if cross is None else cross
+    return (k, k if k_y is None else k_y, kxy, kyx, c, c if c_y is None else c_y, cxy, cyx)
+
+
+class _PerDirection:
+    """A support whose y stiffness and damper and cross terms may differ from its x ones (the
+    forward/backward form, :mod:`.casing_fb`); None = isotropic."""
+
+    @property
+    def coefficients(self) -> tuple:
+        return direction_coefficients(self.stiffness_N_per_m, self.damping_Ns_per_m, self.stiffness_y_N_per_m,
+                                      self.damping_y_Ns_per_m, self.cross)
+
+    @property
+    def isotropic(self) -> bool:
+        """Isotropic by structure (no y value or cross term given), which fixes the NLP's shape."""
+        return self.stiffness_y_N_per_m is None and self.damping_y_Ns_per_m is None and self.cross is None
+
+    @property
+    def mean_stiffness_N_per_m(self):
+        k = self.coefficients
+        return 0.5 * (k[0] + k[1])
+
+    @property
+    def mean_damping_Ns_per_m(self):
+        k = self.coefficients
+        return 0.5 * (k[4] + k[5])
+
+    def direction_fields(self) -> list:
+        return [v for v in (self.stiffness_y_N_per_m, self.damping_y_Ns_per_m, *(self.cross or ())) if v is not None]
+
+
 @dataclass(frozen=True)
-class CasingMount:
-    """An isotropic engine mount [N/m, N s/m] from the casing station ``at`` (a rotor Point) to the pylon."""
+class CasingMount(_PerDirection):
+    """An engine mount [N/m, N s/m] from the casing station ``at`` (a rotor Point) to the pylon:
+    isotropic, or with its y (vertical) stiffness and damper and cross terms given apart."""
 
     name: str
     at: Any
-    stiffness_N_per_m: Any
+    stiffness_N_per_m: Any              # kxx (lateral), or both directions' when isotropic
     damping_Ns_per_m: Any = 0.0
+    stiffness_y_N_per_m: Any = None     # kyy (vertical); None: isotropic
+    damping_y_Ns_per_m: Any = None
+    cross: tuple | None = None          # (kxy, kyx, cxy, cyx)
 
 
 @dataclass(frozen=True)
-class CasingHousing:
+class CasingHousing(_PerDirection):
     """A bearing housing in series [N/m, kg, N s/m]: the bearing acts between the journal and the
     housing's node (one complex DOF, mass > 0), the housing's spring between that node and the casing."""
 
@@ -50,6 +89,30 @@ class CasingHousing:
     stiffness_N_per_m: Any
     mass_kg: Any
     damping_Ns_per_m: Any = 0.0
+    stiffness_y_N_per_m: Any = None
+    damping_y_Ns_per_m: Any = None
+    cross: tuple | None = None
+
+
+@dataclass(frozen=True)
+class BearingDirections:
+    """A rotor bearing given per direction, as ratios to its mean direct stiffness and damper (so that
+    the bearing's stiffness and damper, design variables, scale it: the anisotropy and the
+    cross-coupling keep their ratios, as :func:`sizer.inputs.structure.with_mean`).
+
+    stiffness_ratios : (kxx, kyy, kxy, kyx) / k_mean
+    damping_ratios : (cxx, cyy, cxy, cyx) / c_mean, or None: an isotropic damper (c_mean = 0 in the file)
+    """
+
+    bearing: str
+    stiffness_ratios: tuple
+    damping_ratios: tuple | None = None
+
+    def coefficients(self, stiffness, damping) -> tuple:
+        k = tuple(stiffness * r for r in self.stiffness_ratios)
+        c = (damping, damping, 0.0, 0.0) if self.damping_ratios is None else tuple(damping * r for r in
+                                                                                    self.damping_ratios)
+        return k + c
 
 
 @dataclass(frozen=True)
@@ -71,6 +134,28 @@ class EngineCasing:
     pylon_stiffness_N_per_m: Any = None
     pylon_damping_Ns_per_m: Any = 0.0
     housings: tuple = ()                # CasingHousing, each one DOF after the pylon's
+    #: the pylon's y stiffness and damper and cross terms (kxy, kyx, cxy, cyx); None: isotropic
+    pylon_stiffness_y_N_per_m: Any = None
+    pylon_damping_y_Ns_per_m: Any = None
+    pylon_cross: tuple | None = None
+    bearing_directions: tuple = ()      # BearingDirections of the rotor bearings given per direction
+
+    @property
+    def pylon_coefficients(self) -> tuple:
+        return direction_coefficients(self.pylon_stiffness_N_per_m, self.pylon_damping_Ns_per_m,
+                                      self.pylon_stiffness_y_N_per_m, self.pylon_damping_y_Ns_per_m, self.pylon_cross)
+
+    @property
+    def isotropic(self) -> bool:
+        """Every support isotropic by structure: the complex form (one whirl direction) holds; otherwise
+        the forward/backward form of :mod:`.casing_fb` doubles the system."""
+        pylon = (self.pylon_stiffness_y_N_per_m is None and self.pylon_damping_y_Ns_per_m is None
+                 and self.pylon_cross is None)
+        return (pylon and not self.bearing_directions and all(m.isotropic for m in self.mounts)
+                and all(h.isotropic for h in self.housings))
+
+    def directions_of(self, bearing: str) -> BearingDirections | None:
+        return next((d for d in self.bearing_directions if d.bearing == bearing), None)
 
     @property
     def dof_count(self) -> int:
@@ -95,6 +180,9 @@ class EngineCasing:
         values += [p.offset_m for _, p in self.bearing_points]
         for h in self.housings:
             values += [h.stiffness_N_per_m, h.mass_kg, h.damping_Ns_per_m]
+        for part in (*self.mounts, *self.housings):
+            values += part.direction_fields()
+        values += [v for v in (self.pylon_stiffness_y_N_per_m, self.pylon_damping_y_Ns_per_m, *(self.pylon_cross or ()))]
         return [v for v in values if v is not None]
 
 
@@ -151,6 +239,11 @@ def mount_operator(model, mount: CasingMount) -> list:
     return out
 
 
+def pylon_operator(model) -> list:
+    """[(dof, coefficient)] of the pylon spring's stretch: the pylon's w."""
+    return [(casing_first_dof(model) + 2, 1.0)]
+
+
 def add_spring(add_entry, operator: list, stiffness, damping=None):
     """k a a^T (and c a a^T) of a spring whose stretch is sum a_k q_k; ``add_entry(target, i, j, v)``."""
     for i, ai in operator:
@@ -167,15 +260,16 @@ def add_structure(model, add_entry):
     u = casing_first_dof(model)
     add_entry("M", u, u, c.mass_kg)
     add_entry("M", u + 1, u + 1, c.transverse_inertia_kg_m2)
-    for m in c.mounts:
-        add_spring(add_entry, mount_operator(model, m), m.stiffness_N_per_m, m.damping_Ns_per_m)
+    for m in c.mounts:      # the mean direct coefficients: the forward operator's part (.casing_fb adds the rest)
+        add_spring(add_entry, mount_operator(model, m), m.mean_stiffness_N_per_m, m.mean_damping_Ns_per_m)
     if c.pylon_mass_kg is not None:
         add_entry("M", u + 2, u + 2, c.pylon_mass_kg)
-        add_spring(add_entry, [(u + 2, 1.0)], c.pylon_stiffness_N_per_m, c.pylon_damping_Ns_per_m)
+        k = c.pylon_coefficients
+        add_spring(add_entry, pylon_operator(model), 0.5 * (k[0] + k[1]), 0.5 * (k[4] + k[5]))
     for h in c.housings:
         i = housing_dof(model, h.bearing)
         add_entry("M", i, i, h.mass_kg)
-        add_spring(add_entry, housing_operator(model, h), h.stiffness_N_per_m, h.damping_Ns_per_m)
+        add_spring(add_entry, housing_operator(model, h), h.mean_stiffness_N_per_m, h.mean_damping_Ns_per_m)
 
 
 def combine(operator: list, q_re, q_im):
@@ -232,10 +326,12 @@ def structure_energy_fraction(mats, mode) -> float:
     if mats.casing_dof is None:
         return 0.0
     M = np.asarray(mats.M, dtype=float)
-    phi = np.asarray(mode, dtype=float)
-    total = float(phi @ M @ phi)
-    s = slice(mats.casing_dof, None)
-    return float(phi[s] @ M[s, s] @ phi[s]) / total if total > 0 else 0.0
+    phi = np.asarray(mode)
+    total = float(np.real(np.vdot(phi, M @ phi)))
+    n = getattr(mats, "backward_dof", None)     # the forward/backward form: the casing's DOFs in both halves
+    parts = [slice(mats.casing_dof, None)] if n is None else [slice(mats.casing_dof, n), slice(n + mats.casing_dof, None)]
+    casing = sum(float(np.real(np.vdot(phi[s], M[s, s] @ phi[s]))) for s in parts)
+    return casing / total if total > 0 else 0.0
 
 
 def engine_modes_first(mats, modes) -> int:

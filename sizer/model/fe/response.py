@@ -22,7 +22,7 @@ from dataclasses import replace
 import numpy as np
 
 from .._math import sqrt, tan
-from . import casing
+from . import casing, casing_fb
 from .blocktri import (  # noqa: F401 (the block elimination moved to .blocktri; ritz and batch_damped import it here)
     _blocks,
     block_tridiagonal_factor,
@@ -53,7 +53,7 @@ def solve_response(model: RotorModel, mats: Matrices, omega_rad_s) -> np.ndarray
     ``q[i]`` is DOF i of every sample, as the output functions below index it.
     """
     re, im = dynamic_stiffness_parts(mats, omega_rad_s)
-    D = np.asarray(re, float) + 1j * np.asarray(im, float)
+    D = np.asarray(re) + 1j * np.asarray(im)       # re complex: a cross-coupled forward/backward form
     force = unbalance_force_N(model, omega_rad_s)
     if D.ndim == 2:
         rhs = np.zeros(model.dof_count, dtype=complex)
@@ -69,7 +69,7 @@ def solve_responses(model: RotorModel, mats: Matrices, speeds) -> np.ndarray:
     speed, or a batch of R rotors (matrices (R, n, n), fields (R,)) each at its own speed."""
     w = np.asarray(speeds, dtype=float)
     wb = w[:, None, None]
-    K, M, P, C = (np.asarray(a, dtype=float) for a in (mats.K, mats.M, mats.P, mats.C))
+    K, M, P, C = (np.asarray(a) for a in (mats.K, mats.M, mats.P, mats.C))
     D = K - wb**2 * (M - P) + 1j * wb * C
     rhs = np.zeros((w.size, K.shape[-1], 1), dtype=complex)
     rhs[:, mats.fan_dof, 0] = unbalance_force_N(model, w)
@@ -83,8 +83,12 @@ def point_outputs(model: RotorModel, mats: Matrices, omega_rad_s, q_re, q_im) ->
     speeds (R,) with responses (n, R), or a stack of rotors, give arrays."""
     bearings = bearing_outputs(model, mats, omega_rad_s, q_re, q_im)
     f = mats.fan_dof
+    if model.forward_backward:      # the peaks over a revolution as (major, 0)
+        fan, tilt = casing_fb.fan_orbit(model, f, q_re, q_im), casing_fb.fan_tilt(model, f, q_re, q_im)
+    else:
+        fan, tilt = casing.fan_relative(model, f, q_re, q_im), (q_re[f + 1], q_im[f + 1])
     return {"bearings": bearings, "mounts": mount_outputs(model, bearings, omega_rad_s, q_re, q_im),
-            "fan": casing.fan_relative(model, f, q_re, q_im), "tilt": (q_re[f + 1], q_im[f + 1])}
+            "fan": fan, "tilt": tilt}
 
 
 def response_amplitudes(model: RotorModel, mats: Matrices, speeds, q=None, *, values) -> dict:
@@ -180,8 +184,11 @@ def bearing_outputs(model: RotorModel, mats: Matrices, omega_rad_s, q_re, q_im, 
     """Per bearing: deflection and force (real part, squared amplitude) [m, N].
 
     force = (k + i Omega c) x; its amplitude is |k + i Omega c| |x|. On a casing
-    (:mod:`.casing`) x is the journal's motion relative to its casing station.
+    (:mod:`.casing`) x is the journal's motion relative to its casing station; with anisotropic
+    supports (:mod:`.casing_fb`) the orbit and the force are ellipses, their peaks in the _re slots.
     """
+    if model.forward_backward:
+        return casing_fb.bearing_outputs(model, omega_rad_s, q_re, q_im, stiffness)
     out = {}
     for b in model.bearings:
         i = mats.bearing_dofs[b.name]
@@ -229,7 +236,7 @@ def mount_outputs(model: RotorModel, bearings: dict, omega_rad_s=None, q_re=None
     if model.casing is not None:
         if q_re is None:
             raise ValueError("the mount loads on a casing need the response (omega_rad_s, q_re, q_im)")
-        springs = casing.mount_spring_outputs(model, omega_rad_s, q_re, q_im)
+        springs = (casing_fb if model.forward_backward else casing).mount_spring_outputs(model, omega_rad_s, q_re, q_im)
         return {name: {**f, "static": static.get(name, 0.0)} for name, f in springs.items()}
     g = model.mounts
     z_f, z_r = model.point_z(g.front), model.point_z(g.rear)
@@ -263,8 +270,11 @@ def element_end_forces(model: RotorModel, mats: Matrices, omega_rad_s, q_re, q_i
     Returns
     -------
     list per element of (shear_re, shear_im, moment_re, moment_im) pairs at the
-    (left, right) ends: ``[((V_re, V_im, M_re, M_im), (V_re, V_im, M_re, M_im)), ...]``
+    (left, right) ends: ``[((V_re, V_im, M_re, M_im), (V_re, V_im, M_re, M_im)), ...]``; in the
+    forward/backward form the peaks over a revolution (:func:`.casing_fb.element_end_forces`)
     """
+    if getattr(mats, "backward_dof", None) is not None:
+        return casing_fb.element_end_forces(model, mats, omega_rad_s, q_re, q_im)
     out = []
     dynamic = {}     # the elements of a segment share their matrices: one D_e per segment
     for e, (ke, me, pe) in enumerate(mats.element_blocks):

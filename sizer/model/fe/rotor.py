@@ -21,7 +21,7 @@ import casadi as ca
 import numpy as np
 
 from .._math import is_symbolic
-from . import casing
+from . import casing, casing_fb
 from .elements import THEORIES, Element, ElementMatrices, disk_element, section_properties, shaft_element
 
 
@@ -199,8 +199,16 @@ class RotorModel:
         return 2 * self.node_count
 
     @property
+    def forward_backward(self) -> bool:
+        """Whether the casing has an anisotropic or cross-coupled support: the system is then the
+        forward/backward form of :mod:`.casing_fb`, twice the complex DOFs."""
+        return self.casing is not None and not self.casing.isotropic
+
+    @property
     def dof_count(self) -> int:
-        return self.rotor_dof_count + (0 if self.casing is None else self.casing.dof_count)
+        """The system's DOFs: the rotor's, the casing's (and in the forward/backward form both halves)."""
+        half = self.rotor_dof_count + (0 if self.casing is None else self.casing.dof_count)
+        return 2 * half if self.forward_backward else half
 
     def node_z(self) -> np.ndarray:
         """z of every mesh node [m] (floats only)."""
@@ -223,6 +231,14 @@ class RotorModel:
         casing's DOFs (which refining leaves as they are)."""
         fine = np.asarray(fine_vector)
         rotor_dofs = 2 * (2 * self.node_count - 1)
+        if self.forward_backward:       # each half coarsened alike
+            h = fine.shape[0] // 2
+            return np.concatenate([self.on_coarse_nodes_half(fine[:h], rotor_dofs),
+                                   self.on_coarse_nodes_half(fine[h:], rotor_dofs)])
+        return self.on_coarse_nodes_half(fine, rotor_dofs)
+
+    @staticmethod
+    def on_coarse_nodes_half(fine, rotor_dofs: int) -> np.ndarray:
         return np.concatenate([fine[:rotor_dofs].reshape(-1, 2)[::2].ravel(), fine[rotor_dofs:]])
 
     def with_mesh(self, elements: dict) -> "RotorModel":
@@ -319,6 +335,9 @@ class Matrices:
     element_blocks: list = field(repr=False, default_factory=list)
     #: the casing's first DOF (u; psi follows), None on rigid ground
     casing_dof: int | None = None
+    #: the forward/backward form (:mod:`.casing_fb`): the first DOF of the second (conjugate backward)
+    #: half; None in the complex form
+    backward_dof: int | None = None
 
     def take(self, rows) -> "Matrices":
         """Rotors ``rows`` of a stack of matrices (*batch, n, n); a single rotor's are kept."""
@@ -342,7 +361,7 @@ def assemble(model: RotorModel, bearing_stiffness: dict | None = None) -> Matric
         intact front-bearing stiffness)
     """
     symbolic = model.is_symbolic()
-    n = model.dof_count
+    n = casing_fb.half_dofs(model) if model.forward_backward else model.dof_count
     # a batch of rotors (numpy arrays in the fields) assembles a stack of matrices (*batch, n, n)
     batch = () if symbolic else model.batch_shape()
     K, M, P, C = (_zeros(n, symbolic, batch) for _ in range(4))
@@ -388,5 +407,6 @@ def assemble(model: RotorModel, bearing_stiffness: dict | None = None) -> Matric
     if model.casing is not None:
         casing.add_structure(model, add_entry)
     fan_dof = 2 * nodes[model.fan.station]
-    return Matrices(K, M, P, C, fan_dof, bearing_dofs, blocks,
+    mats = Matrices(K, M, P, C, fan_dof, bearing_dofs, blocks,
                     None if model.casing is None else casing.casing_first_dof(model))
+    return casing_fb.doubled(model, mats, bearing_stiffness) if model.forward_backward else mats
