@@ -20,7 +20,7 @@ from typing import Any, Mapping
 
 from ._schema import QUANTITY_RANGES, Field, Table, TableList, apply_overrides, collecting_warnings, validate
 from ._toml import load_toml
-from .design import apply_design, derived_geometry, design_of, variables_for
+from .design import ENGINE_KINDS, apply_design, derived_geometry, design_of, variables_for
 from .errors import InputError, InputWarning, blame_override
 from .inputs import nsa
 from .inputs.checks import check_bore, check_speeds
@@ -140,7 +140,7 @@ class Architecture:
         """The design variables of this layout (``reduced``: the seven of the thesis model)."""
         allv = variables_for(self.rotor, dict(self.length_variables))
         if model == "reduced":
-            return tuple(v for v in allv if v.kind not in ("damping", "mount_stiffness"))
+            return tuple(v for v in allv if v.kind not in ("damping", *ENGINE_KINDS))
         return allv
 
     @property
@@ -206,8 +206,11 @@ class Architecture:
             if target is not None:
                 _set_leaf(tree, target, value)
         if rotor.casing is not None:        # the structure's keys are the file's own
-            for m in rotor.casing.mounts:
-                _set_leaf(tree, f"structure.mount.{m.name}.stiffness_N_per_m", float(m.stiffness_N_per_m))
+            for m in rotor.casing.mounts:     # a mount given per direction keeps its form (kxx, kyy)
+                keys = ((("stiffness_N_per_m", m.stiffness_N_per_m),) if m.stiffness_y_N_per_m is None else
+                        (("kxx", m.stiffness_N_per_m), ("kyy", m.stiffness_y_N_per_m)))
+                for key, value in keys:
+                    _set_leaf(tree, f"structure.mount.{m.name}.{key}", float(value))
             for h in rotor.casing.housings:
                 _set_leaf(tree, f"structure.bearing.{h.bearing}.housing_stiffness_N_per_m", float(h.stiffness_N_per_m))
         return tree

@@ -116,15 +116,32 @@ KINDS = {k.name: k for k in (
                  DefaultBounds(0.5, 2.0, True, "half to twice the layout's mount: the engine-on-pylon modes move by "
                                "1/sqrt(2) to sqrt(2) in frequency, within the 4-20 Hz of wing-mounted turbofans"),
                  "{target} engine-mount stiffness (x = y)"),
+    VariableKind("mount_stiffness_x", "mount", "mount_<mount>_stiffness_x_N_per_m",
+                 re.compile(rf"^mount_(?P<target>{_ID})_stiffness_x_N_per_m$"), "N/m", "MN/m", "mount_stiffness",
+                 "stiffness_N_per_m", None,
+                 DefaultBounds(0.5, 2.0, True, "half to twice the layout's lateral (x) mount stiffness: the lateral "
+                               "engine-on-pylon modes move by 1/sqrt(2) to sqrt(2) in frequency, within the 4-20 Hz "
+                               "of wing-mounted turbofans"),
+                 "{target} engine-mount lateral stiffness kxx"),
+    VariableKind("mount_stiffness_y", "mount", "mount_<mount>_stiffness_y_N_per_m",
+                 re.compile(rf"^mount_(?P<target>{_ID})_stiffness_y_N_per_m$"), "N/m", "MN/m", "mount_stiffness",
+                 "stiffness_y_N_per_m", None,
+                 DefaultBounds(0.5, 2.0, True, "half to twice the layout's vertical (y) mount stiffness: the "
+                               "vertical links carry weight and thrust and are drawn separately from the lateral "
+                               "ones, so each direction is sized on its own within the same frequency range"),
+                 "{target} engine-mount vertical stiffness kyy"),
     VariableKind("housing_stiffness", "housing", "housing_<bearing>_stiffness_N_per_m",
                  re.compile(rf"^housing_(?P<target>{_ID})_stiffness_N_per_m$"), "N/m", "MN/m", "mount_stiffness",
                  "stiffness_N_per_m", None,
                  DefaultBounds(0.5, 2.0, True, "half to twice the layout's housing: a squirrel cage or casing ring "
                                "redrawn within its envelope"), "{target} bearing housing stiffness (x = y)"),
 )}
+#: the variable kinds of the engine around the rotor (the coupled engine's mounts and housings)
+ENGINE_KINDS = ("mount_stiffness", "mount_stiffness_x", "mount_stiffness_y", "housing_stiffness")
 #: the order names are matched in: the bearing kinds (whose names end in ..._per_m) first, the
 #: catch-all length grammar last
-MATCH_ORDER = ("damping", "stiffness", "mount_stiffness", "housing_stiffness", "outer_radius", "wall", "length")
+MATCH_ORDER = ("damping", "stiffness", "mount_stiffness", "mount_stiffness_x", "mount_stiffness_y", "housing_stiffness",
+               "outer_radius", "wall", "length")
 
 
 def kind_of(name: str) -> VariableKind | None:
@@ -192,7 +209,7 @@ class DesignVariable:
         """The variable's value in ``rotor`` (a RotorModel) [SI]."""
         kind = KINDS[self.kind]
         if kind.element == "mount":
-            return rotor.casing.mount(self.target).stiffness_N_per_m
+            return getattr(rotor.casing.mount(self.target), kind.field)
         if kind.element == "housing":
             return rotor.casing.housing(self.target).stiffness_N_per_m
         entry = rotor.bearing(self.target) if kind.element == "bearing" else rotor.segment(self.target)
@@ -262,8 +279,10 @@ def variables_for(rotor, length_variables: dict | None = None) -> tuple:
     out += [_variable(name, "length", seg) for seg, name in length_variables.items()]
     out += [_variable(KINDS["damping"].variable_name(b.name), "damping", b.name) for b in rotor.bearings]
     if getattr(rotor, "casing", None) is not None:     # on the coupled engine: the mounts are sized too
-        out += [_variable(KINDS["mount_stiffness"].variable_name(m.name), "mount_stiffness", m.name)
-                for m in rotor.casing.mounts]
+        for m in rotor.casing.mounts:       # one stiffness, or (given per direction) one per direction
+            kinds = (("mount_stiffness",) if m.stiffness_y_N_per_m is None
+                     else ("mount_stiffness_x", "mount_stiffness_y"))
+            out += [_variable(KINDS[k].variable_name(m.name), k, m.name) for k in kinds]
         out += [_variable(KINDS["housing_stiffness"].variable_name(h.bearing), "housing_stiffness", h.bearing)
                 for h in rotor.casing.housings]
     return tuple(out)
@@ -302,8 +321,12 @@ def apply_design(rotor, variables, values: dict):
         bearings.append(replace(b, **{KINDS[k].field: value for k, value in change.items()}))
     changed = {"segments": tuple(segments), "bearings": tuple(bearings)}
     if getattr(rotor, "casing", None) is not None:
-        mounts = tuple(replace(m, stiffness_N_per_m=by_target.get(("mount", m.name), {}).get(
-            "mount_stiffness", m.stiffness_N_per_m)) for m in rotor.casing.mounts)
+        mounts = []
+        for m in rotor.casing.mounts:
+            change = by_target.get(("mount", m.name), {})
+            fields = {KINDS[k].field: v for k, v in change.items()}
+            mounts.append(replace(m, **fields) if fields else m)
+        mounts = tuple(mounts)
         housings = tuple(replace(h, stiffness_N_per_m=by_target.get(("housing", h.bearing), {}).get(
             "housing_stiffness", h.stiffness_N_per_m)) for h in rotor.casing.housings)
         changed["casing"] = replace(rotor.casing, mounts=mounts, housings=housings)

@@ -1,14 +1,15 @@
 """A coupled-engine optimum re-evaluated in the real-coordinate model (the independent check).
 
 The sizing on the coupled engine writes the rotor, casing, mounts and pylon in the complex form
-(:mod:`sizer.model.fe.casing`): isotropic springs, r = x + i y. :func:`real_model_check` rebuilds
+(:mod:`sizer.model.fe.casing`, r = x + i y), or with supports given per direction in its
+forward/backward form (:mod:`sizer.model.fe.casing_fb`). :func:`real_model_check` rebuilds
 the same design with the other code path, :func:`sizer.model.fe.structure.coupled_system` (four real
 DOFs a node, the casing's x, y, theta_x, theta_y at its centre of gravity, each connection's force
 ellipse), from the layout's own ``[structure]`` with the sized mount stiffnesses, and compares at
 redline and on a grid across the windmill band: every bearing's peak force, every mount's peak load
 (|static| + its spring force's major semi-axis) and the fan's orbit relative to the casing. On
-isotropic input the two agree to round-off; a difference above :data:`AGREEMENT_TOLERANCE` means one
-of the two models is wrong, and the check says so.
+isotropic and on per-direction input the two agree to round-off; a difference above
+:data:`AGREEMENT_TOLERANCE` means one of the two models is wrong, and the check says so.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from ..inputs.structure import coefficients_for
 from ..model.fe import response as fe_response
 from ..model.fe.real import Coefficients, Ellipse, unbalance_response
 from ..model.fe.rotor import assemble
@@ -33,16 +35,20 @@ def structure_of_design(architecture, rotor):
     """The layout's validated ``[structure]`` with the mount and housing stiffnesses and dampers of
     ``rotor``'s casing (a sized design): what the real-coordinate model builds."""
     given = {m.name: m for m in rotor.casing.mounts}
-    mounts = tuple((name, point, Coefficients.isotropic(float(given[name].stiffness_N_per_m),
-                                                        float(given[name].damping_Ns_per_m)))
-                   for name, point, _ in architecture.structure.mounts)
+    mounts = tuple((name, point, _coefficients(given[name])) for name, point, _ in architecture.structure.mounts)
     bearings = []
     for name, point, housing, mass in architecture.structure.bearings:
         h = rotor.casing.housing(name)
         if h is not None:
-            housing = Coefficients.isotropic(float(h.stiffness_N_per_m), float(h.damping_Ns_per_m))
+            housing = _coefficients(h)
         bearings.append((name, point, housing, mass))
     return replace(architecture.structure, mounts=mounts, bearings=tuple(bearings))
+
+
+def _coefficients(support) -> Coefficients:
+    """The real model's Coefficients of a complex-form mount or housing (isotropic or per direction)."""
+    kxx, kyy, kxy, kyx, cxx, cyy, cxy, cyx = (float(v) for v in support.coefficients)
+    return Coefficients(kxx, kyy, kxy, kyx, cxx, cyy, cxy, cyx)
 
 
 def _real_values(system, structure_input, rotor, speed) -> dict:
@@ -76,7 +82,9 @@ def real_model_check(architecture, rotor) -> dict:
     the largest over redline and the band's grid of each quantity in both models [SI]."""
     structure_input = structure_of_design(architecture, rotor)
     rigid = replace(rotor, casing=None)
-    system = coupled_system(rigid, structure_input.build(rigid))
+    # the rotor bearings given per direction follow the design's mean stiffness and damper
+    bearings = coefficients_for(rigid, getattr(architecture, "bearing_coefficients", {}) or {})
+    system = coupled_system(rigid, structure_input.build(rigid, bearings))
     mats = assemble(rotor)
     speeds = [float(rotor.operating_speed_rad_s)]
     band = architecture.windmill_band_rad_s

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..model.fe import casing_fb
 from ..model.fe import modes as fe_modes
 from ..model.fe import response as fe_response
 from ..model.fe.casing import fan_relative
@@ -264,6 +265,14 @@ def steady_outputs(rotor: RotorModel, mats, omega, q):
     return bearings, mounts, stress, profile
 
 
+def _critical_speeds(mats, ceiling: float) -> list:
+    """The synchronous criticals up to ``ceiling``, forward and backward (the forward/backward form's
+    pencil holds both: each root once)."""
+    if getattr(mats, "backward_dof", None) is not None:
+        return casing_fb.critical_speeds(mats, ceiling)
+    return fe_modes.critical_speeds(mats.K, mats.M, mats.P, mats.fan_dof, ceiling)
+
+
 def analyze_fe(architecture, rotor: RotorModel | None = None, ceiling_rad_s: float | None = None,
                speed_rad_s: float | None = None, windmill_band_rad_s=None, windmill_speed_rad_s=None,
                extras: bool = True) -> FEAnalysisResult:
@@ -288,7 +297,7 @@ def analyze_fe(architecture, rotor: RotorModel | None = None, ceiling_rad_s: flo
     ceiling = float(ceiling_rad_s if ceiling_rad_s is not None
                     else DEFAULT_CEILING_FRACTION * float(rotor.operating_speed_rad_s))
     mats = assemble(rotor)
-    crit = fe_modes.critical_speeds(mats.K, mats.M, mats.P, mats.fan_dof, ceiling)
+    crit = _critical_speeds(mats, ceiling)
     criticals = [CriticalSpeedResult(c.speed_rad_s, c.whirl, c.index, c.speed_rad_s / omega, c.mode) for c in crit]
     q = fe_response.solve_response(rotor, mats, omega)
     bearings, mounts, stress, profile = steady_outputs(rotor, mats, omega, q)
@@ -310,7 +319,7 @@ def analyze_fe(architecture, rotor: RotorModel | None = None, ceiling_rad_s: flo
         if stiff:
             mi = assemble(rotor, bearing_stiffness=stiff)
             intact = [CriticalSpeedResult(c.speed_rad_s, c.whirl, c.index, c.speed_rad_s / omega, c.mode)
-                      for c in fe_modes.critical_speeds(mi.K, mi.M, mi.P, mi.fan_dof, ceiling)]
+                      for c in _critical_speeds(mi, ceiling)]
     return FEAnalysisResult(
         architecture=name, rotor=rotor, operating_speed_rad_s=omega, ceiling_rad_s=ceiling, critical_speeds=criticals,
         fan_mass_kg=float(fan.mass_kg), fan_polar_inertia_kg_m2=float(fan.polar_inertia_kg_m2),

@@ -379,13 +379,17 @@ def analyze_structure(architecture, fe_result, rotor=None) -> StructureAnalysis:
 
 def sizing_note(architecture) -> str:
     """Whether ``sizer size`` sizes the rotor on this structure (the complex form takes a rigid casing
-    with isotropic springs) or, and why, on rigid ground only."""
+    with springs without cross-coupling) or, and why, on rigid ground only."""
     if architecture.structure is None:
         return ""
     try:
-        architecture.on_structure()
+        coupled = architecture.on_structure()
     except NotIsotropic as exc:
         return (f"sizer size sizes this layout on rigid ground only ({exc}) and checks its optimum here; "
                 "sizer whatif uses rigid ground.")
+    if coupled.rotor.forward_backward:
+        return ("sizer size and trade run this layout on the coupled engine, its supports per direction in the "
+                "forward/backward form (each mount's lateral and vertical stiffness sized with the rotor; --engine "
+                "rigid: rigid ground); sizer transient and uncertainty, and sizer whatif, use rigid ground.")
     return ("sizer size, trade, transient and uncertainty run this layout on the coupled engine (the mounts sized "
             "with the rotor; --engine rigid: rigid ground); sizer whatif uses rigid ground.")

@@ -34,7 +34,8 @@ ENGINES = ("coupled", "rigid")
 def on_engine(arch, engine: str | None, model: str = "fe", command: str = "size"):
     """The layout as the sizing takes it: on its casing and mounts (``coupled``, the default for a
     layout with a [structure] on the FE model) or on rigid ground. A structure the complex form cannot
-    take (anisotropic, a massless housing, a beam casing): with ``--engine coupled`` one line, exit 2,
+    take (cross-coupled supports, a massless housing, a beam casing; for the transient and the
+    uncertainty, supports per direction): with ``--engine coupled`` one line, exit 2,
     naming the part; by default rigid ground, said in one note on stderr."""
     from ..errors import InputError
     from ..inputs.coupled import NotIsotropic
@@ -47,15 +48,18 @@ def on_engine(arch, engine: str | None, model: str = "fe", command: str = "size"
     if engine == "rigid" or model != "fe":
         return arch
     try:
-        return arch.on_structure()
+        coupled = arch.on_structure()
+        if command in ("transient", "uncertainty") and coupled.rotor.forward_backward:
+            raise NotIsotropic(f"its supports are given per direction, where sizer {command} takes isotropic ones")
+        return coupled
     except NotIsotropic as exc:
         if engine == "coupled":
-            raise InputError(arch.source, "structure", allowed=f"the coupled sizing takes a rigid casing, isotropic "
-                             f"springs and housings with mass; {exc}: use --engine rigid (the optimum is then "
-                             "checked on the real-coordinate model)", has_value=False) from None
+            raise InputError(arch.source, "structure", allowed=f"the coupled sizing takes a rigid casing, springs "
+                             f"without cross-coupling and housings with mass; {exc}: use --engine rigid (the optimum "
+                             "is then checked on the real-coordinate model)", has_value=False) from None
         print(f"sizer {command}: note: {arch.source}: on rigid ground ({exc}; the coupled form takes a rigid casing, "
-              "isotropic springs and housings with mass)" + ("; the optimum is checked on the real-coordinate "
-                                                              "model" if command == "size" else ""), file=sys.stderr)
+              "springs without cross-coupling and housings with mass)"
+              + ("; the optimum is checked on the real-coordinate model" if command == "size" else ""), file=sys.stderr)
         return arch
 
 

@@ -11,8 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-from ..model.fe import response as fe_response
 from ..model.fe import casing_fb
+from ..model.fe import response as fe_response
 from ..model.fe.casing import fan_relative
 
 

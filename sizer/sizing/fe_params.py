@@ -65,18 +65,20 @@ def rotor_leaves(rotor: RotorModel) -> list[tuple[str, float]]:
         out += [(f"casing.{f}", getattr(c, f)) for f in CASING_LEAVES if getattr(c, f) is not None]
         out.append(("casing.cg.offset_m", c.cg.offset_m))
         for i, m in enumerate(c.mounts):
-            out += [(f"casing.mounts.{i}.{f}", getattr(m, f)) for f in ("stiffness_N_per_m", "damping_Ns_per_m")]
+            out += [(f"casing.mounts.{i}.{f}", getattr(m, f)) for f in MOUNT_LEAVES if getattr(m, f) is not None]
             out.append((f"casing.mounts.{i}.at.offset_m", m.at.offset_m))
         out += [(f"casing.bearing_points.{i}.offset_m", p.offset_m) for i, (_, p) in enumerate(c.bearing_points)]
         for i, h in enumerate(c.housings):
-            out += [(f"casing.housings.{i}.{f}", getattr(h, f)) for f in HOUSING_LEAVES]
+            out += [(f"casing.housings.{i}.{f}", getattr(h, f)) for f in HOUSING_LEAVES if getattr(h, f) is not None]
     return [(k, v) for k, v in out]
 
 
 #: the casing's scalar fields that are solve-time parameters (the pylon's only with a pylon)
 CASING_LEAVES = ("mass_kg", "transverse_inertia_kg_m2", "pylon_mass_kg", "pylon_stiffness_N_per_m",
-                 "pylon_damping_Ns_per_m")
-HOUSING_LEAVES = ("stiffness_N_per_m", "mass_kg", "damping_Ns_per_m")
+                 "pylon_damping_Ns_per_m", "pylon_stiffness_y_N_per_m", "pylon_damping_y_Ns_per_m")
+#: a support's y stiffness and damper are leaves where given (per direction; None: isotropic)
+HOUSING_LEAVES = ("stiffness_N_per_m", "mass_kg", "damping_Ns_per_m", "stiffness_y_N_per_m", "damping_y_Ns_per_m")
+MOUNT_LEAVES = ("stiffness_N_per_m", "damping_Ns_per_m", "stiffness_y_N_per_m", "damping_y_Ns_per_m")
 
 
 def _casing_with_leaves(c, values: dict):
@@ -84,11 +86,12 @@ def _casing_with_leaves(c, values: dict):
         return None
     mounts = tuple(replace(m, at=Point(m.at.station, values.get(f"casing.mounts.{i}.at.offset_m", m.at.offset_m)),
                            **{f: values.get(f"casing.mounts.{i}.{f}", getattr(m, f))
-                              for f in ("stiffness_N_per_m", "damping_Ns_per_m")})
+                              for f in MOUNT_LEAVES if getattr(m, f) is not None})
                    for i, m in enumerate(c.mounts))
     points = tuple((n, Point(p.station, values.get(f"casing.bearing_points.{i}.offset_m", p.offset_m)))
                    for i, (n, p) in enumerate(c.bearing_points))
-    housings = tuple(replace(h, **{f: values.get(f"casing.housings.{i}.{f}", getattr(h, f)) for f in HOUSING_LEAVES})
+    housings = tuple(replace(h, **{f: values.get(f"casing.housings.{i}.{f}", getattr(h, f)) for f in HOUSING_LEAVES
+                                   if getattr(h, f) is not None})
                      for i, h in enumerate(c.housings))
     return replace(c, mounts=mounts, bearing_points=points, housings=housings,
                    cg=Point(c.cg.station, values.get("casing.cg.offset_m", c.cg.offset_m)),
@@ -133,7 +136,13 @@ def topology_key(rotor: RotorModel) -> tuple:
                 rotor.casing.cg.station, rotor.casing.pylon_mass_kg is not None,
                 tuple((m.name, m.at.station) for m in rotor.casing.mounts),
                 tuple((n, p.station) for n, p in rotor.casing.bearing_points),
-                tuple(h.bearing for h in rotor.casing.housings)))
+                tuple(h.bearing for h in rotor.casing.housings),
+                # the forward/backward form's shape: which supports are given per direction, and the
+                # rotor bearings' per-direction ratios (layout constants, not parameters)
+                tuple(m.isotropic for m in rotor.casing.mounts), tuple(h.isotropic for h in rotor.casing.housings),
+                rotor.casing.pylon_stiffness_y_N_per_m is None, rotor.casing.pylon_damping_y_Ns_per_m is None,
+                tuple((d.bearing, tuple(d.stiffness_ratios), d.damping_ratios)
+                      for d in rotor.casing.bearing_directions)))
 
 
 def intact_stiffness(rotor: RotorModel) -> dict:
@@ -246,6 +255,8 @@ def nlp_scales(architecture) -> dict:
     # (r, phi) per node; the casing's (u, psi) with psi a slope over about a metre, the pylon's w
     extra = [] if ref.casing is None else [1.0] * ref.casing.dof_count
     dof_scale = np.concatenate([np.tile([1.0, 1.0 / ell], ref.node_count), extra])
+    if ref.forward_backward:        # both halves of the forward/backward form alike
+        dof_scale = np.tile(dof_scale, 2)
     q_ref = float(_pow2([float(ref.eccentricity_m)])[0])
     return {"var": var_scale, "k_diag": k_diag, "dof": dof_scale, "q": q_ref * dof_scale}
 

@@ -108,10 +108,18 @@ def tracked_counts(constraints: ConstraintSet, branch: Branch) -> tuple[int, int
     return n, ni
 
 
-def critical_rows(constraints: ConstraintSet, branch: Branch) -> list[Row]:
-    """Critical-speed rows of a branch; s_j are fractions of redline (ctx.forward[j-1])."""
+def critical_rows(constraints: ConstraintSet, branch: Branch, engine_any_order: bool = False) -> list[Row]:
+    """Critical-speed rows of a branch; s_j are fractions of redline (ctx.forward[j-1]).
+
+    engine_any_order : the engine modes may come in any order among themselves (supports per
+        direction: the lateral and the vertical engine-on-mount modes cross as their stiffnesses move
+        apart, and the NLP tracks each by its shape): a "below" row on forward k <= engine holds every
+        tracked mode up to k below the edge, which is the same limit whatever their order"""
     crit = constraints.critical_speed
     rows = []
+
+    def below(k):
+        return range(k) if engine_any_order and k <= branch.engine else (k - 1,)
     if "max_fraction_of_redline" in crit:
         e = branch.engine
         rows.append(Row("critical_speed_fraction", "upper", "-", "critical_speed.max_fraction_of_redline",
@@ -126,8 +134,10 @@ def critical_rows(constraints: ConstraintSet, branch: Branch) -> list[Row]:
             rows.append(Row(f"windmill_separation_below (forward {k})", "lower", "-",
                             "critical_speed.windmill_separation", sep,
                             f"1 - omega_{k} / band low edge: forward critical {k} below the windmill band",
-                            lambda c, k=k: [c.params[sep] - (1.0 - c.forward[k - 1] * c.omega / c.params[lo_key])],
-                            lambda c, k=k: float(1.0 - c.forward[k - 1] * c.omega / c.params[lo_key]),
+                            lambda c, k=k: [c.params[sep] - (1.0 - c.forward[j] * c.omega / c.params[lo_key])
+                                            for j in below(k)],
+                            lambda c, k=k: min(float(1.0 - c.forward[j] * c.omega / c.params[lo_key])
+                                               for j in below(k)),
                             load_case=None, quantity="windmill_separation_below", mode=k))
         rows.append(Row(f"windmill_separation_above (forward {k + 1})", "lower", "-",
                         "critical_speed.windmill_separation", sep,
@@ -141,8 +151,8 @@ def critical_rows(constraints: ConstraintSet, branch: Branch) -> list[Row]:
         if k >= 1:
             rows.append(Row(f"exclusion_band_{i + 1}_below (forward {k})", "upper", "-", f"{key}[0]", lo,
                             f"forward critical {k} / FBO speed below exclusion band {i + 1}",
-                            lambda c, k=k, lo=lo: [c.forward[k - 1] / c.params[lo] - 1.0],
-                            lambda c, k=k: float(c.forward[k - 1]), load_case=None,
+                            lambda c, k=k, lo=lo: [c.forward[j] / c.params[lo] - 1.0 for j in below(k)],
+                            lambda c, k=k: max(float(c.forward[j]) for j in below(k)), load_case=None,
                             quantity=f"exclusion_band_{i + 1}_below", mode=k))
         rows.append(Row(f"exclusion_band_{i + 1}_above (forward {k + 1})", "lower", "-", f"{key}[1]", hi,
                         f"forward critical {k + 1} / FBO speed above exclusion band {i + 1}",
@@ -169,7 +179,7 @@ def fe_model_rows(constraints: ConstraintSet, rotor, branch: Branch) -> list[Row
     """The FE model's own rows after those of the registry's quantities: strength, critical speeds,
     damping and the bores, in a fixed order."""
     rows = strength_rows(constraints, rotor)
-    rows += critical_rows(constraints, branch)
+    rows += critical_rows(constraints, branch, engine_any_order=bool(getattr(rotor, "forward_backward", False)))
     rows += damping_rows(constraints, branch)
     for i, s in enumerate(rotor.segments):
         rows.append(Row(f"{s.name}_inner_radius_m", "lower", "m", "", f"bore_{i}",

@@ -179,6 +179,8 @@ class FESizing(Sizing):
         """The chosen optimum through the set's blade-off event (:func:`_transient_of_optimum`)."""
         if not (chosen.verified and (self.transient or self.constraints.transient_limits)):
             return []
+        if chosen.best[3].rotor.forward_backward and not self.constraints.transient_limits:
+            return []       # the transient takes isotropic supports only: no simulation of this optimum
         self.transient_report, reason = _transient_of_optimum(chosen, self.architecture, self.constraints,
                                                               self.designs)
         self.clock.stop("transient_s")

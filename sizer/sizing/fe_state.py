@@ -14,6 +14,7 @@ import numpy as np
 from ..design import apply_design
 from ..model.fe import modes as fe_modes
 from ..model.fe import response as fe_response
+from ..model.fe.casing_fb import forward_criticals
 from ..model.fe.rotor import RotorModel, assemble
 from .fe_params import CROSSING_LOSS_FACTOR, intact_stiffness, lossy_response, windmill_grid
 from .fe_rows import FEContext
@@ -83,18 +84,26 @@ def _with_params(state: DesignState, params: dict) -> DesignState:
     return replace(state, ctx=ctx)
 
 
+def criticals(mats):
+    """(omega^2, modes) of the synchronous criticals the rows track, ascending: the forward pencil's
+    roots; in the forward/backward form the doubled pencil's forward ones
+    (:func:`sizer.model.fe.casing_fb.forward_criticals`)."""
+    w2, modes = fe_modes.synchronous_eigenpairs(mats.K, mats.M, mats.P, "forward")
+    return forward_criticals(mats, w2, modes)
+
+
 def _evaluate(base, variables, values, design, params, max_modes, spec) -> DesignState:
     r = apply_design(base, variables, values)
     mats = assemble(r)
     omega = float(r.operating_speed_rad_s)
-    w2, modes = fe_modes.synchronous_eigenpairs(mats.K, mats.M, mats.P, "forward")
+    w2, modes = criticals(mats)
     fwd = np.sqrt(w2[:max_modes]) / omega
     intact = np.array([])
     intact_modes = np.zeros((mats.K.shape[0], 0))
     stiff = intact_stiffness(r)
     if stiff:
         mats_i = assemble(r, bearing_stiffness=stiff)
-        wi2, intact_modes = fe_modes.synchronous_eigenpairs(mats_i.K, mats_i.M, mats_i.P, "forward")
+        wi2, intact_modes = criticals(mats_i)
         intact = np.sqrt(wi2[:max_modes]) / omega
         intact_modes = intact_modes[:, :max_modes]
     q = fe_response.solve_response(r, mats, omega)

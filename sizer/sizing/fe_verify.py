@@ -77,6 +77,7 @@ def verify(nlp: FESizingNLP, architecture, raw, design, params) -> tuple[bool, d
     fine = evaluate_design(architecture, nlp.variables, design, params, rotor=fine_rotor,
                            spec=nlp.eval_spec)
     modes = []
+    engine_order = _engine_order(nlp, tracked_f, state)
     for label, tracked, dense, dense_modes, fine_s, fine_modes in (
             ("forward", tracked_f, state.forward, state.forward_modes, fine.forward, fine.forward_modes),
             ("intact forward", tracked_i, state.intact, state.intact_modes, fine.intact, fine.intact_modes)):
@@ -85,6 +86,27 @@ def verify(nlp: FESizingNLP, architecture, raw, design, params) -> tuple[bool, d
             if j >= len(dense):
                 failures.append(f"{label} {j + 1}: no such mode in the dense solve")
                 modes.append(dict(entry, ok=False))
+                continue
+            if label == "forward" and j in engine_order:       # an engine mode, in any order among them
+                entry["dense_index"] = engine_order[j] + 1
+                j_dense = engine_order[j]
+                s_dense_j = float(dense[j_dense])
+                m_nlp = mac(phi, dense_modes[:, j_dense])
+                fine_vec = (architecture.rotor.on_coarse_nodes(fine_modes[:, j_dense])
+                            if j_dense < fine_modes.shape[1] else None)
+                m_fine = mac(dense_modes[:, j_dense], fine_vec) if fine_vec is not None else 0.0
+                ok = (abs(s - s_dense_j) <= MODE_SPEED_TOLERANCE * s_dense_j and m_nlp >= MAC_MINIMUM
+                      and m_fine >= MAC_MINIMUM)
+                omega = float(state.rotor.operating_speed_rad_s)
+                entry.update({"speed_dense_rad_s": s_dense_j * omega, "mac_nlp_vs_dense": m_nlp,
+                              "mac_mesh_vs_fine": m_fine, "ok": bool(ok),
+                              "speed_fine_mesh_rad_s": float(fine_s[j_dense]) * omega if j_dense < len(fine_s)
+                              else float("nan")})
+                if not ok:
+                    failures.append(f"{label} {j + 1}: the tracked eigenpair is none of the engine modes of a dense "
+                                    f"solve (tracked {s * omega:.2f} rad/s, nearest in shape {s_dense_j * omega:.2f} "
+                                    f"rad/s, MAC {m_nlp:.3f})")
+                modes.append(entry)
                 continue
             speed_dense = float(dense[j])
             m_nlp = mac(phi, dense_modes[:, j])
@@ -143,6 +165,19 @@ def verify(nlp: FESizingNLP, architecture, raw, design, params) -> tuple[bool, d
         "failures": failures,
     }
     return not failures, info, state
+
+
+def _engine_order(nlp, tracked, state) -> dict:
+    """{tracked index: dense index} of the engine modes (the first ``branch.engine`` forward criticals)
+    on supports given per direction, where the lateral and vertical engine-on-mount modes may cross:
+    each tracked one matched to the engine mode of a dense solve nearest in shape (MAC), when that is a
+    one-to-one match; {} otherwise, and on isotropic supports (the order is then checked as it is)."""
+    e = nlp.branch.engine
+    if not (state.rotor.forward_backward and e > 1) or len(tracked) < e or len(state.forward) < e:
+        return {}
+    order = {j: max(range(e), key=lambda k, phi=phi: mac(phi, state.forward_modes[:, k]))
+             for j, (_, phi) in enumerate(tracked[:e])}
+    return order if len(set(order.values())) == e else {}
 
 
 class FECheck:

@@ -9,6 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..constraints import ConstraintSet
+from ..design import ENGINE_KINDS as DESIGN_ENGINE_KINDS
 from ..design import NSA_BOUNDS, DesignVariable, kind_of
 from ..errors import InputError
 
@@ -26,7 +27,7 @@ class Bounds:
 
 #: the variable kinds of the engine around the rotor: a layout with a [structure] sized on rigid ground
 #: has none of them, and a set that bounds them (for its coupled sizing) serves it too
-ENGINE_KINDS = ("mount_stiffness", "housing_stiffness")
+ENGINE_KINDS = DESIGN_ENGINE_KINDS
 
 
 def check_design_keys(variables, constraints: ConstraintSet, layout_name: str, on_rigid_ground: bool = False) -> None:

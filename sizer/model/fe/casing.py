@@ -182,7 +182,7 @@ class EngineCasing:
             values += [h.stiffness_N_per_m, h.mass_kg, h.damping_Ns_per_m]
         for part in (*self.mounts, *self.housings):
             values += part.direction_fields()
-        values += [v for v in (self.pylon_stiffness_y_N_per_m, self.pylon_damping_y_Ns_per_m, *(self.pylon_cross or ()))]
+        values += [self.pylon_stiffness_y_N_per_m, self.pylon_damping_y_Ns_per_m, *(self.pylon_cross or ())]
         return [v for v in values if v is not None]
 
 
@@ -304,9 +304,14 @@ def fan_operator(model, fan_dof: int) -> list:
 
 
 def fan_relative(model, fan_dof: int, q_re, q_im):
-    """(re, im) of the fan's displacement relative to the casing (:func:`fan_operator`)."""
+    """(re, im) of the fan's displacement relative to the casing (:func:`fan_operator`); with anisotropic
+    supports its orbit's major semi-axis as (major, 0) (:func:`.casing_fb.fan_orbit`)."""
     if model.casing is None:
         return q_re[fan_dof], q_im[fan_dof]
+    if not model.casing.isotropic:
+        # here, not at the top: the forward/backward form builds on this module
+        from .casing_fb import fan_orbit
+        return fan_orbit(model, fan_dof, q_re, q_im)
     return combine(fan_operator(model, fan_dof), q_re, q_im)
 
 
@@ -329,7 +334,8 @@ def structure_energy_fraction(mats, mode) -> float:
     phi = np.asarray(mode)
     total = float(np.real(np.vdot(phi, M @ phi)))
     n = getattr(mats, "backward_dof", None)     # the forward/backward form: the casing's DOFs in both halves
-    parts = [slice(mats.casing_dof, None)] if n is None else [slice(mats.casing_dof, n), slice(n + mats.casing_dof, None)]
+    parts = ([slice(mats.casing_dof, None)] if n is None
+             else [slice(mats.casing_dof, n), slice(n + mats.casing_dof, None)])
     casing = sum(float(np.real(np.vdot(phi[s], M[s, s] @ phi[s]))) for s in parts)
     return casing / total if total > 0 else 0.0
 

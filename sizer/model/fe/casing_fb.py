@@ -42,6 +42,7 @@ import numpy as np
 
 from .._math import is_symbolic, sqrt
 from . import casing
+from .modes import CriticalSpeed, normalise_mode, synchronous_eigenpairs
 
 #: the NLP's major semi-axis sqrt(a + e S) + sqrt(b + e S), S = a + b = |f_f|^2 + |f_b|^2, e this: the
 #: exact |f_f| + |f_b| has an infinite derivative where a half vanishes (a circular orbit, f_b = 0, is
@@ -255,6 +256,39 @@ def whirl_share(mats, mode) -> float:
     f = float(np.real(np.vdot(phi[:n], M @ phi[:n])))
     b = float(np.real(np.vdot(phi[n:], M @ phi[n:])))
     return f / (f + b) if f + b > 0 else 0.5
+
+
+#: the least share of a doubled root's kinetic energy in its forward circles for it to count as a forward
+#: critical speed, one the rows track and the reports call forward: a planar engine-on-mount mode has
+#: about 1/2, a rotor mode on near-isotropic bearings 1 (forward) or 0 (backward); a nearly pure
+#: backward whirl is excited by the forward unbalance only through the supports' anisotropy, and its
+#: response is in every response row all the same
+CRITICAL_FORWARD_SHARE = 0.1
+
+
+def forward_criticals(mats, w2, modes) -> tuple:
+    """(omega^2, modes) of the pencil's roots (ascending, columns) that count as forward criticals
+    (:data:`CRITICAL_FORWARD_SHARE`); all of them in the complex form."""
+    if getattr(mats, "backward_dof", None) is None:
+        return w2, modes
+    keep = [j for j in range(np.size(w2)) if whirl_share(mats, modes[:, j]) >= CRITICAL_FORWARD_SHARE]
+    return np.asarray(w2)[keep], modes[:, keep]
+
+
+def critical_speeds(mats, ceiling_rad_s: float) -> list:
+    """The :class:`~.modes.CriticalSpeed` s of the forward/backward form up to ``ceiling_rad_s``: every
+    root of its (real symmetric) synchronous pencil once, forward or backward by
+    :data:`CRITICAL_FORWARD_SHARE`, numbered within each."""
+    w2, vecs = synchronous_eigenpairs(mats.K, mats.M, mats.P, "forward")
+    out, count = [], {"forward": 0, "backward": 0}
+    for j in range(w2.size):
+        w = float(np.sqrt(w2[j]))
+        if w > ceiling_rad_s:
+            break
+        whirl = "forward" if whirl_share(mats, vecs[:, j]) >= CRITICAL_FORWARD_SHARE else "backward"
+        count[whirl] += 1
+        out.append(CriticalSpeed(w, whirl, normalise_mode(vecs[:, j], mats.fan_dof), count[whirl]))
+    return out
 
 
 #: a root of the synchronous pencil whose imaginary part is below this share of it is a critical
