@@ -212,7 +212,10 @@ class Architecture:
                 for key, value in keys:
                     _set_leaf(tree, f"structure.mount.{m.name}.{key}", float(value))
             for h in rotor.casing.housings:
-                _set_leaf(tree, f"structure.bearing.{h.bearing}.housing_stiffness_N_per_m", float(h.stiffness_N_per_m))
+                keys = ((("housing_stiffness_N_per_m", h.stiffness_N_per_m),) if h.stiffness_y_N_per_m is None else
+                        (("housing_kxx", h.stiffness_N_per_m), ("housing_kyy", h.stiffness_y_N_per_m)))
+                for key, value in keys:
+                    _set_leaf(tree, f"structure.bearing.{h.bearing}.{key}", float(value))
         return tree
 
     def _leaves(self):

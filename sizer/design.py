@@ -134,7 +134,8 @@ KINDS = {k.name: k for k in (
                  re.compile(rf"^housing_(?P<target>{_ID})_stiffness_N_per_m$"), "N/m", "MN/m", "mount_stiffness",
                  "stiffness_N_per_m", None,
                  DefaultBounds(0.5, 2.0, True, "half to twice the layout's housing: a squirrel cage or casing ring "
-                               "redrawn within its envelope"), "{target} bearing housing stiffness (x = y)"),
+                               "redrawn within its envelope"),
+                 "{target} bearing housing stiffness (x = y; given per direction: kxx, kyy keeps its ratio)"),
 )}
 #: the variable kinds of the engine around the rotor (the coupled engine's mounts and housings)
 ENGINE_KINDS = ("mount_stiffness", "mount_stiffness_x", "mount_stiffness_y", "housing_stiffness")
@@ -327,8 +328,17 @@ def apply_design(rotor, variables, values: dict):
             fields = {KINDS[k].field: v for k, v in change.items()}
             mounts.append(replace(m, **fields) if fields else m)
         mounts = tuple(mounts)
-        housings = tuple(replace(h, stiffness_N_per_m=by_target.get(("housing", h.bearing), {}).get(
-            "housing_stiffness", h.stiffness_N_per_m)) for h in rotor.casing.housings)
+        housings = []
+        for h in rotor.casing.housings:
+            k = by_target.get(("housing", h.bearing), {}).get("housing_stiffness")
+            if k is None:
+                housings.append(h)
+            elif h.stiffness_y_N_per_m is None:
+                housings.append(replace(h, stiffness_N_per_m=k))
+            else:       # given per direction: the variable is kxx, kyy keeps its ratio to it
+                housings.append(replace(h, stiffness_N_per_m=k, stiffness_y_N_per_m=h.stiffness_y_N_per_m * k
+                                        / h.stiffness_N_per_m))
+        housings = tuple(housings)
         changed["casing"] = replace(rotor.casing, mounts=mounts, housings=housings)
     return replace(rotor, **changed)
 

@@ -25,7 +25,9 @@ import numpy as np
 import pytest
 
 from sizer import load_architecture
+from sizer.analysis.coupled_verify import real_model_check
 from sizer.analysis.structure import real_system, synchronous_criticals
+from sizer.design import apply_design
 from sizer.inputs.coupled import NotIsotropic, engine_casing, engine_casing_any
 from sizer.model.fe import casing_fb
 from sizer.model.fe import response as fe_response
@@ -39,7 +41,7 @@ REDLINE = 448.9336
 SPEEDS = (40.0, 100.0, 150.0, REDLINE)
 
 
-def _layout(tmp_path, repo_root, cross=False, pylon=True) -> str:
+def _layout(tmp_path, repo_root, cross=False, pylon=True, housing=False) -> str:
     """NSA-2HPT on its pylon with the front mount twice as stiff vertically as laterally (and 1.5 x
     its damper), the rear bearing 0.9 / 1.1 x its stiffness in x / y with a damper per direction, and a
     pylon spring-mass stiffer vertically (test fixture, illustrative); ``cross``: the rear bearing
@@ -56,6 +58,9 @@ def _layout(tmp_path, repo_root, cross=False, pylon=True) -> str:
         b.update(rear_kxy=0.2 * kr, rear_kyx=0.2 * kr)
     if pylon:
         tree["structure"]["pylon"] = {"mass_kg": 800.0, "kxx": 3e7, "kyy": 5e7, "cxx": 1e4, "cyy": 2e4}
+    if housing:         # a 40 kg front housing in series, stiffer vertically
+        tree["structure"]["bearing"] = {"front": {"housing_kxx": 3e8, "housing_kyy": 4.5e8, "housing_cxx": 2e3,
+                                                  "housing_cyy": 3e3, "housing_mass_kg": 40.0}}
     path = tmp_path / "layout.toml"
     path.write_text(dumps(tree))
     return str(path)
@@ -184,3 +189,23 @@ def test_the_sizing_refuses_cross_coupling_and_names_it(tmp_path, repo_root):
     arch = load_architecture(_layout(tmp_path, repo_root, cross=True))
     with pytest.raises(NotIsotropic, match="rotor bearing 'rear' is cross-coupled"):
         engine_casing(arch.structure, dict(arch.bearing_coefficients))
+
+
+@pytest.mark.parametrize("housing", [False, True], ids=["mounts-bearing-pylon", "with-housing"])
+def test_the_real_model_check_takes_supports_per_direction(tmp_path, repo_root, housing):
+    """The sizing's re-check (:func:`real_model_check`, redline and 31 band speeds) builds the real model
+    with the per-direction mounts, housing and rotor bearing of the complex engine: round-off apart."""
+    arch = load_architecture(_layout(tmp_path, repo_root, housing=housing)).on_structure()
+    assert arch.rotor.forward_backward
+    assert [h.bearing for h in arch.rotor.casing.housings] == (["front"] if housing else [])
+    check = real_model_check(arch, arch.rotor)
+    assert check["agrees"] and check["largest_relative_difference"] < 1e-9
+    names = [v.name for v in arch.variables("fe")]
+    assert "mount_front_stiffness_x_N_per_m" in names and "mount_rear_stiffness_N_per_m" in names
+    if housing:     # one variable, kxx; kyy keeps its ratio 1.5 to it, in the model and in the file written back
+        sized = apply_design(arch.rotor, arch.variables("fe"), {"housing_front_stiffness_N_per_m": 2e8})
+        h = sized.casing.housing("front")
+        assert (h.stiffness_N_per_m, h.stiffness_y_N_per_m) == pytest.approx((2e8, 3e8), rel=1e-15)
+        written = arch.design_tree({"housing_front_stiffness_N_per_m": 2e8})["structure"]["bearing"]["front"]
+        assert (written["housing_kxx"], written["housing_kyy"]) == pytest.approx((2e8, 3e8), rel=1e-15)
+        assert "housing_stiffness_N_per_m" not in written
