@@ -115,3 +115,22 @@ def test_sizer_size_on_it_is_optimal_verified_and_the_real_model_agrees(repo_roo
     omega_low = (1.0 - 0.15) * 90.0        # 1 - omega / band low edge >= windmill_separation
     engine = [m for m in data["verification"]["modes_checked"] if m["speed_dense_rad_s"] < omega_low]
     assert len(engine) == 4 and all(m["ok"] for m in engine)
+
+
+def test_the_transient_and_the_uncertainty_take_it_on_rigid_ground(repo_root, capsys):
+    """They take isotropic supports only on the coupled engine: by default rigid ground with one note,
+    with --engine coupled one line naming why; ``sizer size -u`` (a robust or checked sizing) one line."""
+    from sizer.cli.size import on_engine
+    from sizer.errors import InputError
+
+    arch = load_architecture(repo_root / ANISOTROPIC)
+    for command in ("transient", "uncertainty"):
+        assert not on_engine(arch, None, command=command).coupled
+        err = capsys.readouterr().err
+        assert err.count("note:") == 1 and "given per direction" in err and f"sizer {command} takes isotropic" in err
+        with pytest.raises(InputError, match="--engine rigid"):
+            on_engine(arch, "coupled", command=command)
+    assert on_engine(arch, None, command="size").rotor.forward_backward
+    rc, out, err = _run(["size", str(repo_root / ANISOTROPIC), "-c", str(repo_root / BASELINE), "-u",
+                         str(repo_root / "uncertainty" / "nsa_on_pylon.toml")])
+    assert rc == 2 and len(err.strip().splitlines()) == 1 and "per direction" in err and "Traceback" not in err

@@ -49,9 +49,6 @@ def on_engine(arch, engine: str | None, model: str = "fe", command: str = "size"
         return arch
     try:
         coupled = arch.on_structure()
-        if command in ("transient", "uncertainty") and coupled.rotor.forward_backward:
-            raise NotIsotropic(f"its supports are given per direction, where sizer {command} takes isotropic ones")
-        return coupled
     except NotIsotropic as exc:
         if engine == "coupled":
             raise InputError(arch.source, "structure", allowed=f"the coupled sizing takes a rigid casing, springs "
@@ -61,6 +58,13 @@ def on_engine(arch, engine: str | None, model: str = "fe", command: str = "size"
               "springs without cross-coupling and housings with mass)"
               + ("; the optimum is checked on the real-coordinate model" if command == "size" else ""), file=sys.stderr)
         return arch
+    if command in ("transient", "uncertainty") and coupled.rotor.forward_backward:
+        why = f"its supports are given per direction, and sizer {command} takes isotropic ones on the coupled engine"
+        if engine == "coupled":
+            raise InputError(arch.source, "structure", allowed=f"{why}: use --engine rigid", has_value=False)
+        print(f"sizer {command}: note: {arch.source}: on rigid ground ({why})", file=sys.stderr)
+        return arch
+    return coupled
 
 
 def register(subparsers, parents) -> None:
@@ -107,6 +111,10 @@ def run(args) -> int:
         _require_reduced(arch)
     arch = on_engine(arch, args.engine, model)
     if args.robust is not None or args.uncertainty:
+        if arch.coupled and arch.rotor.forward_backward:
+            from ..errors import InputError  # here, as in on_engine: only on this path
+            raise InputError(arch.source, "structure", allowed="supports given per direction: --robust and -u take "
+                             "isotropic ones on the coupled engine; use --engine rigid", has_value=False)
         return run_robust(args, arch, cons, outputs)
     check_robust_options_unused(args)
     check_inputs(arch, cons, model)
