@@ -1,12 +1,16 @@
-"""The engine around the rotor in the complex (isotropic) form: a rigid casing on engine mounts.
+"""The engine around the rotor in the complex form: a rigid casing on engine mounts.
 
 The rotor's bearings stand on a rigid, non-rotating casing instead of the ground; the casing hangs
-on the engine mounts, which go to the pylon (the ground, or a point mass on its own spring). Every
-spring is isotropic, so the complex coordinate r = x + i y of :mod:`.elements` still holds (see
+on the engine mounts, which go to the pylon (the ground, or a point mass on its own spring). With
+every spring isotropic the complex coordinate r = x + i y of :mod:`.elements` holds (see
 docs/structure_model.md, "The complex form"): the casing adds two complex DOFs, its translation u at
 its centre of gravity and its slope psi (a station at z moves by u + (z - z_cg) psi), and a pylon
 one more, w. The real-coordinate model of the same structure is :mod:`.structure`; on isotropic
 input the two agree to round-off (tests/test_casing_complex.py).
+
+A spring given per direction (a mount, the pylon, a housing, a rotor bearing: :class:`_PerDirection`,
+:class:`BearingDirections`) adds here its mean direct part, the real part of A in f = A r + B conj(r);
+:mod:`.casing_fb` adds the rest and doubles the system (the forward/backward form).
 
 This is the form the sizing NLP writes: every field may be a float, a numpy batch or a CasADi
 symbol, and every station is a rotor :class:`~.rotor.Point`, so a longer segment moves the mounts
