@@ -58,13 +58,16 @@ class _PerDirection:
 
     @property
     def mean_stiffness_N_per_m(self):
-        k = self.coefficients
-        return 0.5 * (k[0] + k[1])
+        """(kxx + kyy)/2: the real part of A (the isotropic stiffness itself, the same expression)."""
+        if self.stiffness_y_N_per_m is None:
+            return self.stiffness_N_per_m
+        return 0.5 * (self.stiffness_N_per_m + self.stiffness_y_N_per_m)
 
     @property
     def mean_damping_Ns_per_m(self):
-        k = self.coefficients
-        return 0.5 * (k[4] + k[5])
+        if self.damping_y_Ns_per_m is None:
+            return self.damping_Ns_per_m
+        return 0.5 * (self.damping_Ns_per_m + self.damping_y_Ns_per_m)
 
     def direction_fields(self) -> list:
         return [v for v in (self.stiffness_y_N_per_m, self.damping_y_Ns_per_m, *(self.cross or ())) if v is not None]
@@ -268,8 +271,10 @@ def add_structure(model, add_entry):
         add_spring(add_entry, mount_operator(model, m), m.mean_stiffness_N_per_m, m.mean_damping_Ns_per_m)
     if c.pylon_mass_kg is not None:
         add_entry("M", u + 2, u + 2, c.pylon_mass_kg)
-        k = c.pylon_coefficients
-        add_spring(add_entry, pylon_operator(model), 0.5 * (k[0] + k[1]), 0.5 * (k[4] + k[5]))
+        k_y, c_y = c.pylon_stiffness_y_N_per_m, c.pylon_damping_y_Ns_per_m
+        add_spring(add_entry, pylon_operator(model),
+                   c.pylon_stiffness_N_per_m if k_y is None else 0.5 * (c.pylon_stiffness_N_per_m + k_y),
+                   c.pylon_damping_Ns_per_m if c_y is None else 0.5 * (c.pylon_damping_Ns_per_m + c_y))
     for h in c.housings:
         i = housing_dof(model, h.bearing)
         add_entry("M", i, i, h.mass_kg)
