@@ -9,6 +9,10 @@ Decision variables (all scaled to order one):
   the same on the intact front support where the set checks the intact state;
 * the redline response q = q_re + i q_im, with (K - Omega^2 (M - P) + i Omega C) q = F.
 
+On the coupled engine with supports given per direction the matrices are the forward/backward
+form's (:mod:`sizer.model.fe.casing_fb`: the DOFs of q and conj q, twice as many), the same
+equations on twice the blocks, and the rows read peaks over a revolution.
+
 So every equation is sparse and polynomial in the variables: no eigen-solve and no
 linear solve inside the NLP, and exact derivatives from CasADi. Every layout parameter
 that is not a design variable, and every limit, is an entry of the parameter vector p,
