@@ -9,6 +9,10 @@ Decision variables (all scaled to order one):
   the same on the intact front support where the set checks the intact state;
 * the redline response q = q_re + i q_im, with (K - Omega^2 (M - P) + i Omega C) q = F.
 
+On the coupled engine with supports given per direction the matrices are the forward/backward
+form's (:mod:`sizer.model.fe.casing_fb`: the DOFs of q and conj q, twice as many), the same
+equations on twice the blocks, and the rows read peaks over a revolution.
+
 So every equation is sparse and polynomial in the variables: no eigen-solve and no
 linear solve inside the NLP, and exact derivatives from CasADi. Every layout parameter
 that is not a design variable, and every limit, is an entry of the parameter vector p,
@@ -28,6 +32,7 @@ import numpy as np
 
 from ..constraints import ConstraintSet
 from ..design import apply_design
+from ..errors import InputError
 from ..model.fe import response as fe_response
 from ..model.fe.rotor import assemble
 from .fe_branches import branches_for, damped_structure
@@ -86,6 +91,10 @@ class FESizingNLP(BlockNLP):
         self.variables = architecture.variables("fe")
         self.names = [v.name for v in self.variables]
         ref = architecture.rotor
+        if ref.forward_backward and constraints.transient_limits:
+            raise InputError(constraints.source, "transient.limits", allowed=f"not on {architecture.source}'s supports "
+                             "given per direction: the transient simulation takes isotropic supports only (size it "
+                             "with --engine rigid, or without [transient.limits])", has_value=False)
         self.reference_rotor = ref
         self.rows = build_rows(constraints, "fe", rotor=ref, branch=branch, layout_name=architecture.name)
         self.n_fwd, self.n_intact = tracked_counts(constraints, branch)
