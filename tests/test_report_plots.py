@@ -12,6 +12,7 @@ import matplotlib
 matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 from sizer.analysis import analyze  # noqa: E402
@@ -115,3 +116,32 @@ def test_fe_plots_of_an_analysis_draw_its_windmill_band(arch):
                 assert label in ax.get_legend_handles_labels()[1], ax.get_title()
         finally:
             plt.close(fig)
+
+
+@pytest.mark.parametrize("layout", ["architectures/coupled/nsa_2hpt_on_pylon.toml",
+                                    "architectures/coupled/nsa_2hpt_anisotropic_mounts.toml"])
+def test_mode_shapes_of_a_rotor_on_its_casing(repo_root, tmp_path, layout):
+    """On the coupled engine a mode carries the casing's DOFs after the rotor's (and, with supports per
+    direction, the doubled form's second half): the figure draws the rotor's nodes only -- one point a
+    node, the mode's own rotor translations (isotropic), or its orbit's semi-axis in the mode's plane.
+    For a real mode z = (a, b) of the doubled pencil the orbit is r(t) = a e^{i w t} + b e^{-i w t}:
+    x = a + b at t = 0 and y = a - b a quarter period later (each per node)."""
+    from sizer.reports.plots import _translations, plot_mode_shapes
+
+    a = analyze(load_architecture(repo_root / layout).on_structure(), model="fe")
+    rotor = a.rotor
+    n = rotor.rotor_dof_count
+    for c in a.critical_speeds:
+        shape = _translations(rotor, c.mode)
+        assert shape.shape == (rotor.node_count,)
+        mode = np.asarray(c.mode)
+        if not rotor.forward_backward:
+            np.testing.assert_array_equal(shape, mode[:n:2])
+        else:
+            half = mode.size // 2
+            fwd, bwd = mode[:n:2], mode[half:half + n:2]
+            x, y = fwd + bwd, fwd - bwd
+            expected = x if np.linalg.norm(x) >= np.linalg.norm(y) else y
+            np.testing.assert_allclose(shape, expected, rtol=0, atol=0)
+    out = plot_mode_shapes(a, tmp_path / "modes.png")
+    assert (tmp_path / "modes.png").stat().st_size > 10_000, out

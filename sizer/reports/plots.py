@@ -211,6 +211,21 @@ def plot_fe_response(curve, path=None):
     return save_figure(fig, path)
 
 
+def _translations(rotor, mode) -> np.ndarray:
+    """A mode's translation at each rotor node: the rotor's own DOFs only (the engine casing's follow
+    them); in the forward/backward form (twice the DOFs, real halves) the motion in the mode's own
+    plane, forward circle + or - backward circle, whichever is the larger."""
+    mode = np.asarray(mode)
+    n = rotor.rotor_dof_count
+    forward = mode[:n:2]
+    if not rotor.forward_backward:
+        return forward
+    half = mode.shape[0] // 2
+    backward = mode[half:half + n:2]
+    plus, minus = forward + backward, forward - backward
+    return plus if np.sum(np.abs(plus) ** 2) >= np.sum(np.abs(minus) ** 2) else minus
+
+
 def plot_mode_shapes(result, path=None):
     """Mode shapes (translation along the shaft) at each synchronous critical speed."""
     crit = result.critical_speeds
@@ -219,12 +234,13 @@ def plot_mode_shapes(result, path=None):
     z = result.node_z_m
     z_st = [float(v) for v in result.rotor.station_z()]
     for ax, c in zip(axes[:, 0], crit):
-        ax.plot(z, c.mode[0::2], color=_C(palette.mode(c.index)), lw=2, ls="-" if c.whirl == "forward" else "--")
+        shape = _translations(result.rotor, c.mode)
+        ax.plot(z, shape, color=_C(palette.mode(c.index)), lw=2, ls="-" if c.whirl == "forward" else "--")
         ax.axhline(0, color="k", lw=0.6)
         for b in result.rotor.bearings:
             ax.plot([z_st[b.station]], [0], "^", color="k", ms=9)
         for d in result.rotor.disks:
-            ax.plot([z_st[d.station]], [c.mode[2 * result.rotor.station_nodes()[d.station]]], "o", color="0.35",
+            ax.plot([z_st[d.station]], [shape[result.rotor.station_nodes()[d.station]]], "o", color="0.35",
                     ms=8)
         ax.set_ylabel("translation [-]")
         ax.set_title(f"{c.whirl} {c.index}: {c.speed_rad_s:.1f} rad/s ({rpm(c.speed_rad_s):.0f} rpm, "

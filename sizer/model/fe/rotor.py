@@ -23,6 +23,7 @@ import numpy as np
 from .._math import is_symbolic
 from . import casing, casing_fb
 from .elements import THEORIES, Element, ElementMatrices, disk_element, section_properties, shaft_element
+from .stations import MountLayout, Point  # noqa: F401 (defined there; imported from here across the package)
 
 
 @dataclass(frozen=True)
@@ -91,34 +92,6 @@ class Bearing(Element):
     def matrices(self, theory: str = "timoshenko", stiffness=None) -> ElementMatrices:
         """K and C on r (scalars); ``stiffness`` in place of the analysed one (e.g. intact)."""
         return ElementMatrices(K=self.stiffness_N_per_m if stiffness is None else stiffness, C=self.damping_Ns_per_m)
-
-
-@dataclass(frozen=True)
-class Point:
-    """An axial position tied to a station: z = z(station) + offset_m."""
-
-    station: int
-    offset_m: Any = 0.0
-
-
-@dataclass(frozen=True)
-class MountLayout:
-    """The casing free body (thesis fig. 25, generalised to station-tied positions).
-
-    Two engine mounts (front and rear) carry the bearing forces, the weight at the
-    engine centre of gravity and the thrust-link load, which acts at ``thrust_point``
-    at ``thrust_angle_rad`` with the thrust line ``thrust_offset_m`` (L7) from it.
-    """
-
-    front: Point
-    rear: Point
-    centre_of_gravity: Point
-    thrust_point: Point
-    thrust_offset_m: Any
-    thrust_angle_rad: Any
-    net_thrust_N: Any
-    engine_mass_kg: Any
-    gravity_m_per_s2: Any
 
 
 @dataclass(frozen=True)
