@@ -205,16 +205,24 @@ class Architecture:
             target = self.file_key(key)
             if target is not None:
                 _set_leaf(tree, target, value)
-        if rotor.casing is not None:        # the structure's keys are the file's own
-            for m in rotor.casing.mounts:     # a mount given per direction keeps its form (kxx, kyy)
-                keys = ((("stiffness_N_per_m", m.stiffness_N_per_m),) if m.stiffness_y_N_per_m is None else
-                        (("kxx", m.stiffness_N_per_m), ("kyy", m.stiffness_y_N_per_m)))
-                for key, value in keys:
+        if rotor.casing is not None:        # the structure's keys are the file's own, in the file's form
+            structure = tree.get("structure", {})
+
+            def form(table: dict, direct: str, x: str, y: str, k, k_y) -> tuple:
+                # a support given per direction (kxx, kyy) stays so even where the two are equal
+                if x in table:
+                    return (x, k), (y, k if k_y is None else k_y)
+                return ((direct, k),)
+
+            for m in rotor.casing.mounts:
+                table = structure.get("mount", {}).get(m.name, {})
+                for key, value in form(table, "stiffness_N_per_m", "kxx", "kyy", m.stiffness_N_per_m,
+                                       m.stiffness_y_N_per_m):
                     _set_leaf(tree, f"structure.mount.{m.name}.{key}", float(value))
             for h in rotor.casing.housings:
-                keys = ((("housing_stiffness_N_per_m", h.stiffness_N_per_m),) if h.stiffness_y_N_per_m is None else
-                        (("housing_kxx", h.stiffness_N_per_m), ("housing_kyy", h.stiffness_y_N_per_m)))
-                for key, value in keys:
+                table = structure.get("bearing", {}).get(h.bearing, {})
+                for key, value in form(table, "housing_stiffness_N_per_m", "housing_kxx", "housing_kyy",
+                                       h.stiffness_N_per_m, h.stiffness_y_N_per_m):
                     _set_leaf(tree, f"structure.bearing.{h.bearing}.{key}", float(value))
         return tree
 

@@ -4,7 +4,7 @@ mounts and pylon, as `sizer size` sizes it.
 References: each warm-started point of the sweep is the optimum a cold `size` of the same inputs
 finds (the same NLP from another start, so 1e-6 relative on the objective and the design); the
 points' mount loads are the structure's spring forces, not the free body's (the free body of the
-same sized rotor is far larger at redline, where the mounts isolate the casing: issue 19's 30-130x).
+same sized rotor is far larger at redline, where the mounts isolate the casing: an independent estimate gave 30-130 x).
 """
 
 from __future__ import annotations
@@ -70,7 +70,7 @@ def test_each_point_is_the_cold_sizing_of_its_inputs(sweep, repo_root):
 def test_the_coupled_mount_loads_are_not_the_free_bodys(sweep, repo_root):
     """The objective is the structure's mount load; the free body of the same layout on rigid
     ground, sized under the same set, is far higher: 632 kN against 28.8 kN measured (22 x; the
-    mounts isolate the casing at redline, issue 19's estimate 30-130 x on the layout's own rotor)."""
+    mounts isolate the casing at redline, an independent estimate gave 30-130 x on the layout's own rotor)."""
     rigid = size(load_architecture(repo_root / LAYOUT), load_constraints(repo_root / SET), transient=False,
                  analysis=False)
     assert rigid.status == "optimal"
@@ -84,3 +84,14 @@ def test_engine_coupled_on_a_layout_without_a_structure_is_one_line(in_repo, run
     lines = err.strip().splitlines()
     assert len(lines) == 1 and "Traceback" not in err
     assert "--engine" in lines[0] and "[structure]" in lines[0]
+
+
+def test_a_point_the_coupled_engine_cannot_take_is_one_line_before_any_solve(in_repo, run_main):
+    """A sweep that makes a mount cross-coupled: the coupled sizing takes supports per direction only,
+    so the point is an input error naming it (checked with every point before the first solve)."""
+    rc, out, err = run_main(["whatif", "architectures/coupled/nsa_2hpt_anisotropic_mounts.toml", "-c", SET,
+                             "--vary", "structure.mount.front.kxy=1e5:2e5:2"])
+    assert rc == 2 and out == ""
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in err
+    assert "at point 1 of 2" in lines[0] and "cross-coupled" in lines[0] and "--engine rigid" in lines[0]

@@ -21,6 +21,7 @@ from ..architecture import Architecture, _top_schema, apply_overrides, architect
 from ..constraints import SCHEMA as CONSTRAINT_SCHEMA
 from ..constraints import ConstraintSet, constraints_from_dict, design_quantity
 from ..errors import InputError
+from ..inputs.coupled import NotIsotropic
 from ..sizing import ProblemCache, check_inputs, size
 from ._events import emit, handled_by, pool_map
 from .trade import provenance
@@ -170,7 +171,11 @@ def _inputs_at(base_arch_data, base_cons_data, arch, cons, axes, index):
     a = arch if not arch_over else architecture_from_dict(
         apply_overrides(base_arch_data, arch_over, arch.source), arch.source, arch.sha256)
     if arch.coupled and not a.coupled:          # a layout key's point stands where the sweep's layout does
-        a = a.on_structure()
+        try:
+            a = a.on_structure()
+        except NotIsotropic as exc:
+            raise InputError(arch.source, allowed=f"the coupled engine cannot take this point's structure ({exc}): "
+                             "sweep it with --engine rigid", has_value=False) from None
     c = cons if not cons_over else constraints_from_dict(
         apply_overrides(base_cons_data, cons_over, cons.source), cons.source, cons.sha256, cons.name)
     values = {axis.key: axis.values[i] for axis, i in zip(axes, index)}
