@@ -32,7 +32,6 @@ import numpy as np
 
 from ..constraints import ConstraintSet
 from ..design import apply_design
-from ..errors import InputError
 from ..model.fe import response as fe_response
 from ..model.fe.rotor import assemble
 from .fe_branches import branches_for, damped_structure
@@ -91,10 +90,6 @@ class FESizingNLP(BlockNLP):
         self.variables = architecture.variables("fe")
         self.names = [v.name for v in self.variables]
         ref = architecture.rotor
-        if ref.forward_backward and constraints.transient_limits:
-            raise InputError(constraints.source, "transient.limits", allowed=f"not on {architecture.source}'s supports "
-                             "given per direction: the transient simulation takes isotropic supports only (size it "
-                             "with --engine rigid, or without [transient.limits])", has_value=False)
         self.reference_rotor = ref
         self.rows = build_rows(constraints, "fe", rotor=ref, branch=branch, layout_name=architecture.name)
         self.n_fwd, self.n_intact = tracked_counts(constraints, branch)

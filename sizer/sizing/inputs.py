@@ -39,6 +39,11 @@ def check_fe_inputs(architecture, constraints: ConstraintSet) -> None:
     resolve_bounds(architecture.variables("fe"), architecture.design("fe"), constraints)
     # every optimum is simulated through the set's blade-off event: a bad event is found now
     event_from_constraints(architecture, constraints)
+    if architecture.rotor.forward_backward and constraints.transient_limits:
+        raise InputError(constraints.source, "transient.limits", allowed=f"not on {architecture.source}'s supports "
+                         "given per direction: the transient simulation takes isotropic supports only (sizer size "
+                         "--engine rigid sizes the layout on rigid ground; or use a set without [transient.limits])",
+                         has_value=False)
 
 
 def _on_rigid_ground(architecture) -> bool:

@@ -76,6 +76,9 @@ def simulate(architecture, rotor: RotorModel | None = None, event: TransientEven
     """
     t_start = time.perf_counter()
     rotor = rotor or architecture.rotor
+    if rotor.forward_backward:      # the reduction and the outputs below are the complex (isotropic) form's
+        raise ValueError(f"{getattr(architecture, 'source', architecture)}: supports per direction: the blade-off "
+                         "transient takes isotropic supports (the CLI runs such a layout on rigid ground)")
     event = event or event_from_constraints(architecture)
     redline = float(event.profile.initial_rad_s)
     steady_speeds = {float(event.profile.initial_rad_s), float(event.profile.final_rad_s)}

@@ -93,10 +93,11 @@ class BatchEvaluator:
 
     def __init__(self, architecture, constraints, bound: BoundSpec, response: str = "banded",
                  eigen: str = "ritz", windmill_speeds: int | None = None):
-        if response not in RESPONSE_METHODS:
-            raise ValueError(f"response must be one of {RESPONSE_METHODS}")
-        if eigen not in EIGEN_METHODS:
-            raise ValueError(f"eigen must be one of {EIGEN_METHODS}")
+        if response not in RESPONSE_METHODS or eigen not in EIGEN_METHODS:
+            raise ValueError(f"response must be one of {RESPONSE_METHODS}, eigen one of {EIGEN_METHODS}")
+        if architecture.rotor.forward_backward:     # the batch's rows and criticals are the complex form's
+            raise ValueError(f"{architecture.source}: supports per direction: the uncertainty batch takes "
+                             "isotropic supports (the CLI runs such a layout on rigid ground)")
         self.response = response
         self.eigen = eigen
         self.ritz_start = None
