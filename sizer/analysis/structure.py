@@ -385,8 +385,8 @@ def sizing_note(architecture) -> str:
     try:
         coupled = architecture.on_structure()
     except NotIsotropic as exc:
-        return (f"sizer size sizes this layout on rigid ground only ({exc}) and checks its optimum here; "
-                "the other commands use rigid ground too.")
+        return (f"sizer size sizes this layout on rigid ground only ({exc}) and checks its optimum on the "
+                "real-coordinate model; the other commands use rigid ground too.")
     if coupled.rotor.forward_backward:
         return ("sizer size, trade and whatif run this layout on the coupled engine, its supports per direction in "
                 "the forward/backward form (each mount's lateral and vertical stiffness sized with the rotor; "

@@ -120,6 +120,9 @@ def sizing_report(result, coupled: dict | None = None) -> str:
         lines += ["  " + note for note in diagnosis_notes(d)]
     if getattr(r, "transient", None):
         lines += _sizing_transient_lines(r.transient)
+    elif r.optimal and getattr(getattr(getattr(r, "nlp", None), "reference_rotor", None), "forward_backward", False):
+        lines += ["", "Blade-off transient: not simulated (it takes isotropic supports, and this layout's are given "
+                  "per direction; sizer transient runs the layout on rigid ground)"]
     if coupled is not None:
         lines += ["", coupled_check_report(coupled)]
     return "\n".join(lines)
