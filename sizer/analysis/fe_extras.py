@@ -109,8 +109,15 @@ DISTINCT_EIGENVALUES = 1e-6
 
 def damped_criticals(mats, criticals) -> list:
     """Each synchronous critical with the dampers (undamped rotor: the same speed, zeta = 0), each
-    continued from its own undamped mode; two that end on one eigenvalue are both reported lost."""
-    results = [damped_synchronous_critical(mats.K, mats.M, mats.P, mats.C, c.speed_rad_s, c.mode, c.whirl)
+    continued from its own undamped mode; two that end on one eigenvalue are both reported lost.
+
+    In the forward/backward form (``mats.backward_dof`` set) every root, backward-labelled or not, is
+    a root lambda = sigma + i Omega of the one doubled pencil with the forward sign: its whirl label is
+    only the forward half's energy share (:mod:`~sizer.model.fe.casing_fb`), so each is continued as
+    "forward" (the complex form's backward sign would continue it to another mode's root)."""
+    doubled = getattr(mats, "backward_dof", None) is not None
+    results = [damped_synchronous_critical(mats.K, mats.M, mats.P, mats.C, c.speed_rad_s, c.mode,
+                                           "forward" if doubled else c.whirl)
                for c in criticals]
     out = []
     for i, (c, d) in enumerate(zip(criticals, results)):
