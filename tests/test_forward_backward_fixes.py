@@ -15,6 +15,7 @@ import pytest
 
 from sizer import load_architecture
 from sizer.analysis.fe import _critical_speeds
+from sizer.analysis.fe_curves import campbell_diagram
 from sizer.analysis.fe_extras import damped_criticals
 from sizer.analysis.structure import real_system
 from sizer.model.fe.real.modes import complex_modes
@@ -53,3 +54,48 @@ def test_every_doubled_root_is_continued_as_its_own_damped_critical(layout):
     assert b1.undamped_speed_rad_s == pytest.approx(115.6376, rel=1e-6)
     assert b1.speed_rad_s == pytest.approx(115.63400, rel=1e-6)
     assert b1.damping_ratio == pytest.approx(1.5947e-3, rel=1e-4)
+
+
+def _real_families(system, spin, top):
+    modes = complex_modes(system, spin, top)
+    fwd = sorted(m.frequency_rad_s for m in modes if m.whirl != "backward")
+    bwd = sorted(m.frequency_rad_s for m in modes if m.whirl != "forward")
+    return modes, fwd, bwd
+
+
+def _finite(row):
+    return np.asarray([v for v in row if np.isfinite(v)])
+
+
+def test_the_campbell_diagram_has_each_mode_once_in_the_real_models_family(layout):
+    """At rest and at redline the forward and backward families are the real model's damped whirl
+    frequencies, forward/backward by its orbit rule (planar at rest: in both families), to 1e-6. Before
+    the fix every mode stood in both families (the doubled pencil's lambda and its conjugate)."""
+    _, rotor, _, system = layout
+    ceiling = 2 * REDLINE
+    d = campbell_diagram(rotor, "aniso", REDLINE, ceiling, points=2)
+    assert d.speeds_rad_s[0] == 0.0 and d.speeds_rad_s[1] == pytest.approx(REDLINE, rel=1e-12)
+    for i, spin in enumerate(d.speeds_rad_s):
+        modes, fwd, bwd = _real_families(system, spin, 1.05 * ceiling)
+        assert _finite(d.forward[i]) == pytest.approx(fwd, rel=1e-6)
+        assert _finite(d.backward[i]) == pytest.approx(bwd, rel=1e-6)
+        zf = sorted((m.frequency_rad_s, m.damping_ratio) for m in modes if m.whirl != "backward")
+        assert _finite(d.forward_damping[i]) == pytest.approx([z for _, z in zf], rel=1e-5, abs=1e-9)
+    # at rest every mode is planar (both families, 8 below 1.05 x the ceiling); at redline each mode once
+    assert _finite(d.forward[0]).size == _finite(d.backward[0]).size == 8
+    assert _finite(d.forward[1]).size == _finite(d.backward[1]).size == 4
+    assert _finite(d.forward[1])[:2] == pytest.approx([36.7008, 67.7474], rel=1e-5)
+    assert _finite(d.backward[1])[:2] == pytest.approx([25.9964, 50.1071], rel=1e-5)
+
+
+def test_the_isotropic_coupled_diagram_is_the_real_models(repo_root):
+    """The isotropic on-pylon layout (complex form, untouched path): at redline its families are the
+    real model's forward and backward whirl frequencies (1e-3: the diagram's reduced modal basis)."""
+    arch = load_architecture(repo_root / "architectures/coupled/nsa_2hpt_on_pylon.toml")
+    rotor = arch.on_structure().rotor
+    ceiling = 2 * REDLINE
+    d = campbell_diagram(rotor, "iso", REDLINE, ceiling, points=2)
+    _, fwd, bwd = _real_families(real_system(arch, arch.rotor), REDLINE, 1.05 * ceiling)
+    assert _finite(d.forward[1]) == pytest.approx(fwd, rel=1e-3)
+    assert _finite(d.backward[1]) == pytest.approx(bwd, rel=1e-3)
+    assert _finite(d.forward[0]) == pytest.approx(_finite(d.backward[0]), rel=1e-9)

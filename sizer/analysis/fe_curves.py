@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..model.fe import casing_fb
 from ..model.fe import response as fe_response
 from ..model.fe.rotor import RotorModel, assemble
 from ..model.fe.whirl import modal_basis, whirl_modes
@@ -95,6 +96,9 @@ def campbell_diagram(rotor: RotorModel, name: str, max_speed_rad_s: float, ceili
     in the basis of the non-rotating modes up to 4 x the ceiling (:func:`~sizer.model.fe.whirl.modal_basis`)."""
     mats = assemble(rotor)
     speeds = np.linspace(0.0, max_speed_rad_s, points)
+    if getattr(mats, "backward_dof", None) is not None:
+        return _doubled_diagram(rotor, name, mats, speeds, ceiling_rad_s, critical_speeds, windmill_band_rad_s,
+                                damped_critical_speeds)
     basis = modal_basis(mats.K, mats.M, ceiling_rad_s)
     # the reduced basis is checked against the full problem at the top speed; heavy dampers can
     # make the non-rotating modes a poor basis, and then the full problem is solved throughout
@@ -115,6 +119,34 @@ def campbell_diagram(rotor: RotorModel, name: str, max_speed_rad_s: float, ceili
         fo, bo = np.argsort(f_val), np.argsort(b_val)
         fwd[i, :f_val.size], fz[i, :f_val.size] = f_val[fo], s.damping_ratio[f_sel][fo]
         bwd[i, :b_val.size], bz[i, :b_val.size] = b_val[bo], s.damping_ratio[b_sel][bo]
+    return FECampbellDiagram(name, speeds, fwd, bwd, fz, bz, float(rotor.operating_speed_rad_s), ceiling_rad_s,
+                             list(critical_speeds or []), windmill_band_rad_s, list(damped_critical_speeds or []))
+
+
+def _families(rows: list, count: int) -> tuple:
+    """(frequencies, damping ratios) arrays (speeds, count) of per-speed (frequency, zeta) lists, NaN-padded."""
+    f, z = np.full((len(rows), count), np.nan), np.full((len(rows), count), np.nan)
+    for i, r in enumerate(rows):
+        r = sorted(r)
+        f[i, :len(r)], z[i, :len(r)] = [a for a, _ in r], [b for _, b in r]
+    return f, z
+
+
+def _doubled_diagram(rotor, name, mats, speeds, ceiling_rad_s, critical_speeds, windmill_band_rad_s,
+                     damped_critical_speeds) -> FECampbellDiagram:
+    """The Campbell diagram of the forward/backward form: its pencil holds every mode twice (lambda and
+    its conjugate), so each is taken once (Im lambda > 0) and put in the forward or the backward family
+    by its forward share (:func:`~sizer.model.fe.casing_fb.whirl_of`, the real-coordinate model's orbit
+    rule); a planar mode (a non-rotating rotor on anisotropic supports) in both, as an isotropic rotor's
+    modes at rest."""
+    fwd_rows, bwd_rows = [], []
+    for w in speeds:
+        freq, zeta, share = casing_fb.damped_modes(mats, w, 1.05 * ceiling_rad_s)
+        whirls = [casing_fb.whirl_of(s) for s in share]
+        fwd_rows.append([(f, z) for f, z, h in zip(freq, zeta, whirls) if h != "backward"])
+        bwd_rows.append([(f, z) for f, z, h in zip(freq, zeta, whirls) if h != "forward"])
+    fwd, fz = _families(fwd_rows, max([len(r) for r in fwd_rows], default=0))
+    bwd, bz = _families(bwd_rows, max([len(r) for r in bwd_rows], default=0))
     return FECampbellDiagram(name, speeds, fwd, bwd, fz, bz, float(rotor.operating_speed_rad_s), ceiling_rad_s,
                              list(critical_speeds or []), windmill_band_rad_s, list(damped_critical_speeds or []))
 

@@ -43,6 +43,7 @@ import numpy as np
 from .._math import is_symbolic, sqrt
 from . import casing
 from .modes import CriticalSpeed, normalise_mode, synchronous_eigenpairs
+from .whirl import OVERDAMPED, state_matrix
 
 #: the NLP's major semi-axis sqrt(a + e S) + sqrt(b + e S), S = a + b = |f_f|^2 + |f_b|^2, e this: the
 #: exact |f_f| + |f_b| has an infinite derivative where a half vanishes (a circular orbit, f_b = 0, is
@@ -313,3 +314,40 @@ def synchronous_criticals(mats, ceiling_rad_s: float = np.inf) -> list:
         if w <= ceiling_rad_s:
             out.append((w, vecs[:, k], whirl_share(mats, vecs[:, k])))
     return sorted(out, key=lambda t: t[0])
+
+
+#: a doubled mode whose forward share is within this of 1/2 whirls in a line (planar): the real-coordinate
+#: model's rule (:data:`sizer.model.fe.real.system.PLANAR_TOLERANCE`, the same value; not imported: the
+#: real model imports this package's rotor)
+PLANAR_SHARE = 1e-6
+
+
+def whirl_of(share: float) -> str:
+    """The whirl of a doubled mode by its forward share (:func:`whirl_share`), the real-coordinate
+    model's orbit rule (:func:`sizer.model.fe.real.describe_mode`): "forward" above 1/2, "backward"
+    below, "planar" within :data:`PLANAR_SHARE` of it (a non-rotating rotor on anisotropic supports)."""
+    if abs(share - 0.5) <= PLANAR_SHARE:
+        return "planar"
+    return "forward" if share > 0.5 else "backward"
+
+
+def damped_modes(mats, spin_rad_s: float, max_frequency_rad_s: float | None = None) -> tuple:
+    """(frequency, damping ratio, forward share) of the doubled system's damped modes at one spin
+    (numpy), ascending in frequency: each mode once, as its root lambda with Im lambda > 0 (the pencil
+    (lambda^2 M2 + lambda (C2 - i Omega P2) + K2) psi = 0 holds lambda's conjugate for the same mode,
+    its z = (q, conj q) swapped), non-oscillating and overdamped roots dropped (as
+    :func:`~.whirl.whirl_modes`), the full state-space problem solved (no reduced basis)."""
+    K, M = np.asarray(mats.K), np.asarray(mats.M, dtype=float)
+    P, C = np.asarray(mats.P, dtype=float), np.asarray(mats.C)
+    n = K.shape[0]
+    s, vecs = np.linalg.eig(state_matrix(K, M, P, C, float(spin_rad_s)))
+    scale = max(1.0, float(np.max(np.abs(s.imag)))) if s.size else 1.0
+    with np.errstate(invalid="ignore", divide="ignore"):
+        zeta = -s.real / np.abs(s)
+    keep = (s.imag > 1e-9 * scale) & (zeta < OVERDAMPED)
+    if max_frequency_rad_s is not None:
+        keep &= s.imag <= max_frequency_rad_s
+    idx = np.nonzero(keep)[0]
+    idx = idx[np.argsort(s.imag[idx])]
+    share = np.array([whirl_share(mats, vecs[:n, k]) for k in idx])
+    return s.imag[idx], zeta[idx], share
