@@ -9,6 +9,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..model.fe import band as fe_band
+from ..model.fe import casing_fb
 from ..model.fe import response as fe_response
 from ..model.fe.api684 import api684_actual_margin, api684_required_margin
 from ..model.fe.damped import damped_synchronous_critical
@@ -197,6 +198,16 @@ def crossed_criticals(rotor, mats, criticals, damped, redline, windmill_speed, b
     return out
 
 
+def band_roots(mats, band) -> list:
+    """The forward/backward form's undamped synchronous roots inside ``band`` [rad/s], forward and backward
+    labelled alike (:func:`~sizer.model.fe.casing_fb.critical_speeds`); [] in the complex form, whose
+    backward criticals the forward unbalance does not excite."""
+    if getattr(mats, "backward_dof", None) is None:
+        return []
+    lo, hi = float(band[0]), float(band[1])
+    return [c.speed_rad_s for c in casing_fb.critical_speeds(mats, hi) if lo < c.speed_rad_s < hi]
+
+
 #: speeds of the windmill band's grid in ``sizer analyze`` (each interior local maximum is then refined)
 WINDMILL_POINTS = 61
 
@@ -205,9 +216,14 @@ def windmill_loads(rotor, mats, band, criticals=(), points: int = WINDMILL_POINT
     """Maxima of the damped response over the windmill band: a grid of ``points`` speeds and the
     forward critical speeds inside the band (``criticals``: undamped and damped, rad/s), each
     interior local maximum refined (:func:`~sizer.model.fe.band.band_maxima`); of every registered
-    quantity that ``[limits.windmill]`` may limit (:func:`sizer.quantities.point_values`), by its key."""
+    quantity that ``[limits.windmill]`` may limit (:func:`sizer.quantities.point_values`), by its key.
+
+    In the forward/backward form every root of its synchronous pencil inside the band is a candidate as
+    well, whatever its label: a nearly backward whirl (forward share 0.001) is excited by the forward
+    unbalance through the supports' anisotropy, lightly damped, and its narrow peak lies between the grid's
+    speeds (:func:`band_roots`)."""
     lo, hi = float(band[0]), float(band[1])
-    inside = sorted(float(w) for w in criticals if w is not None and lo < w < hi)
+    inside = sorted({float(w) for w in [*criticals, *band_roots(mats, (lo, hi))] if w is not None and lo < w < hi})
     speeds = np.unique(np.concatenate([np.linspace(lo, hi, points), inside]))
     unbounded = None
     if inside and not np.any(np.asarray(mats.C) != 0):

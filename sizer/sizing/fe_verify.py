@@ -12,12 +12,17 @@ An IPOPT ``Solve_Succeeded`` is reported as ``optimal`` only when the design pas
    within MESH_TOLERANCE; the largest change of any constrained value is reported as
    ``mesh_refinement_error``;
 4. the windmill band's maxima found by the analysis's search (a fine grid, the forward
-   criticals in the band, every interior local maximum refined) meet their limits;
+   criticals in the band and, in the forward/backward form, every synchronous root there, every
+   interior local maximum refined) meet their limits; a maximum over a limit rejects the answer
+   (the search then moves an NLP grid speed onto it and solves again); the reported windmill rows
+   carry these maxima (:func:`constraint_results`);
 5. the damped synchronous critical continued from forward 1 meets ``min_damping_ratio``
    within DAMPING_TOLERANCE.
 """
 
 from __future__ import annotations
+
+from dataclasses import replace
 
 from ..analysis.fe import windmill_loads
 from ..constraints import ConstraintSet
@@ -52,8 +57,21 @@ def constraint_results(nlp: FESizingNLP, state, params, sensitivity=None, object
     (:func:`~.constraint_rows.constraint_rows`)."""
     multiplier = None if sensitivity is None else (
         lambda k, row, limit: sensitivity[nlp.p_names.index(row.param)] if row.limit_key else 0.0)
-    return constraint_rows(nlp.rows, state.ctx, [_limit(row, params) for row in nlp.rows], objective_unit,
+    rows = constraint_rows(nlp.rows, state.ctx, [_limit(row, params) for row in nlp.rows], objective_unit,
                            multiplier, residual_active=True)
+    windmill = [row for row in nlp.rows if row.load_case == "windmill"]
+    if not windmill:
+        return rows
+    # a windmill row reports the band's maximum (the check's search, every in-band root among its speeds),
+    # not the largest of the NLP's grid speeds: between them a lightly damped resonance may rise higher
+    loads = _band_loads(state, params)
+    out = []
+    for row, result in zip(nlp.rows, rows):
+        if row.load_case == "windmill" and loads.maxima[row.key][0] > result.value:
+            value = float(loads.maxima[row.key][0])
+            result = replace(result, value=value, margin_percent=100.0 * _margin(row, value, result.limit))
+        out.append(result)
+    return out
 
 
 def verify(nlp: FESizingNLP, architecture, raw, design, params) -> tuple[bool, dict, object]:
@@ -219,16 +237,36 @@ def _windmill_check(nlp, architecture, design, params, state) -> list:
     rows = [r for r in nlp.rows if r.load_case == "windmill"]
     if not rows:
         return []
-    grid = [params[f"windmill_grid_{i}"] for i in range(WINDMILL_GRID)]
-    omega = float(state.rotor.operating_speed_rad_s)
-    loads = windmill_loads(state.rotor, state.mats, (min(grid), max(grid)), [float(s) * omega for s in state.forward],
-                           WINDMILL_CHECK_POINTS)
+    loads = _band_loads(state, params)
     out = []
     for r in rows:
         value, speed = loads.maxima[r.key]
         out.append({"row": r.name, "limit": float(params[r.param]), "grid_max": float(r.value(state.ctx)),
                     "fine_max": value, "speed_rad_s": speed})
     return out
+
+
+#: the last few designs' band maxima, by their dense state (the verification and the reported rows share them)
+_BAND_LOADS: dict = {}
+
+
+def _band_loads(state, params):
+    """The windmill band's maxima at a design (:func:`~sizer.analysis.fe_extras.windmill_loads`): a
+    WINDMILL_CHECK_POINTS grid over the NLP grid's span, the tracked forward criticals and (forward/backward
+    form) every synchronous root inside the band as candidate speeds, each interior maximum refined."""
+    grid = [params[f"windmill_grid_{i}"] for i in range(WINDMILL_GRID)]
+    band = (min(grid), max(grid))
+    key = (id(state.mats), band)
+    kept = _BAND_LOADS.get(key)
+    if kept is not None and kept[0] is state.mats:
+        return kept[1]
+    omega = float(state.rotor.operating_speed_rad_s)
+    loads = windmill_loads(state.rotor, state.mats, band, [float(s) * omega for s in state.forward],
+                           WINDMILL_CHECK_POINTS)
+    if len(_BAND_LOADS) >= 8:
+        _BAND_LOADS.pop(next(iter(_BAND_LOADS)))
+    _BAND_LOADS[key] = (state.mats, loads)
+    return loads
 
 
 def _move_windmill_grid(params, speed) -> dict:
