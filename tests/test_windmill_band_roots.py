@@ -22,11 +22,12 @@ import pytest
 
 from sizer import load_architecture
 from sizer.analysis.coupled_verify import _real_values, structure_of_design
-from sizer.analysis.fe_extras import band_roots
+from sizer.analysis.fe_extras import band_roots, damped_criticals
 from sizer.constraints import constraints_from_dict
 from sizer.inputs.structure import coefficients_for
 from sizer.model.fe import casing_fb
 from sizer.model.fe import response as fe_response
+from sizer.model.fe.real import complex_modes
 from sizer.model.fe.structure import coupled_system
 from sizer.sizing import fe_problem, fe_verify
 
@@ -100,4 +101,12 @@ def test_the_reported_windmill_rows_are_the_band_maxima_at_the_in_band_root(repo
     assert rows["mount_rear_N (windmill)"].value == pytest.approx(static + mount, rel=1e-6)
     assert rows["mount_rear_N (windmill)"].value == pytest.approx(56057.9, rel=1e-4)
     assert at_m == pytest.approx(114.467, abs=2e-3)
+    # the root's damped critical (continued as a root of the doubled pencil): the real model's damped
+    # eigenvalue at that spin, 114.372 rad/s with zeta 0.00405 (before the fix: forward 5's 187.03, 0.0100)
+    (d,) = damped_criticals(state.mats, [c])
+    modes = complex_modes(system, d.speed_rad_s, 300.0)
+    ref = min(modes, key=lambda m: abs(m.eigenvalue - 1j * c.speed_rad_s))
+    assert ref.frequency_rad_s == pytest.approx(d.speed_rad_s, rel=1e-6)
+    assert ref.damping_ratio == pytest.approx(d.damping_ratio, rel=1e-6)
+    assert d.speed_rad_s == pytest.approx(114.3719, rel=1e-6) and d.damping_ratio == pytest.approx(4.0506e-3, rel=1e-4)
     assert rows["mount_rear_N (windmill)"].margin_percent == pytest.approx(100 * (1 - 56057.9 / 150e3), rel=1e-4)
