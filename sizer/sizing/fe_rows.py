@@ -114,12 +114,20 @@ def critical_rows(constraints: ConstraintSet, branch: Branch, engine_any_order: 
     engine_any_order : the engine modes may come in any order among themselves (supports per
         direction: the lateral and the vertical engine-on-mount modes cross as their stiffnesses move
         apart, and the NLP tracks each by its shape): a "below" row on forward k <= engine holds every
-        tracked mode up to k below the edge, which is the same limit whatever their order"""
+        tracked mode up to k below the edge, and an "above" row on forward k + 1 <= engine every tracked
+        engine mode from k + 1 on above it: k engine modes below and the rest above, the same limits
+        whatever their order. Above the engine modes (the rotor's) the order is the dense solve's, which
+        the verification checks mode by mode; the intact state's rows need none of this: its tracked
+        modes are checked in their order (:func:`sizer.sizing.fe_verify.verify` matches only the
+        post-fuse engine modes by shape)"""
     crit = constraints.critical_speed
     rows = []
 
     def below(k):
         return range(k) if engine_any_order and k <= branch.engine else (k - 1,)
+
+    def above(k):
+        return range(k, branch.engine) if engine_any_order and k < branch.engine else (k,)
     if "max_fraction_of_redline" in crit:
         e = branch.engine
         rows.append(Row("critical_speed_fraction", "upper", "-", "critical_speed.max_fraction_of_redline",
@@ -142,8 +150,10 @@ def critical_rows(constraints: ConstraintSet, branch: Branch, engine_any_order: 
         rows.append(Row(f"windmill_separation_above (forward {k + 1})", "lower", "-",
                         "critical_speed.windmill_separation", sep,
                         f"omega_{k + 1} / band high edge - 1: forward critical {k + 1} above the windmill band",
-                        lambda c, k=k: [c.params[sep] - (c.forward[k] * c.omega / c.params[hi_key] - 1.0)],
-                        lambda c, k=k: float(c.forward[k] * c.omega / c.params[hi_key] - 1.0), load_case=None,
+                        lambda c, k=k: [c.params[sep] - (c.forward[j] * c.omega / c.params[hi_key] - 1.0)
+                                        for j in above(k)],
+                        lambda c, k=k: min(float(c.forward[j] * c.omega / c.params[hi_key] - 1.0)
+                                           for j in above(k)), load_case=None,
                         quantity="windmill_separation_above", mode=k + 1))
     for i, k in enumerate(branch.bands):
         lo, hi = f"band_{i}_low", f"band_{i}_high"
@@ -156,8 +166,8 @@ def critical_rows(constraints: ConstraintSet, branch: Branch, engine_any_order: 
                             quantity=f"exclusion_band_{i + 1}_below", mode=k))
         rows.append(Row(f"exclusion_band_{i + 1}_above (forward {k + 1})", "lower", "-", f"{key}[1]", hi,
                         f"forward critical {k + 1} / FBO speed above exclusion band {i + 1}",
-                        lambda c, k=k, hi=hi: [1.0 - c.forward[k] / c.params[hi]],
-                        lambda c, k=k: float(c.forward[k]), load_case=None,
+                        lambda c, k=k, hi=hi: [1.0 - c.forward[j] / c.params[hi] for j in above(k)],
+                        lambda c, k=k: min(float(c.forward[j]) for j in above(k)), load_case=None,
                         quantity=f"exclusion_band_{i + 1}_above", mode=k + 1))
     if branch.intact is not None:
         k = branch.intact
