@@ -14,8 +14,8 @@ An IPOPT ``Solve_Succeeded`` is reported as ``optimal`` only when the design pas
 4. the windmill band's maxima found by the analysis's search (a fine grid, the forward
    criticals in the band and, in the forward/backward form, every synchronous root there, every
    interior local maximum refined) meet their limits; a maximum over a limit rejects the answer
-   (the search then moves an NLP grid speed onto it and solves again); the reported windmill rows
-   carry these maxima (:func:`constraint_results`);
+   (the search then moves an NLP grid speed onto it and solves again); in the forward/backward form
+   the reported windmill rows carry these maxima (:func:`constraint_results`);
 5. the damped synchronous critical continued from forward 1 meets ``min_damping_ratio``
    within DAMPING_TOLERANCE.
 """
@@ -23,6 +23,8 @@ An IPOPT ``Solve_Succeeded`` is reported as ``optimal`` only when the design pas
 from __future__ import annotations
 
 from dataclasses import replace
+
+import numpy as np
 
 from ..analysis.fe import windmill_loads
 from ..constraints import ConstraintSet
@@ -59,16 +61,19 @@ def constraint_results(nlp: FESizingNLP, state, params, sensitivity=None, object
         lambda k, row, limit: sensitivity[nlp.p_names.index(row.param)] if row.limit_key else 0.0)
     rows = constraint_rows(nlp.rows, state.ctx, [_limit(row, params) for row in nlp.rows], objective_unit,
                            multiplier, residual_active=True)
-    windmill = [row for row in nlp.rows if row.load_case == "windmill"]
-    if not windmill:
+    if getattr(state.mats, "backward_dof", None) is None or not any(r.load_case == "windmill" for r in nlp.rows):
         return rows
-    # a windmill row reports the band's maximum (the check's search, every in-band root among its speeds),
-    # not the largest of the NLP's grid speeds: between them a lightly damped resonance may rise higher
+    # forward/backward form: a windmill row reports the band's maximum (the check's search, every in-band
+    # root among its speeds), not the largest of the NLP's grid speeds, between which an untracked, lightly
+    # damped, nearly backward root may rise higher; the complex form's rows keep the grid's (its in-band
+    # resonances are tracked forward criticals; the verification holds its band maxima to the limits), and
+    # an unbounded maximum (an undamped root in the band) leaves the grid's value (the check rejects it)
     loads = _band_loads(state, params)
     out = []
     for row, result in zip(nlp.rows, rows):
-        if row.load_case == "windmill" and loads.maxima[row.key][0] > result.value:
-            value = float(loads.maxima[row.key][0])
+        found = loads.maxima[row.key][0] if row.load_case == "windmill" else None
+        if found is not None and np.isfinite(found) and found > result.value:
+            value = float(found)
             result = replace(result, value=value, margin_percent=100.0 * _margin(row, value, result.limit))
         out.append(result)
     return out
