@@ -17,15 +17,13 @@ References:
 
 from __future__ import annotations
 
-import contextlib
-import io
 import json
 from dataclasses import replace
 
 import numpy as np
 import pytest
 
-from sizer import cli, load_architecture
+from sizer import load_architecture
 from sizer.design import KINDS, apply_design
 from sizer.model.fe.modes import synchronous_eigenpairs
 from sizer.model.fe.rotor import assemble
@@ -33,13 +31,6 @@ from sizer.model.fe.rotor import assemble
 ANISOTROPIC = "architectures/coupled/nsa_2hpt_anisotropic_mounts.toml"
 ISOTROPIC = "architectures/coupled/nsa_2hpt_on_pylon.toml"
 BASELINE = "constraints/baseline.toml"
-
-
-def _run(argv):
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        rc = cli.main(argv)
-    return rc, out.getvalue(), err.getvalue()
 
 
 def _at_rest(rotor, count):
@@ -92,10 +83,10 @@ def test_each_mount_direction_is_a_design_variable(repo_root):
     assert "stiffness_N_per_m" not in tree["structure"]["mount"]["front"]
 
 
-def test_sizer_size_on_it_is_optimal_verified_and_the_real_model_agrees(repo_root):
+def test_sizer_size_on_it_is_optimal_verified_and_the_real_model_agrees(repo_root, run_main):
     """One start keeps the run short (about 20 s); the shipped command runs four."""
-    rc, out, err = _run(["size", str(repo_root / ANISOTROPIC), "-c", str(repo_root / BASELINE), "--starts", "1",
-                         "--json"])
+    rc, out, err = run_main(["size", str(repo_root / ANISOTROPIC), "-c", str(repo_root / BASELINE), "--starts", "1",
+                             "--json"])
     assert rc == 0, err
     data = json.loads(out)
     assert data["status"] == "optimal" and data["solver"]["return_status"] == "Solve_Succeeded"
@@ -117,7 +108,7 @@ def test_sizer_size_on_it_is_optimal_verified_and_the_real_model_agrees(repo_roo
     assert len(engine) == 4 and all(m["ok"] for m in engine)
 
 
-def test_the_transient_and_the_uncertainty_take_it_on_rigid_ground(repo_root, capsys):
+def test_the_transient_and_the_uncertainty_take_it_on_rigid_ground(repo_root, capsys, run_main):
     """They take isotropic supports only on the coupled engine: by default rigid ground with one note,
     with --engine coupled one line naming why; ``sizer size -u`` (a robust or checked sizing) one line."""
     from sizer.cli.size import on_engine
@@ -131,6 +122,6 @@ def test_the_transient_and_the_uncertainty_take_it_on_rigid_ground(repo_root, ca
         with pytest.raises(InputError, match="--engine rigid"):
             on_engine(arch, "coupled", command=command)
     assert on_engine(arch, None, command="size").rotor.forward_backward
-    rc, out, err = _run(["size", str(repo_root / ANISOTROPIC), "-c", str(repo_root / BASELINE), "-u",
-                         str(repo_root / "uncertainty" / "nsa_on_pylon.toml")])
+    rc, out, err = run_main(["size", str(repo_root / ANISOTROPIC), "-c", str(repo_root / BASELINE), "-u",
+                             str(repo_root / "uncertainty" / "nsa_on_pylon.toml")])
     assert rc == 2 and len(err.strip().splitlines()) == 1 and "per direction" in err and "Traceback" not in err

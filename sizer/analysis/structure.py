@@ -28,6 +28,7 @@ import numpy as np
 from ..inputs.coupled import NotIsotropic
 from ..inputs.structure import coefficients_for
 from ..model.fe import band as fe_band
+from ..model.fe.modes import real_synchronous_roots
 from ..model.fe.real import (
     ComplexMode,
     Ellipse,
@@ -40,11 +41,6 @@ from ..model.fe.structure import RigidCasing, coupled_system
 
 #: speeds of the windmill band's grid (as today's ``sizer analyze``: each interior maximum refined)
 WINDMILL_POINTS = 61
-#: a generalised eigenvalue Omega^2 of K psi = Omega^2 (M - i G) psi with a larger imaginary share
-#: is no synchronous critical speed of the undamped system
-REAL_ROOT = 1e-8
-
-
 def synchronous_criticals(system: RealSystem, ceiling_rad_s: float) -> list:
     """The undamped synchronous critical speeds up to ``ceiling_rad_s``, ascending, as
     :class:`~sizer.model.fe.real.ComplexMode` s (eigenvalue i Omega, spin Omega).
@@ -53,19 +49,8 @@ def synchronous_criticals(system: RealSystem, ceiling_rad_s: float) -> list:
     psi = 0 (damping left out, as for today's critical speeds): the generalised eigenproblem
     K psi = Omega^2 (M - i G) psi, whose roots are the forward and the backward criticals at once (on
     isotropic rigid ground exactly today's, tested). Massless DOFs give infinite roots, dropped."""
-    # SciPy on call: the generalised eigen-solve of a pencil with a singular M only
-    from scipy.linalg import eig
-
-    w2, vecs = eig(system.K, system.M - 1j * system.G)
     out = []
-    for k in range(w2.size):
-        lam = w2[k]
-        if not np.isfinite(lam) or lam.real <= 0 or abs(lam.imag) > REAL_ROOT * abs(lam):
-            continue
-        w = float(np.sqrt(lam.real))
-        if w > ceiling_rad_s:
-            continue
-        psi = vecs[:, k]
+    for w, psi in real_synchronous_roots(system.K, system.M - 1j * system.G, ceiling_rad_s):
         r = system.rotor_dofs
         psi = psi / psi[np.argmax(np.abs(psi[:r]))]
         out.append(describe_mode(system, w, 1j * w, psi))

@@ -42,7 +42,7 @@ import numpy as np
 
 from .._math import is_symbolic, sqrt
 from . import casing
-from .modes import CriticalSpeed, normalise_mode, synchronous_eigenpairs
+from .modes import CriticalSpeed, normalise_mode, real_synchronous_roots, synchronous_eigenpairs
 from .whirl import OVERDAMPED, state_matrix
 
 #: the NLP's major semi-axis sqrt(a + e S) + sqrt(b + e S), S = a + b = |f_f|^2 + |f_b|^2, e this: the
@@ -292,8 +292,6 @@ def critical_speeds(mats, ceiling_rad_s: float) -> list:
     return out
 
 
-#: a root of the synchronous pencil whose imaginary part is below this share of it is a critical
-REAL_ROOT = 1e-8
 
 
 def synchronous_criticals(mats, ceiling_rad_s: float = np.inf) -> list:
@@ -301,19 +299,8 @@ def synchronous_criticals(mats, ceiling_rad_s: float = np.inf) -> list:
     to ``ceiling_rad_s``, ascending: every undamped synchronous critical, forward and backward (the
     real model's :func:`sizer.analysis.structure.synchronous_criticals`). Cross-coupled K2 is not
     symmetric: its near-real roots are kept."""
-    # SciPy on call: the generalised eigen-solve of a non-symmetric pencil
-    from scipy.linalg import eig
-
-    w2, vecs = eig(np.asarray(mats.K), np.asarray(mats.M, dtype=float) - np.asarray(mats.P, dtype=float))
-    out = []
-    for k in range(w2.size):
-        lam = w2[k]
-        if not np.isfinite(lam) or lam.real <= 0 or abs(lam.imag) > REAL_ROOT * abs(lam):
-            continue
-        w = float(np.sqrt(lam.real))
-        if w <= ceiling_rad_s:
-            out.append((w, vecs[:, k], whirl_share(mats, vecs[:, k])))
-    return sorted(out, key=lambda t: t[0])
+    B = np.asarray(mats.M, dtype=float) - np.asarray(mats.P, dtype=float)
+    return [(w, v, whirl_share(mats, v)) for w, v in real_synchronous_roots(np.asarray(mats.K), B, ceiling_rad_s)]
 
 
 #: a doubled mode whose forward share is within this of 1/2 whirls in a line (planar): the real-coordinate

@@ -147,3 +147,29 @@ def mac(a, b) -> float:
     """Modal assurance criterion of two real mode vectors (1 = same shape)."""
     a, b = np.asarray(a, float), np.asarray(b, float)
     return float(np.dot(a, b) ** 2 / (np.dot(a, a) * np.dot(b, b)))
+
+
+#: a generalised eigenvalue Omega^2 of a synchronous pencil with a larger imaginary share is no
+#: critical speed of the undamped system
+REAL_ROOT = 1e-8
+
+
+def real_synchronous_roots(K, B, ceiling_rad_s: float = np.inf) -> list:
+    """[(Omega [rad/s], eigenvector)] of K psi = Omega^2 B psi, ascending: the roots real and positive
+    to REAL_ROOT and at most ``ceiling_rad_s``, for pencils a symmetric solve does not take (the
+    real-coordinate model's K psi = Omega^2 (M - i G) psi; a cross-coupled forward/backward K2; a
+    singular B, whose infinite roots are dropped)."""
+    # SciPy on call: the generalised eigen-solve of a general pencil
+    from scipy.linalg import eig
+
+    w2, vecs = eig(K, B)
+    out = []
+    for k in range(w2.size):
+        lam = w2[k]
+        if not np.isfinite(lam) or lam.real <= 0 or abs(lam.imag) > REAL_ROOT * abs(lam):
+            continue
+        w = float(np.sqrt(lam.real))
+        if w <= ceiling_rad_s:
+            out.append((w, vecs[:, k]))
+    return sorted(out, key=lambda t: t[0])
+
