@@ -17,6 +17,9 @@ import numpy as np
 from .. import _interrupt
 from .blocks import VariableBlocks
 
+#: nlpsol's options for the derivative functions -> the names of the functions it generated
+DERIVATIVE_FUNCTIONS = {"hess_lag": "nlp_hess_l", "jac_g": "nlp_jac_g", "grad_f": "nlp_grad_f"}
+
 
 @dataclass
 class RawSolution:
@@ -67,6 +70,7 @@ class BlockNLP:
         #: seconds spent building this NLP's expressions and its solvers
         self.build_time_s = getattr(self, "build_time_s", 0.0)
         self._solvers: dict = {}
+        self._derivatives = None        # the first solver's derivative functions, for the others
         blocks = self.blocks = VariableBlocks()
         d_hat = blocks.add("d", len(self.names))
         t_hat = blocks.add("t", 1, lower=0.0) if self.peak else None
@@ -108,7 +112,12 @@ class BlockNLP:
             built = time.perf_counter()
             opts = dict(self.OPTIONS, **(self.WARM_OPTIONS if warm else {}), **(self.STRICT_OPTIONS if strict else {}))
             name = self.SOLVER_NAME + ("_warm" if warm else "") + ("_strict" if strict else "")
-            self._solvers[key] = ca.nlpsol(name, "ipopt", self._nlp, opts)
+            # the variants differ in IPOPT options only: the second and third take the first one's
+            # derivative functions (the same functions, so the same numbers) instead of deriving them again
+            solver = ca.nlpsol(name, "ipopt", self._nlp, dict(opts, **(self._derivatives or {})))
+            if self._derivatives is None:
+                self._derivatives = {opt: solver.get_function(fn) for opt, fn in DERIVATIVE_FUNCTIONS.items()}
+            self._solvers[key] = solver
             self.build_time_s += time.perf_counter() - built
         return self._solvers[key]
 
