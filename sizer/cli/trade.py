@@ -95,6 +95,11 @@ def run(args) -> int:
     WARNINGS.flush()
     from ..reports.excel.trade import case_figures, write_trade_workbook
 
+    if args.scheduler is None:
+        # matplotlib and the drawing loaded once here, before the study forks its processes, instead
+        # of by each of them for its first case's figures (0.7 s of CPU each)
+        from ..reports import _mpl, rotor_drawing  # noqa: F401
+
     with cluster_or_none(args.scheduler) as executor:
         # each case's drawing and Campbell solves made by the process that sized it (case_figures)
         study = trade_study(layouts, sets, starts=args.starts, progress=progress(args, "trade study"),
