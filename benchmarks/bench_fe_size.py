@@ -86,6 +86,13 @@ def _runs(c, key) -> str:
     return f" (median of {len(runs)}: {', '.join(f'{w:.1f}' for w in runs)})" if len(runs) > 1 else ""
 
 
+def _cpu_runs(c) -> str:
+    runs, loads = c.get("trade_cpu_runs_s") or [], c.get("trade_loads") or []
+    shown = ", ".join(f"{x:.1f}" + (f" at load {load:.1f}" if load is not None else "")
+                      for x, load in zip(runs, loads or [None] * len(runs)))
+    return f" (median of {len(runs)}: {shown})" if len(runs) > 1 else (f" (load {loads[0]:.1f})" if loads else "")
+
+
 def report(data) -> str:
     now, base = data["commands"]["today"], data["commands"].get("baseline")
     lines = [f"fbo-sizer FE sizing benchmark, {data['machine']}"]
@@ -93,7 +100,7 @@ def report(data) -> str:
         lines += ["", "1. sizer size, whole command (median of the runs per case):"]
         for name, c in now["size"]["cases"].items():
             b = base["size"]["cases"][name] if base else None
-            lines.append(f"   {name:<28} {c['median_s']:6.2f} s  {c['status']:<10}"
+            lines.append(f"   {name:<28} {c['median_s']:6.2f} s  CPU {c['cpu_median_s']:6.2f} s  {c['status']:<10}"
                          + (f"  baseline {b['median_s']:6.2f} s ({b['status']})  {ratio(c['median_s'], b['median_s'])}"
                             if b else ""))
         s = now["size"]
@@ -104,6 +111,9 @@ def report(data) -> str:
                      f" slowest infeasible {s['infeasible_max_s']:.2f} s (aim <= {AIMS['infeasible_max_s']} s) "
                      f"{verdict(s['infeasible_max_s'], AIMS['infeasible_max_s'])}"
                      + (f"; baseline median {base['size']['median_s']:.2f} s" if base else ""))
+        lines.append(f"   CPU (user + system): median {s['cpu_median_s']:.2f} s a case, {s['cpu_total_s']:.1f} s for "
+                     "the 8" + (f"; baseline median {base['size']['cpu_median_s']:.2f} s, "
+                                f"{base['size']['cpu_total_s']:.1f} s" if base else ""))
     if "solves" in data:
         sv = data["solves"]
         w = data["warm"]
@@ -131,7 +141,9 @@ def report(data) -> str:
         lines += ["", f"4. sizer trade (default, workbook written): {now['trade_s']:.1f} s{_runs(now, 'trade')} "
                   f"(aim <= {AIMS['trade_s']:.0f} s) {verdict(now['trade_s'], AIMS['trade_s'])}"
                   + (f"; baseline {base['trade_s']:.1f} s{_runs(base, 'trade')}, "
-                     f"{ratio(now['trade_s'], base['trade_s'])}" if base else "")]
+                     f"{ratio(now['trade_s'], base['trade_s'])}" if base else ""),
+                  f"   CPU (user + system, its worker processes included): {now['trade_cpu_s']:.1f} s"
+                  f"{_cpu_runs(now)}" + (f"; baseline {base['trade_cpu_s']:.1f} s{_cpu_runs(base)}" if base else "")]
     if "help_s" in now:
         lines += ["", f"5. start-up: sizer --help {now['help_s']:.2f} s, sizer analyze {now['analyze_s']:.2f} s in all "
                   f"(aim <= {AIMS['startup_s']} s to the first solve) {verdict(now['help_s'], AIMS['startup_s'])}"
@@ -196,13 +208,17 @@ def main(argv=None):
     once = [a for a in commands if a not in turns]
     work = Path(tempfile.mkdtemp(prefix="bench_fe_size_"))
     try:
-        today = Checkout("today", None)
+        pycache = work / "pycache"
+        today = Checkout("today", None, pycache)
+        today.compile()
         data = {"machine": f"{platform.node()}, {os.cpu_count()} cores, {platform.python_version()}, load "
                            f"{os.getloadavg()[0]:.1f} at the start", "aims": AIMS, "commands": {}}
         cwd = inputs_copy(work, ROOT)
         base = base_cwd = None
         if not args.no_baseline and commands:
-            base = baseline_checkout(args.baseline_ref, work)
+            base = baseline_checkout(args.baseline_ref, work, pycache)
+            if base is not None:
+                base.compile()
             base_cwd = inputs_copy(work, base.source) if base is not None else None
         runs = {"today": [], "baseline": []}
         if once:
