@@ -151,7 +151,49 @@ class BlockNLP:
             else:
                 nlp = {"x": ca.vertcat(x, up), "p": p, "f": ca.sum1(up) + extra_f}
             nlp["g"] = ca.vertcat(*g, *([extra_g] if extra_g is not None else []))
-            solver = ca.nlpsol(self.SOLVER_NAME.replace("sizing", "elastic"), "ipopt", nlp, self.OPTIONS)
+            jac = self._elastic_jacobian(x, p, pieces, extra_g, n, two_sided)
+            solver = ca.nlpsol(self.SOLVER_NAME.replace("sizing", "elastic"), "ipopt", nlp,
+                               dict(self.OPTIONS, **({"jac_g": jac} if jac is not None else {})))
             self._solvers["elastic"] = (solver, phys, n)
             self.build_time_s += time.perf_counter() - built
         return self._solvers["elastic"]
+
+    def _elastic_jacobian(self, x, p, pieces, extra_g, n: int, two_sided: bool):
+        """The elastic problem's constraint Jacobian from this NLP's own (:meth:`solver` made it), or
+        None (no solver yet, ``x`` or ``p`` not this NLP's, or a piece that is not an element of its
+        g): its rows are rows of g, minus (``two_sided``: and plus) the slacks' unit columns. The same
+        Jacobian function evaluates them, so the elastic solves give the numbers a Jacobian derived
+        again would (tests/test_nlp_shared_derivatives.py; the shipped cases' answers are unchanged)
+        in about half the construction time."""
+        if self._derivatives is None or not (_same(x, self._nlp["x"]) and _same(p, self._nlp["p"])):
+            return None
+        nx, n_p = x.shape[0], p.shape[0]
+        g = self._nlp["g"]
+        where = {}
+        for i in range(g.shape[0]):
+            where.setdefault(g[i].element_hash(), i)
+        rows, slack_rows = [], []
+        for row, expr in zip(self.rows, pieces):
+            if row.physical:
+                slack_rows += range(len(rows), len(rows) + expr.shape[0])
+            rows += [where.get(expr[i].element_hash()) for i in range(expr.shape[0])]
+        if extra_g is not None:
+            rows += [where.get(extra_g[i].element_hash()) for i in range(extra_g.shape[0])]
+        if None in rows or len(slack_rows) != n:
+            return None
+        xe = ca.MX.sym("x", nx + (2 if two_sided else 1) * n)
+        pe = ca.MX.sym("p", n_p + (n if two_sided else 0))
+        g_x, jac_x = self._derivatives["jac_g"](xe[:nx], pe[:n_p])
+        one = ca.DM(ca.Sparsity.triplet(len(rows), n, slack_rows, list(range(n))), 1.0)
+        # the residuals in the order the elastic problem writes them: (g - s+) + s-
+        g_e = g_x[rows] - ca.mtimes(one, xe[nx:nx + n])
+        blocks = [jac_x[rows, :], -one]
+        if two_sided:
+            g_e = g_e + ca.mtimes(one, xe[nx + n:])
+            blocks.append(one)
+        return ca.Function("nlp_jac_g", [xe, pe], [g_e, ca.horzcat(*blocks)], ["x", "p"], ["g", "jac_g_x"])
+
+
+def _same(a, b) -> bool:
+    """Whether two CasADi SX vectors hold the same symbols (or expressions), element by element."""
+    return a.shape == b.shape and all(a[i].element_hash() == b[i].element_hash() for i in range(a.shape[0]))
