@@ -17,6 +17,9 @@ import numpy as np
 from .. import _interrupt
 from .blocks import VariableBlocks
 
+#: nlpsol's options for the derivative functions -> the names of the functions it generated
+DERIVATIVE_FUNCTIONS = {"hess_lag": "nlp_hess_l", "jac_g": "nlp_jac_g", "grad_f": "nlp_grad_f"}
+
 
 @dataclass
 class RawSolution:
@@ -67,6 +70,7 @@ class BlockNLP:
         #: seconds spent building this NLP's expressions and its solvers
         self.build_time_s = getattr(self, "build_time_s", 0.0)
         self._solvers: dict = {}
+        self._derivatives = None        # the first solver's derivative functions, for the others
         blocks = self.blocks = VariableBlocks()
         d_hat = blocks.add("d", len(self.names))
         t_hat = blocks.add("t", 1, lower=0.0) if self.peak else None
@@ -108,7 +112,12 @@ class BlockNLP:
             built = time.perf_counter()
             opts = dict(self.OPTIONS, **(self.WARM_OPTIONS if warm else {}), **(self.STRICT_OPTIONS if strict else {}))
             name = self.SOLVER_NAME + ("_warm" if warm else "") + ("_strict" if strict else "")
-            self._solvers[key] = ca.nlpsol(name, "ipopt", self._nlp, opts)
+            # the variants differ in IPOPT options only: the second and third take the first one's
+            # derivative functions (the same functions, so the same numbers) instead of deriving them again
+            solver = ca.nlpsol(name, "ipopt", self._nlp, dict(opts, **(self._derivatives or {})))
+            if self._derivatives is None:
+                self._derivatives = {opt: solver.get_function(fn) for opt, fn in DERIVATIVE_FUNCTIONS.items()}
+            self._solvers[key] = solver
             self.build_time_s += time.perf_counter() - built
         return self._solvers[key]
 
@@ -142,7 +151,49 @@ class BlockNLP:
             else:
                 nlp = {"x": ca.vertcat(x, up), "p": p, "f": ca.sum1(up) + extra_f}
             nlp["g"] = ca.vertcat(*g, *([extra_g] if extra_g is not None else []))
-            solver = ca.nlpsol(self.SOLVER_NAME.replace("sizing", "elastic"), "ipopt", nlp, self.OPTIONS)
+            jac = self._elastic_jacobian(x, p, pieces, extra_g, n, two_sided)
+            solver = ca.nlpsol(self.SOLVER_NAME.replace("sizing", "elastic"), "ipopt", nlp,
+                               dict(self.OPTIONS, **({"jac_g": jac} if jac is not None else {})))
             self._solvers["elastic"] = (solver, phys, n)
             self.build_time_s += time.perf_counter() - built
         return self._solvers["elastic"]
+
+    def _elastic_jacobian(self, x, p, pieces, extra_g, n: int, two_sided: bool):
+        """The elastic problem's constraint Jacobian from this NLP's own (:meth:`solver` made it), or
+        None (no solver yet, ``x`` or ``p`` not this NLP's, or a piece that is not an element of its
+        g): its rows are rows of g, minus (``two_sided``: and plus) the slacks' unit columns. The same
+        Jacobian function evaluates them, so the elastic solves give the numbers a Jacobian derived
+        again would (tests/test_nlp_shared_derivatives.py; the shipped cases' answers are unchanged)
+        in about half the construction time."""
+        if self._derivatives is None or not (_same(x, self._nlp["x"]) and _same(p, self._nlp["p"])):
+            return None
+        nx, n_p = x.shape[0], p.shape[0]
+        g = self._nlp["g"]
+        where = {}
+        for i in range(g.shape[0]):
+            where.setdefault(g[i].element_hash(), i)
+        rows, slack_rows = [], []
+        for row, expr in zip(self.rows, pieces):
+            if row.physical:
+                slack_rows += range(len(rows), len(rows) + expr.shape[0])
+            rows += [where.get(expr[i].element_hash()) for i in range(expr.shape[0])]
+        if extra_g is not None:
+            rows += [where.get(extra_g[i].element_hash()) for i in range(extra_g.shape[0])]
+        if None in rows or len(slack_rows) != n:
+            return None
+        xe = ca.MX.sym("x", nx + (2 if two_sided else 1) * n)
+        pe = ca.MX.sym("p", n_p + (n if two_sided else 0))
+        g_x, jac_x = self._derivatives["jac_g"](xe[:nx], pe[:n_p])
+        one = ca.DM(ca.Sparsity.triplet(len(rows), n, slack_rows, list(range(n))), 1.0)
+        # the residuals in the order the elastic problem writes them: (g - s+) + s-
+        g_e = g_x[rows] - ca.mtimes(one, xe[nx:nx + n])
+        blocks = [jac_x[rows, :], -one]
+        if two_sided:
+            g_e = g_e + ca.mtimes(one, xe[nx + n:])
+            blocks.append(one)
+        return ca.Function("nlp_jac_g", [xe, pe], [g_e, ca.horzcat(*blocks)], ["x", "p"], ["g", "jac_g_x"])
+
+
+def _same(a, b) -> bool:
+    """Whether two CasADi SX vectors hold the same symbols (or expressions), element by element."""
+    return a.shape == b.shape and all(a[i].element_hash() == b[i].element_hash() for i in range(a.shape[0]))
