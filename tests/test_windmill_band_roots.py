@@ -110,3 +110,22 @@ def test_the_reported_windmill_rows_are_the_band_maxima_at_the_in_band_root(repo
     assert ref.damping_ratio == pytest.approx(d.damping_ratio, rel=1e-6)
     assert d.speed_rad_s == pytest.approx(114.3719, rel=1e-6) and d.damping_ratio == pytest.approx(4.0506e-3, rel=1e-4)
     assert rows["mount_rear_N (windmill)"].margin_percent == pytest.approx(100 * (1 - 56057.9 / 150e3), rel=1e-4)
+
+
+def test_the_trades_why_names_the_in_band_root(repo_root):
+    """``sizer trade``'s rigid-vs-coupled explanation (analysis.coupled_check.rigid_and_coupled) at the
+    same optimum: beside the engine mode nearest the band, the root inside the band where the band's
+    loads peak, at the undamped root's speed of the forward/backward pencil (114.35 rad/s, the test
+    above's reference to 1e-3 rad/s: the windmill maxima sit within 0.2 rad/s of it)."""
+    from types import SimpleNamespace
+
+    from sizer.analysis.coupled_check import rigid_and_coupled
+
+    arch = load_architecture(repo_root / ANISOTROPIC).on_structure()
+    result = SimpleNamespace(architecture=arch.name, constraint_set="baseline", status="optimal", optimal=True,
+                             objective_name="peak_mount_load", objective_unit="N", objective_value=28795.8,
+                             design=OPTIMUM, constraints=[])
+    why = {w["case"]: w for w in rigid_and_coupled(arch, result, result)["why"]}
+    assert why["windmill root"]["mode_rad_s"] == pytest.approx(114.35, abs=1e-2)
+    assert f"{why['windmill root']['mode_rad_s']:.1f} rad/s" in why["windmill root"]["text"]
+    assert why["windmill"]["mode_rad_s"] < 90.0          # the engine mode below the band, as before

@@ -30,6 +30,7 @@ from ..model.fe.rotor import assemble
 from . import analyze
 from .coupled_verify import real_model_check
 from .fe import analyze_fe
+from .fe_extras import band_roots
 from .structure import analyze_structure
 
 #: the heading of the text block and of the JSON note
@@ -151,15 +152,12 @@ def coupled_check(architecture, result) -> dict | None:
         return None
     if architecture.coupled:
         return coupled_sizing_check(architecture, result)
-    variables = architecture.variables("fe")
-    names = {v.name for v in variables}
     out = {"title": TITLE, "engine": "rigid", "speed_rad_s": float(architecture.rotor.operating_speed_rad_s),
            "windmill_band_rad_s": (list(architecture.windmill_band_rad_s)
                                    if architecture.windmill_band_rad_s is not None else None)}
     optimum = None
     if result.optimal and result.design:
-        rotor = apply_design(architecture.rotor, variables, {k: v for k, v in result.design.items() if k in names})
-        optimum = design_check(architecture, rotor, _limits(result.constraints))
+        optimum = design_check(architecture, designed_rotor(architecture, result.design), _limits(result.constraints))
     out["optimum"] = optimum
     out["layout"] = design_check(architecture, architecture.rotor, _limits(result.baseline_constraints))
     out["misses"] = optimum["misses"] if optimum is not None else []
@@ -193,11 +191,8 @@ def coupled_sizing_check(architecture, result) -> dict:
     the layout design, :func:`~.coupled_verify.real_model_check` and :func:`_rigid_ground`; ``misses``
     names a disagreement of the two models (the limits themselves are the sizing's verified rows)."""
 
-    variables = architecture.variables("fe")
-    names = {v.name for v in variables}
-
     def one(design):
-        rotor = apply_design(architecture.rotor, variables, {k: v for k, v in design.items() if k in names})
+        rotor = designed_rotor(architecture, design)
         real = real_model_check(architecture, rotor)
         out = {"real_model": real, "rigid_ground": _rigid_ground(architecture, rotor)}
         out["misses"] = [] if real["agrees"] else [
@@ -218,14 +213,18 @@ def _load_rows(result) -> dict:
             if c.name.startswith(("mount_", "bearing_", "fan_orbit_m")) and c.value is not None}
 
 
+def designed_rotor(architecture, design: dict):
+    """The layout's FE rotor with ``design``'s values of its FE design variables (other keys, e.g. the
+    derived inner radii of a result's design, are left out)."""
+    variables = architecture.variables("fe")
+    names = {v.name for v in variables}
+    return apply_design(architecture.rotor, variables, {k: v for k, v in design.items() if k in names})
+
+
 def engine_modes(architecture, design: dict) -> list:
     """[(speed rad/s, casing energy share)] of the engine modes (forward synchronous, most of their
     kinetic energy in the casing and pylon) of ``design`` on the coupled engine, ascending."""
-
-    variables = architecture.variables("fe")
-    names = {v.name for v in variables}
-    rotor = apply_design(architecture.rotor, variables, {k: v for k, v in design.items() if k in names})
-    mats = assemble(rotor)
+    mats = assemble(designed_rotor(architecture, design))
     w2, modes = synchronous_eigenpairs(mats.K, mats.M, mats.P, "forward")
     out = []
     for j in range(min(8, modes.shape[1])):
@@ -271,5 +270,11 @@ def rigid_and_coupled(architecture, rigid, coupled) -> dict:
                         "text": f"the engine mode nearest the windmill band is {near:.1f} rad/s, "
                                 f"{100 * separation(near, band):.1f} % outside it: how far the band sits from "
                                 "this resonance sets the band's mount loads"})
+            # supports per direction: a synchronous root inside the band (a nearly backward whirl the
+            # anisotropy lets the unbalance excite) is where the band's maxima peak
+            for root in band_roots(assemble(designed_rotor(architecture, coupled.design)), band):
+                why.append({"case": "windmill root", "mode_rad_s": root,
+                            "text": f"a synchronous root inside the band, {root:.1f} rad/s (a nearly backward "
+                                    "whirl the supports' anisotropy excites), is where the band's loads peak"})
     out["why"] = why
     return out
