@@ -268,7 +268,7 @@ def steady_outputs(rotor: RotorModel, mats, omega, q):
 def _critical_speeds(mats, ceiling: float) -> list:
     """The synchronous criticals up to ``ceiling``, forward and backward (the forward/backward form's
     pencil holds both: each root once)."""
-    if getattr(mats, "backward_dof", None) is not None:
+    if mats.forward_backward:
         return casing_fb.critical_speeds(mats, ceiling)
     return fe_modes.critical_speeds(mats.K, mats.M, mats.P, mats.fan_dof, ceiling)
 

@@ -96,7 +96,7 @@ def campbell_diagram(rotor: RotorModel, name: str, max_speed_rad_s: float, ceili
     in the basis of the non-rotating modes up to 4 x the ceiling (:func:`~sizer.model.fe.whirl.modal_basis`)."""
     mats = assemble(rotor)
     speeds = np.linspace(0.0, max_speed_rad_s, points)
-    if getattr(mats, "backward_dof", None) is not None:
+    if mats.forward_backward:
         return _doubled_diagram(rotor, name, mats, speeds, ceiling_rad_s, critical_speeds, windmill_band_rad_s,
                                 damped_critical_speeds)
     basis = modal_basis(mats.K, mats.M, ceiling_rad_s)

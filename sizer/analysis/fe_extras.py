@@ -116,7 +116,7 @@ def damped_criticals(mats, criticals) -> list:
     a root lambda = sigma + i Omega of the one doubled pencil with the forward sign: its whirl label is
     only the forward half's energy share (:mod:`~sizer.model.fe.casing_fb`), so each is continued as
     "forward" (the complex form's backward sign would continue it to another mode's root)."""
-    doubled = getattr(mats, "backward_dof", None) is not None
+    doubled = mats.forward_backward
     results = [damped_synchronous_critical(mats.K, mats.M, mats.P, mats.C, c.speed_rad_s, c.mode,
                                            "forward" if doubled else c.whirl)
                for c in criticals]
@@ -202,7 +202,7 @@ def band_roots(mats, band) -> list:
     """The forward/backward form's undamped synchronous roots inside ``band`` [rad/s], forward and backward
     labelled alike (:func:`~sizer.model.fe.casing_fb.critical_speeds`); [] in the complex form, whose
     backward criticals the forward unbalance does not excite."""
-    if getattr(mats, "backward_dof", None) is None:
+    if not mats.forward_backward:
         return []
     lo, hi = float(band[0]), float(band[1])
     return [c.speed_rad_s for c in casing_fb.critical_speeds(mats, hi) if lo < c.speed_rad_s < hi]

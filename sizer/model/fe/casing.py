@@ -342,7 +342,7 @@ def structure_energy_fraction(mats, mode) -> float:
     M = np.asarray(mats.M, dtype=float)
     phi = np.asarray(mode)
     total = float(np.real(np.vdot(phi, M @ phi)))
-    n = getattr(mats, "backward_dof", None)     # the forward/backward form: the casing's DOFs in both halves
+    n = mats.backward_dof     # the forward/backward form: the casing's DOFs in both halves
     parts = ([slice(mats.casing_dof, None)] if n is None
              else [slice(mats.casing_dof, n), slice(n + mats.casing_dof, None)])
     casing = sum(float(np.real(np.vdot(phi[s], M[s, s] @ phi[s]))) for s in parts)

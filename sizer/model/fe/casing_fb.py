@@ -267,12 +267,17 @@ def whirl_share(mats, mode) -> float:
 CRITICAL_FORWARD_SHARE = 0.1
 
 
+def counts_forward(mats, mode) -> bool:
+    """Whether a doubled root counts as a forward critical (:data:`CRITICAL_FORWARD_SHARE`)."""
+    return whirl_share(mats, mode) >= CRITICAL_FORWARD_SHARE
+
+
 def forward_criticals(mats, w2, modes) -> tuple:
     """(omega^2, modes) of the pencil's roots (ascending, columns) that count as forward criticals
     (:data:`CRITICAL_FORWARD_SHARE`); all of them in the complex form."""
-    if getattr(mats, "backward_dof", None) is None:
+    if not mats.forward_backward:
         return w2, modes
-    keep = [j for j in range(np.size(w2)) if whirl_share(mats, modes[:, j]) >= CRITICAL_FORWARD_SHARE]
+    keep = [j for j in range(np.size(w2)) if counts_forward(mats, modes[:, j])]
     return np.asarray(w2)[keep], modes[:, keep]
 
 
@@ -286,12 +291,10 @@ def critical_speeds(mats, ceiling_rad_s: float) -> list:
         w = float(np.sqrt(w2[j]))
         if w > ceiling_rad_s:
             break
-        whirl = "forward" if whirl_share(mats, vecs[:, j]) >= CRITICAL_FORWARD_SHARE else "backward"
+        whirl = "forward" if counts_forward(mats, vecs[:, j]) else "backward"
         count[whirl] += 1
         out.append(CriticalSpeed(w, whirl, normalise_mode(vecs[:, j], mats.fan_dof), count[whirl]))
     return out
-
-
 
 
 def synchronous_criticals(mats, ceiling_rad_s: float = np.inf) -> list:

@@ -117,7 +117,7 @@ def banded_responses(model: RotorModel, mats: Matrices, speeds, blocks: dict | N
     above BANDED_RESIDUAL_TOLERANCE is re-solved densely. Returns one q per speed, DOF first,
     shape (n, S), as :func:`solve_response` returns it for a stack.
     """
-    if getattr(mats, "backward_dof", None) is not None:
+    if mats.forward_backward:
         # the forward/backward form repeats the rotor's nodes in its second half: no bordered structure
         w = np.asarray(speeds, dtype=float)
         return ([solve_response(model, mats, float(wi)) for wi in w] if w.ndim == 1
@@ -268,7 +268,7 @@ def element_end_forces(model: RotorModel, mats: Matrices, omega_rad_s, q_re, q_i
     (left, right) ends: ``[((V_re, V_im, M_re, M_im), (V_re, V_im, M_re, M_im)), ...]``; in the
     forward/backward form the peaks over a revolution (:func:`.casing_fb.element_end_forces`)
     """
-    if getattr(mats, "backward_dof", None) is not None:
+    if mats.forward_backward:
         return casing_fb.element_end_forces(model, mats, omega_rad_s, q_re, q_im)
     out = []
     dynamic = {}     # the elements of a segment share their matrices: one D_e per segment

@@ -106,7 +106,7 @@ def is_block_tridiagonal(mats) -> bool:
     """Whether every matrix of ``mats`` (K, M, P; one rotor or a stack) couples only neighbouring
     nodes of the rotor, the engine casing's DOFs (if any) a border: the structure the block factor
     and the inertia count rely on (:mod:`.bordered`)."""
-    if getattr(mats, "backward_dof", None) is not None:      # the forward/backward form: not this structure
+    if mats.forward_backward:      # the forward/backward form: not this structure
         return False
     for A in (mats.K, mats.M, mats.P):
         A = np.asarray(A)

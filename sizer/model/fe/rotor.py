@@ -312,6 +312,11 @@ class Matrices:
     #: half; None in the complex form
     backward_dof: int | None = None
 
+    @property
+    def forward_backward(self) -> bool:
+        """Whether these are the forward/backward form's doubled matrices."""
+        return self.backward_dof is not None
+
     def take(self, rows) -> "Matrices":
         """Rotors ``rows`` of a stack of matrices (*batch, n, n); a single rotor's are kept."""
         def pick(a):
