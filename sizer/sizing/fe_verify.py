@@ -61,7 +61,7 @@ def constraint_results(nlp: FESizingNLP, state, params, sensitivity=None, object
         lambda k, row, limit: sensitivity[nlp.p_names.index(row.param)] if row.limit_key else 0.0)
     rows = constraint_rows(nlp.rows, state.ctx, [_limit(row, params) for row in nlp.rows], objective_unit,
                            multiplier, residual_active=True)
-    if getattr(state.mats, "backward_dof", None) is None or not any(r.load_case == "windmill" for r in nlp.rows):
+    if not state.mats.forward_backward or not any(r.load_case == "windmill" for r in nlp.rows):
         return rows
     # forward/backward form: a windmill row reports the band's maximum (the check's search, every in-band
     # root among its speeds), not the largest of the NLP's grid speeds, between which an untracked, lightly
@@ -110,39 +110,28 @@ def verify(nlp: FESizingNLP, architecture, raw, design, params) -> tuple[bool, d
                 failures.append(f"{label} {j + 1}: no such mode in the dense solve")
                 modes.append(dict(entry, ok=False))
                 continue
-            if label == "forward" and j in engine_order:       # an engine mode, in any order among them
-                entry["dense_index"] = engine_order[j] + 1
-                j_dense = engine_order[j]
-                s_dense_j = float(dense[j_dense])
-                m_nlp = mac(phi, dense_modes[:, j_dense])
-                fine_vec = (architecture.rotor.on_coarse_nodes(fine_modes[:, j_dense])
-                            if j_dense < fine_modes.shape[1] else None)
-                m_fine = mac(dense_modes[:, j_dense], fine_vec) if fine_vec is not None else 0.0
-                ok = (abs(s - s_dense_j) <= MODE_SPEED_TOLERANCE * s_dense_j and m_nlp >= MAC_MINIMUM
-                      and m_fine >= MAC_MINIMUM)
-                omega = float(state.rotor.operating_speed_rad_s)
-                entry.update({"speed_dense_rad_s": s_dense_j * omega, "mac_nlp_vs_dense": m_nlp,
-                              "mac_mesh_vs_fine": m_fine, "ok": bool(ok),
-                              "speed_fine_mesh_rad_s": float(fine_s[j_dense]) * omega if j_dense < len(fine_s)
-                              else float("nan")})
-                if not ok:
-                    failures.append(f"{label} {j + 1}: the tracked eigenpair is none of the engine modes of a dense "
-                                    f"solve (tracked {s * omega:.2f} rad/s, nearest in shape {s_dense_j * omega:.2f} "
-                                    f"rad/s, MAC {m_nlp:.3f})")
-                modes.append(entry)
-                continue
-            speed_dense = float(dense[j])
-            m_nlp = mac(phi, dense_modes[:, j])
+            # an engine mode on supports per direction is checked against the dense engine mode nearest in
+            # shape (the lateral and vertical ones cross); every other mode against the dense one of its index
+            engine = label == "forward" and j in engine_order
+            k = engine_order[j] if engine else j
+            if engine:
+                entry["dense_index"] = k + 1
+            speed_dense = float(dense[k])
+            m_nlp = mac(phi, dense_modes[:, k])
             # the fine mesh has twice the nodes; its even nodes are the NLP mesh's nodes
-            fine_vec = architecture.rotor.on_coarse_nodes(fine_modes[:, j]) if j < fine_modes.shape[1] else None
-            m_fine = mac(dense_modes[:, j], fine_vec) if fine_vec is not None else 0.0
-            speed_fine = float(fine_s[j]) if j < len(fine_s) else float("nan")
+            fine_vec = architecture.rotor.on_coarse_nodes(fine_modes[:, k]) if k < fine_modes.shape[1] else None
+            m_fine = mac(dense_modes[:, k], fine_vec) if fine_vec is not None else 0.0
+            speed_fine = float(fine_s[k]) if k < len(fine_s) else float("nan")
             ok = (abs(s - speed_dense) <= MODE_SPEED_TOLERANCE * speed_dense and m_nlp >= MAC_MINIMUM
                   and m_fine >= MAC_MINIMUM)
             omega = float(state.rotor.operating_speed_rad_s)
             entry.update({"speed_dense_rad_s": speed_dense * omega, "speed_fine_mesh_rad_s": speed_fine * omega,
                           "mac_nlp_vs_dense": m_nlp, "mac_mesh_vs_fine": m_fine, "ok": bool(ok)})
-            if not ok:
+            if not ok and engine:
+                failures.append(f"{label} {j + 1}: the tracked eigenpair is none of the engine modes of a dense "
+                                f"solve (tracked {s * omega:.2f} rad/s, nearest in shape {speed_dense * omega:.2f} "
+                                f"rad/s, MAC {m_nlp:.3f})")
+            elif not ok:
                 failures.append(f"{label} {j + 1}: the tracked eigenpair is not the {j + 1}. mode of a dense solve "
                                 f"(tracked {s * omega:.2f} rad/s, dense {speed_dense * omega:.2f} rad/s, MAC "
                                 f"{m_nlp:.3f})")
